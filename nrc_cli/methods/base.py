@@ -1,0 +1,76 @@
+"""What every method shares: the sklearn-shaped interface and the positioning report.
+
+A method's constructor only stores its config; ``fit(plant, rng, trials, progress)`` learns
+(or, for a baseline, takes its factory model of the plant) and returns ``self``;
+``evaluate(plant, rng, n)`` measures it on ``n`` held-out targets and returns metrics. State
+learned by ``fit`` ends in ``_``. The runner owns the seed, the clock and the budget.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from nrc_cli.plants.workcell import Workcell
+
+Progress = Callable[[int, int], None]
+
+
+class Method:
+    """Base class: stores the config and holds what a run reports besides its metrics."""
+
+    def __init__(self, config: Any) -> None:
+        self.config = config
+        self.history_: dict[str, np.ndarray] = {}
+        self.arrays_: dict[str, np.ndarray] = {}
+        self.timings_: dict[str, float] = {}
+
+    def fit(self, plant: Workcell, rng: np.random.Generator, trials: int, progress: Progress | None = None) -> Method:
+        raise NotImplementedError
+
+    def evaluate(self, plant: Workcell, rng: np.random.Generator, n: int) -> dict[str, float]:
+        raise NotImplementedError
+
+
+#: The metrics :func:`positioning_metrics` returns, for the registry entries that use it.
+POSITIONING_METRICS = (
+    "pos_err_mean_mm",
+    "pos_err_p95_mm",
+    "pos_err_max_mm",
+    "pos_err_mean_pct_reach",
+    "success_rate",
+    "unreachable_targets",
+    "unsolved_targets",
+    "unseen_targets",
+)
+
+
+def positioning_metrics(
+    plant: Workcell, targets: np.ndarray, reached: np.ndarray, tolerance_mm: float
+) -> dict[str, float]:
+    """The positioning report shared by every reaching method.
+
+    ``reached`` holds where the hand went, NaN for targets the controller declined to move to
+    (it found no solution, or its sensor did not see the target). Errors are over the targets
+    it moved to; ``success_rate`` is the
+    fraction of the reachable targets it reached within ``tolerance_mm``, so declining a
+    reachable target counts against it and declining an unreachable one does not.
+    """
+    reachable = np.asarray(plant.arm.reachable(targets))
+    moved = ~np.isnan(reached).any(axis=1)
+    err_all = 1000.0 * np.linalg.norm(reached - targets, axis=1)  # NaN where not moved
+    err_mm = err_all[moved] if moved.any() else np.array([np.nan])
+    hit = moved & (err_all <= tolerance_mm)
+    n_reachable = int(reachable.sum())
+    return {
+        "pos_err_mean_mm": float(np.mean(err_mm)),
+        "pos_err_p95_mm": float(np.percentile(err_mm, 95)),
+        "pos_err_max_mm": float(np.max(err_mm)),
+        "pos_err_mean_pct_reach": float(np.mean(err_mm) / (10.0 * plant.arm.reach)),
+        "success_rate": float((hit & reachable).sum() / n_reachable) if n_reachable else float("nan"),
+        "unreachable_targets": float(len(targets) - n_reachable),
+        "unsolved_targets": float((reachable & ~moved).sum()),
+        "unseen_targets": float((~np.asarray(plant.sensor.in_view(targets))).sum()),
+    }

@@ -1,0 +1,185 @@
+"""Config models of the arm plants and their sensors and workspaces; ``build()`` makes a
+:class:`~nrc_cli.plants.workcell.Workcell`. Units are SI: metres and radians."""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Literal
+
+import numpy as np
+from pydantic import Field, PositiveFloat, model_validator
+
+from nrc_cli.plants.arm3 import Arm3
+from nrc_cli.plants.planar_arm import PlanarArm
+from nrc_cli.plants.workcell import CartesianBox, JointBox, Workcell
+from nrc_cli.registry import Config
+from nrc_cli.sensors.camera import DirectSensor, PinholeCamera, StereoPair
+
+Vec3 = tuple[float, float, float]
+
+
+# -- sensors ---------------------------------------------------------------------------------------
+class DirectSensorConfig(Config):
+    """The controller is told the target's world coordinates (Psaltis et al.'s set-up)."""
+
+    kind: Literal["direct"]
+    noise_m: float = Field(0.0, ge=0, description="Standard deviation of Gaussian noise on each coordinate, m.")
+
+    def build(self, dim: int) -> DirectSensor:
+        return DirectSensor(dim, self.noise_m)
+
+
+class CameraConfig(Config):
+    """One fixed pinhole camera."""
+
+    position: Vec3 = Field((2.2, -1.0, 1.4), description="Optical centre in world coordinates, m.")
+    look_at: Vec3 = Field((0.2, 0.0, 0.5), description="World point on the optical axis, m.")
+    up: Vec3 = Field((0.0, 0.0, 1.0), description="World direction that appears upwards in the image.")
+    focal_px: PositiveFloat = Field(1000.0, description="Focal length in pixels.")
+    width_px: int = Field(1280, gt=0, description="Image width in pixels.")
+    height_px: int = Field(960, gt=0, description="Image height in pixels.")
+
+    def build(self, noise_px: float) -> PinholeCamera:
+        return PinholeCamera(
+            self.position, self.look_at, self.up, self.focal_px, self.width_px, self.height_px, noise_px
+        )
+
+    @model_validator(mode="after")
+    def _axis_not_degenerate(self) -> CameraConfig:
+        forward = np.subtract(self.look_at, self.position)
+        if np.linalg.norm(forward) < 1e-9:
+            raise ValueError("look_at must differ from position")
+        if np.linalg.norm(np.cross(forward, self.up)) < 1e-9 * np.linalg.norm(forward):
+            raise ValueError("up must not be parallel to the viewing direction (look_at - position)")
+        return self
+
+
+class StereoConfig(Config):
+    """Two fixed cameras looking at the work floor (section 8.1.1, figure 8.4); the target is
+    triangulated from their four image coordinates. The default pair, 2.4 m from the base and
+    2 m apart, sees the whole reach of the default arm3; 1 px of noise there is about 3.5 mm of
+    triangulation error."""
+
+    kind: Literal["stereo"]
+    left: CameraConfig = Field(default_factory=CameraConfig, description="The first camera.")
+    right: CameraConfig = Field(
+        default_factory=lambda: CameraConfig(position=(2.2, 1.0, 1.4)), description="The second camera."
+    )
+    noise_px: float = Field(0.0, ge=0, description="Standard deviation of Gaussian pixel noise, both cameras.")
+
+    def build(self, dim: int) -> StereoPair:
+        return StereoPair(self.left.build(self.noise_px), self.right.build(self.noise_px))
+
+
+# -- workspaces ------------------------------------------------------------------------------------
+class JointBoxConfig(Config):
+    """Targets are the hand positions of postures drawn uniformly in a joint box, so every
+    target is reachable. Restricting the box (say theta_3 <= 0) restricts the region."""
+
+    kind: Literal["joint-box"]
+    lower: list[float] | None = Field(None, description="Lower joint angles, rad; default the joint limits.")
+    upper: list[float] | None = Field(None, description="Upper joint angles, rad; default the joint limits.")
+
+    def build(self, arm: PlanarArm | Arm3) -> JointBox:
+        lower = arm.lower if self.lower is None else np.asarray(self.lower, float)
+        upper = arm.upper if self.upper is None else np.asarray(self.upper, float)
+        return JointBox(lower, upper)
+
+
+class BoxConfig(Config):
+    """Targets are drawn uniformly in an axis-aligned box of positions; targets outside the
+    arm's reach are possible and are reported as unreachable."""
+
+    kind: Literal["box"]
+    lo: list[float] | None = Field(None, description="Lower corner, m; default the cube of the arm's reach.")
+    hi: list[float] | None = Field(None, description="Upper corner, m; default the cube of the arm's reach.")
+
+    def build(self, arm: PlanarArm | Arm3) -> CartesianBox:
+        centre = np.zeros(arm.dim)
+        if isinstance(arm, Arm3):
+            centre[2] = arm.l1
+        lo = centre - arm.reach if self.lo is None else np.asarray(self.lo, float)
+        hi = centre + arm.reach if self.hi is None else np.asarray(self.hi, float)
+        return CartesianBox(lo, hi)
+
+
+WorkspaceConfig = Annotated[JointBoxConfig | BoxConfig, Field(discriminator="kind")]
+JOINT_BOX = JointBoxConfig(kind="joint-box")
+
+
+def _check_workspace(ws: JointBoxConfig | BoxConfig, dof: int, dim: int, lower, upper) -> None:
+    """Shared validation: vector lengths match the arm, boxes are non-empty."""
+    if isinstance(ws, JointBoxConfig):
+        (a, b), names, width, unit = (ws.lower, ws.upper), ("lower", "upper"), dof, "joint"
+    else:
+        (a, b), names, width, unit = (ws.lo, ws.hi), ("lo", "hi"), dim, "coordinate"
+    for name, v in zip(names, (a, b), strict=True):
+        if v is not None and len(v) != width:
+            raise ValueError(f"workspace.{name} needs {width} values, one per {unit}, got {len(v)}")
+    if a is not None and b is not None and any(x >= y for x, y in zip(a, b, strict=True)):
+        raise ValueError("workspace: every lower bound must be below its upper bound")
+    if isinstance(ws, JointBoxConfig):
+        lo = np.asarray(ws.lower if ws.lower is not None else lower, float)
+        hi = np.asarray(ws.upper if ws.upper is not None else upper, float)
+        if np.any(lo < np.asarray(lower) - 1e-12) or np.any(hi > np.asarray(upper) + 1e-12):
+            raise ValueError("workspace joint box must lie within the joint limits")
+
+
+def _check_limits(lower: list[float] | None, upper: list[float] | None, dof: int) -> tuple[list, list]:
+    lo = [-math.pi] * dof if lower is None else list(lower)
+    hi = [math.pi] * dof if upper is None else list(upper)
+    for name, v in (("lower", lo), ("upper", hi)):
+        if len(v) != dof:
+            raise ValueError(f"{name} needs {dof} joint limits, one per joint, got {len(v)}")
+    if any(a >= b for a, b in zip(lo, hi, strict=True)):
+        raise ValueError("every lower joint limit must be below its upper limit")
+    if any(b - a > 2 * math.pi + 1e-12 for a, b in zip(lo, hi, strict=True)):
+        raise ValueError("a joint range wider than 2*pi makes postures ambiguous; keep upper - lower <= 2*pi")
+    return lo, hi
+
+
+# -- plants ----------------------------------------------------------------------------------------
+class PlanarArmConfig(Config):
+    """An n-link planar arm positioning its hand in 2-D (Psaltis et al. 1988)."""
+
+    kind: Literal["planar-arm"]
+    lengths: list[PositiveFloat] = Field([0.5, 0.5], min_length=1, description="Link lengths l_i, m.")
+    lower: list[float] | None = Field(None, description="Lower joint limits, rad; default -pi each.")
+    upper: list[float] | None = Field(None, description="Upper joint limits, rad; default +pi each.")
+    sensor: DirectSensorConfig = Field(DirectSensorConfig(kind="direct"), description="How the target is observed.")
+    workspace: WorkspaceConfig = Field(JOINT_BOX, description="Where targets come from.")
+
+    @model_validator(mode="after")
+    def _consistent(self) -> PlanarArmConfig:
+        lo, hi = _check_limits(self.lower, self.upper, len(self.lengths))
+        _check_workspace(self.workspace, len(self.lengths), 2, lo, hi)
+        return self
+
+    def build(self) -> Workcell:
+        arm = PlanarArm(self.lengths, self.lower, self.upper)
+        return Workcell(arm, self.sensor.build(2), self.workspace.build(arm))
+
+
+class Arm3Config(Config):
+    """The elbow manipulator of figure 8.1 without its wrist (base, shoulder, elbow)."""
+
+    kind: Literal["arm3"]
+    l1: float = Field(0.5, ge=0, description="Shoulder height above the base, m.")
+    l2: PositiveFloat = Field(0.5, description="Upper-arm length, m.")
+    l3: PositiveFloat = Field(0.5, description="Forearm length, m.")
+    lower: list[float] | None = Field(None, description="Lower joint limits (theta_1..3), rad; default -pi each.")
+    upper: list[float] | None = Field(None, description="Upper joint limits (theta_1..3), rad; default +pi each.")
+    sensor: Annotated[DirectSensorConfig | StereoConfig, Field(discriminator="kind")] = Field(
+        DirectSensorConfig(kind="direct"), description="How the target is observed: direct or stereo."
+    )
+    workspace: WorkspaceConfig = Field(JOINT_BOX, description="Where targets come from.")
+
+    @model_validator(mode="after")
+    def _consistent(self) -> Arm3Config:
+        lo, hi = _check_limits(self.lower, self.upper, 3)
+        _check_workspace(self.workspace, 3, 3, lo, hi)
+        return self
+
+    def build(self) -> Workcell:
+        arm = Arm3(self.l1, self.l2, self.l3, self.lower, self.upper)
+        return Workcell(arm, self.sensor.build(3), self.workspace.build(arm))

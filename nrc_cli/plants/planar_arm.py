@@ -1,0 +1,153 @@
+"""The n-link planar arm: Psaltis et al.'s 2-D positioning task (section 8.1.1, Approach 1).
+
+Joint i turns link i about an axis normal to the plane; angles are relative, so with the
+absolute link angles ``phi_i = q_1 + ... + q_i`` the hand is at
+
+    x = sum_i l_i cos(phi_i),    y = sum_i l_i sin(phi_i).
+
+Closed-form inverse kinematics exists for two links (elbow up and elbow down); an arm with
+more links is redundant for a 2-D position and is solved iteratively (``dls-ik``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import ClassVar
+
+import numpy as np
+
+from nrc_cli.arrays import as_batch, assemble_solutions, cos_sin, unbatch
+from nrc_cli.errors import NoClosedForm
+
+
+class PlanarArm:
+    """An n-link planar arm with revolute joints and per-joint limits (SI units: m, rad)."""
+
+    kind = "planar-arm"
+    #: Which closed-form solutions (indices into ik's second axis) make up each elbow branch.
+    BRANCHES: ClassVar[dict[str, tuple[int, ...]]] = {"elbow-up": (0,), "elbow-down": (1,)}
+
+    def __init__(
+        self,
+        lengths: Sequence[float] = (0.5, 0.5),
+        lower: Sequence[float] | None = None,
+        upper: Sequence[float] | None = None,
+    ) -> None:
+        self.lengths = np.asarray(lengths, dtype=float)
+        if self.lengths.ndim != 1 or self.lengths.size < 1 or np.any(self.lengths <= 0):
+            raise ValueError(f"lengths must be a non-empty list of positive numbers, got {lengths}")
+        self.dof = self.lengths.size
+        self.dim = 2
+        self.lower = np.full(self.dof, -np.pi) if lower is None else np.asarray(lower, dtype=float)
+        self.upper = np.full(self.dof, np.pi) if upper is None else np.asarray(upper, dtype=float)
+        if self.lower.shape != (self.dof,) or self.upper.shape != (self.dof,):
+            raise ValueError(f"joint limits must have {self.dof} entries, one per joint")
+        if np.any(self.lower >= self.upper):
+            raise ValueError("every lower joint limit must be below its upper limit")
+
+    # -- geometry ------------------------------------------------------------------------------
+    @property
+    def reach(self) -> float:
+        """Largest distance from the base the hand can reach, in m."""
+        return float(self.lengths.sum())
+
+    @property
+    def has_closed_form_ik(self) -> bool:
+        return self.dof == 2
+
+    @property
+    def n_solutions(self) -> int:
+        """Number of closed-form IK solutions per target (elbow up, elbow down)."""
+        return 2
+
+    def home(self) -> np.ndarray:
+        """A posture away from the stretched-out singularity: the elbow(s) bent by a quarter
+        turn in all, then moved inside the joint limits."""
+        q = np.zeros(self.dof)
+        if self.dof > 1:
+            q[1:] = 0.5 * np.pi / (self.dof - 1)
+        return np.clip(q, self.lower, self.upper)
+
+    def copy(self) -> PlanarArm:
+        return PlanarArm(self.lengths.copy(), self.lower.copy(), self.upper.copy())
+
+    # -- forward kinematics ----------------------------------------------------------------------
+    def fk(self, q: np.ndarray) -> np.ndarray:
+        """Hand position(s): q (N, dof) or (dof,) -> x (N, 2) or (2,)."""
+        q, single = as_batch(q, self.dof, "q")
+        c, s = cos_sin(np.cumsum(q, axis=1))
+        x = np.empty((q.shape[0], 2))
+        x[:, 0] = c @ self.lengths
+        x[:, 1] = s @ self.lengths
+        return unbatch(x, single)
+
+    def jacobian(self, q: np.ndarray) -> np.ndarray:
+        """Analytic Jacobian dx/dq (eq. 8.5): (N, 2, dof) or (2, dof).
+
+        Joint j moves every link from j on, so column j sums the links i >= j:
+        dx/dq_j = -sum_{i>=j} l_i sin(phi_i),  dy/dq_j = sum_{i>=j} l_i cos(phi_i).
+        """
+        q, single = as_batch(q, self.dof, "q")
+        c, s = cos_sin(np.cumsum(q, axis=1))
+        lx, ly = self.lengths * c, self.lengths * s
+        J = np.empty((q.shape[0], 2, self.dof))
+        J[:, 0, :] = -np.cumsum(ly[:, ::-1], axis=1)[:, ::-1]
+        J[:, 1, :] = np.cumsum(lx[:, ::-1], axis=1)[:, ::-1]
+        return unbatch(J, single)
+
+    def link_positions(self, q: np.ndarray) -> np.ndarray:
+        """Base, every joint and the hand: (N, dof + 1, 2), for drawing the arm."""
+        q, single = as_batch(q, self.dof, "q")
+        phi = np.cumsum(q, axis=1)
+        pts = np.zeros((q.shape[0], self.dof + 1, 2))
+        pts[:, 1:, 0] = np.cumsum(self.lengths * np.cos(phi), axis=1)
+        pts[:, 1:, 1] = np.cumsum(self.lengths * np.sin(phi), axis=1)
+        return unbatch(pts, single)
+
+    # -- inverse kinematics ----------------------------------------------------------------------
+    def ik(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """All closed-form solutions of the 2-link arm: (solutions (N, 2, 2), valid (N, 2)).
+
+        Solution 0 is elbow up (q_2 <= 0), solution 1 elbow down (q_2 >= 0). With
+        ``c_2 = (x^2 + y^2 - l_1^2 - l_2^2) / (2 l_1 l_2)`` a target is reachable iff
+        ``|c_2| <= 1``; then ``q_2 = atan2(+-sqrt(1 - c_2^2), c_2)`` and
+        ``q_1 = atan2(y, x) - atan2(l_2 sin q_2, l_1 + l_2 cos q_2)``. A solution is valid when the
+        target is reachable and both joints are within their limits; an unreachable target's
+        solutions are NaN, never a wrong posture.
+        """
+        if not self.has_closed_form_ik:
+            raise NoClosedForm(
+                f"a {self.dof}-link planar arm is redundant for a 2-D target and has no "
+                "closed-form inverse kinematics; use method dls-ik"
+            )
+        x, single = as_batch(x, 2, "x")
+        l1, l2 = self.lengths
+        c2 = (x[:, 0] ** 2 + x[:, 1] ** 2 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)
+        reachable = np.abs(c2) <= 1.0 + 1e-12
+        c2 = np.clip(c2, -1.0, 1.0)
+        s2 = np.sqrt(1.0 - c2 * c2)[:, None] * np.array([-1.0, 1.0])  # (N, 2): elbow up, elbow down
+        c2 = c2[:, None]
+        q1 = np.arctan2(x[:, 1], x[:, 0])[:, None] - np.arctan2(l2 * s2, l1 + l2 * c2)
+        sol, within = assemble_solutions([q1, np.arctan2(s2, c2)], self.lower, self.upper)
+        valid = reachable[:, None] & within
+        sol[~reachable] = np.nan
+        return unbatch(sol, single), unbatch(valid, single)
+
+    def reachable(self, x: np.ndarray) -> np.ndarray:
+        """Whether each target can be reached: by closed-form IK (with the joint limits) for
+        two links; for more links by the annulus of radii the links span (limits ignored)."""
+        if self.has_closed_form_ik:
+            _, valid = self.ik(x)
+            return np.any(valid, axis=-1)
+        x, single = as_batch(x, 2, "x")
+        r = np.hypot(x[:, 0], x[:, 1])
+        inner = max(0.0, 2.0 * self.lengths.max() - self.lengths.sum())
+        return unbatch((r >= inner) & (r <= self.reach), single)
+
+    def sample_joints(self, n: int, rng: np.random.Generator) -> np.ndarray:
+        """n postures drawn uniformly within the joint limits: (n, dof)."""
+        return rng.uniform(self.lower, self.upper, size=(n, self.dof))
+
+    def sample_workspace(self, n: int, rng: np.random.Generator) -> np.ndarray:
+        """n reachable hand positions: the image under fk of uniformly drawn postures."""
+        return self.fk(self.sample_joints(n, rng))

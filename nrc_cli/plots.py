@@ -1,0 +1,109 @@
+"""Figures of a run, drawn with matplotlib's object API (no pyplot, no global state, no screen).
+
+Which figures a run gets follows from what it recorded: ``targets`` and ``reached`` arrays
+give the reach plot; a history gives the learning curve (its first column on the x axis).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.collections import LineCollection
+from matplotlib.figure import Figure
+
+from nrc_cli.results import RunResult
+
+
+def figures(result: RunResult) -> dict[str, Figure]:
+    out = {}
+    if "targets" in result.arrays and "reached" in result.arrays:
+        out["reach"] = reach_figure(result)
+    if result.history and len(next(iter(result.history.values()))) > 1:
+        out["learning_curve"] = curve_figure(result)
+    return out
+
+
+def _title(result: RunResult) -> str:
+    s = result.spec
+    return f"{s.name}: {s.method.kind} on {s.plant.kind} (seed {s.seed})"
+
+
+def reach_figure(result: RunResult, max_points: int = 400) -> Figure:
+    """Targets (circles) against where the hand went (crosses), joined by the error, coloured by
+    its size; unsolved targets in red. 2-D arms in the plane; 3-D arms from above and the side."""
+    targets, reached = result.arrays["targets"], result.arrays["reached"]
+    n = min(len(targets), max_points)
+    targets, reached = targets[:n], reached[:n]
+    moved = ~np.isnan(reached).any(axis=1)
+    err_mm = 1000.0 * np.linalg.norm(np.where(moved[:, None], reached - targets, 0.0), axis=1)
+    views = (
+        [(0, 1, "x (m)", "y (m)")] if targets.shape[1] == 2 else [(0, 1, "x (m)", "y (m)"), (0, 2, "x (m)", "z (m)")]
+    )
+    fig = Figure(figsize=(5.5 * len(views) + 4, 5), layout="constrained")
+    axes = fig.subplots(1, len(views) + 1, width_ratios=[1.3] * len(views) + [1])
+    for ax, (i, j, xl, yl) in zip(axes[:-1], views, strict=True):
+        ax.scatter(
+            targets[moved, i], targets[moved, j], s=14, facecolors="none", edgecolors="0.4", lw=0.7, label="target"
+        )
+        sc = ax.scatter(
+            reached[moved, i], reached[moved, j], s=14, c=err_mm[moved], cmap="viridis", marker="x", label="reached"
+        )
+        segments = np.stack([targets[moved][:, [i, j]], reached[moved][:, [i, j]]], axis=1)
+        ax.add_collection(LineCollection(segments, colors="0.6", linewidths=0.5))
+        if (~moved).any():
+            ax.scatter(targets[~moved, i], targets[~moved, j], s=18, color="tab:red", marker="o", label="unsolved")
+        ax.set_xlabel(xl)
+        ax.set_ylabel(yl)
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.legend(loc="upper right", fontsize=7)
+        _draw_arms(ax, result, i, j)
+    fig.colorbar(sc, ax=axes[len(views) - 1], label="error (mm)")
+    hist = axes[-1]
+    errs = err_mm[moved]
+    positive = errs[errs > 0]
+    if positive.size and positive.max() / positive.min() > 100:
+        bins = np.logspace(np.log10(positive.min()), np.log10(positive.max()), 30)
+        hist.set_xscale("log")
+        hist.hist(positive, bins=bins, color="tab:blue")
+    else:
+        hist.hist(errs, bins=30, color="tab:blue")
+    hist.set_xlabel("positioning error (mm)")
+    hist.set_ylabel("targets")
+    m = result.metrics.get("pos_err_mean_mm")
+    hist.set_title(f"mean {m:.3g} mm" if m is not None else "")
+    fig.suptitle(_title(result), fontsize=10)
+    return fig
+
+
+def _draw_arms(ax, result: RunResult, i: int, j: int, n: int = 3) -> None:
+    """A few of the postures the controller chose, drawn as the arm (base to hand)."""
+    q = result.arrays.get("postures")
+    if q is None:
+        return
+    q = q[~np.isnan(q).any(axis=1)][:n]
+    if not len(q):
+        return
+    links = result.spec.plant.build().arm.link_positions(q)
+    for pts in links:
+        ax.plot(pts[:, i], pts[:, j], "-o", color="tab:orange", lw=1.5, ms=3, alpha=0.8)
+    ax.plot([], [], "-o", color="tab:orange", label="arm (3 postures)")
+    ax.legend(loc="upper right", fontsize=7)
+
+
+def curve_figure(result: RunResult) -> Figure:
+    """Every history column against the first, one panel each; log scale where it spans decades."""
+    columns = list(result.history)
+    x_name, ys = columns[0], columns[1:]
+    fig = Figure(figsize=(6, 2.4 * max(1, len(ys)) + 0.6), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(max(1, len(ys)), 1, sharex=True))
+    x = result.history[x_name]
+    for ax, name in zip(axes, ys, strict=False):
+        y = np.asarray(result.history[name], dtype=float)
+        ax.plot(x, y, lw=1.2)
+        finite = y[np.isfinite(y)]
+        if finite.size and finite.min() > 0 and finite.max() / finite.min() > 100:
+            ax.set_yscale("log")
+        ax.set_ylabel(name)
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel(x_name)
+    fig.suptitle(_title(result), fontsize=10)
+    return fig

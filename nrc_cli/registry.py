@@ -1,0 +1,89 @@
+"""Named, documented entries for every family of parts a spec can name (plants, methods).
+
+Each family keeps one explicit list in its package's ``__init__.py``; there is no import-time
+registration magic, so reading that list tells you everything that exists.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import dataclass, field
+from typing import Any, Generic, TypeVar
+
+from pydantic import BaseModel, ConfigDict
+
+from nrc_cli.errors import UnknownName
+
+
+class Config(BaseModel):
+    """Base of every config model: unknown keys are errors, defaults are validated too."""
+
+    model_config = ConfigDict(extra="forbid", validate_default=True, frozen=True)
+
+
+@dataclass(frozen=True)
+class PlantEntry:
+    """A plant kind: its config model (whose ``build`` makes the runtime object) and summary."""
+
+    name: str
+    config: type[Config]
+    summary: str
+    reference: str
+
+
+@dataclass(frozen=True)
+class MethodEntry:
+    """A method: config model, factory, the plant kinds it accepts, its budgets and metrics.
+
+    ``default_trials``/``quick_trials`` are its budget in trials (0 for a method that does not
+    learn); ``metrics`` names every metric its ``evaluate`` returns, so a spec's claims can be
+    checked before anything runs. ``check`` may refuse a plant config it cannot work with.
+    """
+
+    name: str
+    config: type[Config]
+    factory: Callable[[Any], Any]
+    plants: tuple[str, ...]
+    summary: str
+    reference: str
+    metrics: tuple[str, ...]
+    default_trials: int = 0
+    quick_trials: int = 0
+    check: Callable[[Any], str | None] | None = None
+    learns: bool = field(init=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "learns", self.default_trials > 0)
+
+
+E = TypeVar("E", PlantEntry, MethodEntry)
+
+
+class Registry(Generic[E]):
+    """An ordered mapping of name -> entry with a did-you-mean lookup."""
+
+    def __init__(self, family: str, entries: Iterable[E]) -> None:
+        self.family = family
+        self._entries: dict[str, E] = {}
+        for entry in entries:
+            if entry.name in self._entries:
+                raise ValueError(f"duplicate {family} {entry.name!r}")
+            self._entries[entry.name] = entry
+
+    def get(self, name: str) -> E:
+        try:
+            return self._entries[name]
+        except KeyError:
+            raise UnknownName(self.family, name, self._entries) from None
+
+    def names(self) -> list[str]:
+        return list(self._entries)
+
+    def __iter__(self) -> Iterator[E]:
+        return iter(self._entries.values())
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._entries
+
+    def __len__(self) -> int:
+        return len(self._entries)

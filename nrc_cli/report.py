@@ -1,0 +1,139 @@
+"""Results as something to read or to pipe: rich tables, JSON, JSON lines, CSV.
+
+Nothing here prints; ``cli.py`` does. The JSON shape of a run is ``RunResult.summary()``
+(documented in the README) and stays stable.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from collections.abc import Sequence
+from typing import Any
+
+from rich.console import Group
+from rich.table import Table
+from rich.text import Text
+
+from nrc_cli.results import RunResult, jsonable
+
+FORMATS = ("table", "json", "jsonl", "csv")
+
+
+def fmt_number(v: float | None) -> str:
+    """Numbers for people: 4 significant digits, integers as integers."""
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "-"
+    if float(v).is_integer() and abs(v) < 1e15:
+        return f"{int(v):d}"
+    return f"{v:.4g}"
+
+
+# -- generic rows (listings, validate) -----------------------------------------------------------
+def rows_as_text(rows: Sequence[dict[str, Any]], fmt: str) -> str:
+    """Rows of plain values as JSON (a list), JSON lines, or CSV (columns from the first row)."""
+    if fmt == "json":
+        return json.dumps(jsonable(list(rows)), indent=2) + "\n"
+    if fmt == "jsonl":
+        return "".join(json.dumps(jsonable(r)) + "\n" for r in rows)
+    if fmt == "csv":
+        buf = io.StringIO()
+        columns = list(dict.fromkeys(k for r in rows for k in r))
+        writer = csv.DictWriter(buf, fieldnames=columns, lineterminator="\n")
+        writer.writeheader()
+        for r in rows:
+            writer.writerow({k: (";".join(map(str, v)) if isinstance(v, (list, tuple)) else v) for k, v in r.items()})
+        return buf.getvalue()
+    raise ValueError(f"unknown format {fmt!r}")
+
+
+def rows_as_table(rows: Sequence[dict[str, Any]], title: str | None = None) -> Table:
+    table = Table(title=title, title_justify="left", show_lines=False)
+    columns = list(dict.fromkeys(k for r in rows for k in r))
+    for c in columns:
+        table.add_column(c, overflow="fold")
+    for r in rows:
+        table.add_row(
+            *(
+                ", ".join(map(str, v)) if isinstance(v, (list, tuple)) else str(v)
+                for v in (r.get(c, "") for c in columns)
+            )
+        )
+    return table
+
+
+# -- runs ----------------------------------------------------------------------------------------
+def runs_as_text(results: Sequence[RunResult], fmt: str) -> str:
+    """``json``: a list of run summaries; ``jsonl``: one per line; ``csv``: one row per run with a
+    column per metric (the union over the runs)."""
+    summaries = [r.summary() for r in results]
+    if fmt in ("json", "jsonl"):
+        return rows_as_text(summaries, fmt)
+    rows = []
+    for s in summaries:
+        row = {k: s[k] for k in ("name", "method", "plant", "seed", "status", "passed", "wall_s", "run_dir")}
+        row["claims_passed"] = sum(c["passed"] for c in s["claims"])
+        row["claims"] = len(s["claims"])
+        row.update(s["metrics"])
+        rows.append(row)
+    return rows_as_text(rows, "csv")
+
+
+def run_table(result: RunResult) -> Group:
+    """One run: each metric with its value and, where the spec claims something, the claim."""
+    s = result.spec
+    status = Text("PASS", style="bold green") if result.passed else Text("FAIL", style="bold red")
+    header = Text.assemble(
+        (f"{s.name}", "bold"),
+        "  ",
+        (f"{s.method.kind} on {s.plant.kind}, seed {s.seed}, {result.wall_s:.2f} s", "dim"),
+        "  ",
+        status,
+    )
+    table = Table()
+    table.add_column("metric")
+    table.add_column("value", justify="right")
+    table.add_column("claim")
+    table.add_column("", justify="center")
+    claims: dict[str, list] = {}
+    for c in result.claims:
+        claims.setdefault(c.metric, []).append(c)
+    for name, value in result.metrics.items():
+        cs = claims.get(name, [])
+        mark = "" if not cs else ("[green]ok[/]" if all(c.passed for c in cs) else "[red]FAILED[/]")
+        table.add_row(name, fmt_number(value), "  and  ".join(map(str, cs)), mark)
+    for name, cs in claims.items():
+        if name not in result.metrics:
+            table.add_row(name, "-", "  and  ".join(map(str, cs)), "[red]FAILED[/]")
+    for name, value in result.timings.items():
+        table.add_row(
+            Text(name, style="dim"), Text(fmt_number(value), style="dim"), Text("timing, not a metric", style="dim"), ""
+        )
+    if result.status != "ok":
+        table.caption = f"[red]{result.status}: {result.error}[/]"
+    return Group(header, table)
+
+
+def suite_table(results: Sequence[RunResult]) -> Table:
+    """One line per run: what held and what did not."""
+    table = Table(title="summary", title_justify="left")
+    for col in ("experiment", "method", "plant", "seed", "claims", "status", "wall (s)"):
+        table.add_column(col, justify="right" if col in ("seed", "claims", "wall (s)") else "left")
+    for r in results:
+        held = sum(c.passed for c in r.claims)
+        failed = [str(c) + f" (measured {fmt_number(c.measured)})" for c in r.claims if not c.passed]
+        status = "[green]pass[/]" if r.passed else f"[red]{r.status if r.status != 'ok' else 'fail'}[/]"
+        if failed:
+            status += "\n[dim]" + "\n".join(failed) + "[/]"
+        table.add_row(
+            str(r.spec.name),
+            r.spec.method.kind,
+            r.spec.plant.kind,
+            str(r.spec.seed),
+            f"{held}/{len(r.claims)}",
+            status,
+            f"{r.wall_s:.2f}",
+        )
+    return table

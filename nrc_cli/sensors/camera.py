@@ -1,0 +1,163 @@
+"""Pinhole cameras and the fixed stereo pair of section 8.1.1 ("a work floor observed by fixed
+cameras"): 3-D points in, image coordinates in pixels out, and triangulation back to 3-D.
+
+A camera at centre C with rotation R (rows: image right, image down, optical axis, in world
+coordinates) maps a world point X to X_c = R (X - C) and then to pixels
+
+    u = f X_c,x / X_c,z + c_u,    v = f X_c,y / X_c,z + c_v.
+
+The stereo pair concatenates two such maps into the 4-D retinal vector of Ritter et al.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from nrc_cli.arrays import as_batch, unbatch
+
+
+def look_at_rotation(position: np.ndarray, target: np.ndarray, up: np.ndarray) -> np.ndarray:
+    """Rotation whose rows are the camera's right, down and forward axes in world coordinates."""
+    forward = target - position
+    forward = forward / np.linalg.norm(forward)
+    right = np.cross(forward, up)
+    norm = np.linalg.norm(right)
+    if norm < 1e-9:
+        raise ValueError("camera 'up' direction is parallel to its viewing direction")
+    right = right / norm
+    down = np.cross(forward, right)
+    return np.stack([right, down, forward])
+
+
+class PinholeCamera:
+    """An ideal pinhole camera with square pixels and optional Gaussian pixel noise."""
+
+    def __init__(
+        self,
+        position: Sequence[float],
+        look_at: Sequence[float],
+        up: Sequence[float] = (0.0, 0.0, 1.0),
+        focal_px: float = 1000.0,
+        width_px: int = 1280,
+        height_px: int = 960,
+        noise_px: float = 0.0,
+    ) -> None:
+        self.position = np.asarray(position, dtype=float)
+        self.look_at = np.asarray(look_at, dtype=float)
+        self.up = np.asarray(up, dtype=float)
+        self.R = look_at_rotation(self.position, self.look_at, self.up)
+        self.focal_px = float(focal_px)
+        self.width_px, self.height_px = int(width_px), int(height_px)
+        self.noise_px = float(noise_px)
+
+    @property
+    def principal_point(self) -> tuple[float, float]:
+        return self.width_px / 2.0, self.height_px / 2.0
+
+    def to_camera(self, X: np.ndarray) -> np.ndarray:
+        """World points (N, 3) to camera coordinates (N, 3); z is the depth along the axis."""
+        return (X - self.position) @ self.R.T
+
+    def project(self, X: np.ndarray) -> np.ndarray:
+        """Noise-free pixel coordinates (u, v) of world point(s): (N, 3) -> (N, 2)."""
+        X, single = as_batch(X, 3, "X")
+        Xc = self.to_camera(X)
+        cu, cv = self.principal_point
+        uv = self.focal_px * Xc[:, :2] / Xc[:, 2:3] + (cu, cv)
+        return unbatch(uv, single)
+
+    def in_view(self, X: np.ndarray) -> np.ndarray:
+        """Whether each point lies in front of the camera and inside the image."""
+        X, single = as_batch(X, 3, "X")
+        Xc = self.to_camera(X)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            uv = self.focal_px * Xc[:, :2] / Xc[:, 2:3] + self.principal_point
+        ok = (Xc[:, 2] > 0) & (uv[:, 0] >= 0) & (uv[:, 0] <= self.width_px)
+        ok &= (uv[:, 1] >= 0) & (uv[:, 1] <= self.height_px)
+        return unbatch(ok, single)
+
+    def rays(self, uv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The two planes through the camera centre that contain the ray of each pixel.
+
+        From u - c_u = f (r_1 . (X - C)) / (r_3 . (X - C)):  a_u . X = a_u . C with
+        a_u = (u - c_u) r_3 - f r_1, and likewise a_v with r_2. Returns (A (N, 2, 3), b (N, 2)).
+        """
+        cu, cv = self.principal_point
+        r1, r2, r3 = self.R
+        A = np.empty((uv.shape[0], 2, 3))
+        A[:, 0] = (uv[:, 0:1] - cu) * r3 - self.focal_px * r1
+        A[:, 1] = (uv[:, 1:2] - cv) * r3 - self.focal_px * r2
+        return A, A @ self.position
+
+
+class StereoPair:
+    """Two fixed cameras; a point is seen as the 4-vector (u_1, v_1, u_2, v_2) in pixels."""
+
+    dim_obs = 4
+
+    def __init__(self, left: PinholeCamera, right: PinholeCamera) -> None:
+        self.cameras = (left, right)
+
+    @property
+    def noise_px(self) -> float:
+        return max(c.noise_px for c in self.cameras)
+
+    def project(self, X: np.ndarray) -> np.ndarray:
+        """Noise-free retinal coordinates: (N, 3) -> (N, 4)."""
+        X, single = as_batch(X, 3, "X")
+        u = np.concatenate([c.project(X) for c in self.cameras], axis=1)
+        return unbatch(u, single)
+
+    def observe(self, X: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """What the cameras report: the projection plus each camera's Gaussian pixel noise;
+        NaN for a point that either camera cannot see."""
+        u = self.project(X)
+        noise = np.concatenate([np.full(2, c.noise_px) for c in self.cameras])
+        if np.any(noise > 0):
+            u = u + rng.normal(size=u.shape) * noise
+        u[~self.in_view(X)] = np.nan
+        return u
+
+    def in_view(self, X: np.ndarray) -> np.ndarray:
+        """Whether each point is seen by both cameras."""
+        return np.logical_and(*(c.in_view(X) for c in self.cameras))
+
+    def triangulate(self, u: np.ndarray) -> np.ndarray:
+        """3-D points from retinal 4-vectors: (N, 4) -> (N, 3).
+
+        Linear least squares over the four ray planes (two per camera), solved through the
+        3x3 normal equations for the whole batch at once; exact for noise-free pixels.
+        """
+        u, single = as_batch(u, 4, "u")
+        X = np.full((u.shape[0], 3), np.nan)
+        seen = np.isfinite(u).all(axis=1)  # an unseen point stays NaN
+        (A1, b1), (A2, b2) = self.cameras[0].rays(u[seen, :2]), self.cameras[1].rays(u[seen, 2:])
+        A = np.concatenate([A1, A2], axis=1)
+        b = np.concatenate([b1, b2], axis=1)
+        At = np.swapaxes(A, 1, 2)
+        X[seen] = np.linalg.solve(At @ A, (At @ b[..., None]))[..., 0]
+        return unbatch(X, single)
+
+    def locate(self, u: np.ndarray) -> np.ndarray:
+        """The world position a controller infers from an observation: triangulation."""
+        return self.triangulate(u)
+
+
+class DirectSensor:
+    """The target's world coordinates themselves, with optional Gaussian noise in m."""
+
+    def __init__(self, dim: int, noise_m: float = 0.0) -> None:
+        self.dim_obs = dim
+        self.noise_m = float(noise_m)
+
+    def observe(self, X: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        X = np.asarray(X, dtype=float)
+        return X + rng.normal(size=X.shape) * self.noise_m if self.noise_m > 0 else X.copy()
+
+    def in_view(self, X: np.ndarray) -> np.ndarray:
+        return np.ones(np.shape(X)[:-1], dtype=bool)
+
+    def locate(self, obs: np.ndarray) -> np.ndarray:
+        return np.asarray(obs, dtype=float)

@@ -1,0 +1,441 @@
+"""Experiment specs and suites: the pydantic models, YAML loading, ``--set`` overrides, and the
+one-line error sentences a user sees when a file is wrong.
+
+A spec names registry entries, never Python import paths. ``plant`` and ``method`` are
+discriminated unions on ``kind`` built from the registries, so a new method is a new spec
+kind the day it is registered.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import re
+import types
+from collections.abc import Iterable
+from pathlib import Path
+from typing import Annotated, Any, Union, get_args, get_origin
+
+import yaml
+from pydantic import BaseModel, Field, ValidationError, model_validator
+
+from nrc_cli.errors import SpecError, did_you_mean
+from nrc_cli.methods import METHODS
+from nrc_cli.plants import PLANTS
+from nrc_cli.registry import Config
+
+PlantConfig = Annotated[Union[tuple(e.config for e in PLANTS)], Field(discriminator="kind")]  # noqa: UP007
+MethodConfig = Annotated[Union[tuple(e.config for e in METHODS)], Field(discriminator="kind")]  # noqa: UP007
+
+OPS = {"lt": "<", "le": "<=", "gt": ">", "ge": ">="}
+
+
+class Budget(Config):
+    """How much a learning method may interact with the plant."""
+
+    trials: int | None = Field(
+        None, ge=0, description="Trials (plant moves) a learning method may use; default the method's own."
+    )
+
+
+class Evaluate(Config):
+    """The held-out set a method is measured on after learning."""
+
+    n_targets: int = Field(1000, ge=1, le=10_000_000, description="Number of held-out targets.")
+
+
+class Bound(Config):
+    """A claim about one metric: any of lt, le, gt, ge (all given must hold)."""
+
+    lt: float | None = Field(None, description="The metric must be below this.")
+    le: float | None = Field(None, description="The metric must be at most this.")
+    gt: float | None = Field(None, description="The metric must be above this.")
+    ge: float | None = Field(None, description="The metric must be at least this.")
+
+    @model_validator(mode="after")
+    def _one_op(self) -> Bound:
+        if all(getattr(self, op) is None for op in OPS):
+            raise ValueError("a claim needs at least one of lt, le, gt, ge")
+        for op in OPS:
+            v = getattr(self, op)
+            if v is not None and not math.isfinite(v):
+                raise ValueError(f"{op} must be a finite number, got {v}")
+        return self
+
+    def items(self) -> list[tuple[str, float]]:
+        return [(op, getattr(self, op)) for op in OPS if getattr(self, op) is not None]
+
+
+class ExperimentSpec(Config):
+    """One experiment: a plant, a method, a budget, a held-out evaluation and the claims."""
+
+    name: str | None = Field(
+        None,
+        pattern=r"^[A-Za-z0-9][A-Za-z0-9._-]*$",
+        max_length=100,
+        description="Name of the run (letters, digits, . _ -); default the file's stem.",
+    )
+    description: str = Field("", description="What the experiment shows, in a sentence or two.")
+    seed: int | None = Field(None, ge=0, lt=2**63, description="Random seed; drawn and recorded if absent.")
+    plant: PlantConfig = Field(
+        default_factory=lambda: PLANTS.get("arm3").config(kind="arm3"), description="What is controlled."
+    )
+    method: MethodConfig = Field(
+        default_factory=lambda: METHODS.get("analytic-ik").config(kind="analytic-ik"),
+        description="How it is controlled.",
+    )
+    budget: Budget = Field(default_factory=Budget, description="Learning budget.")
+    evaluate: Evaluate = Field(default_factory=Evaluate, description="Held-out evaluation.")
+    expect: dict[str, Bound] = Field(
+        default_factory=dict, description="Claims: metric -> {lt|le|gt|ge: value}; the exit code says if they held."
+    )
+
+
+class SuiteRef(Config):
+    """A suite entry that runs an experiment file, optionally renamed and overridden."""
+
+    config: str = Field(description="Path of the experiment file, relative to the suite file.")
+    name: str | None = Field(None, description="Name of this entry; default the experiment's own.")
+    set: dict[str, Any] = Field(default_factory=dict, description="Overrides: dotted key -> value, as --set.")
+
+
+class Suite(Config):
+    """A list of experiments run together (``experiments.yaml``)."""
+
+    suite: str = Field("suite", description="Name of the suite.")
+    description: str = Field("", description="What the suite reproduces.")
+    experiments: list[SuiteRef | ExperimentSpec] = Field(
+        default_factory=list, description="Entries: inline experiments or {config: path, name, set}."
+    )
+
+
+# -- YAML ------------------------------------------------------------------------------------------
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """yaml.SafeLoader that refuses a mapping with the same key twice (a silent last-wins
+    would hide a user's mistake)."""
+
+
+def _construct_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: bool = False) -> dict:
+    loader.flatten_mapping(node)
+    seen: dict[Any, Any] = {}
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        try:
+            duplicate = key in seen
+        except TypeError:  # unhashable key: let the base constructor report it
+            break
+        if duplicate:
+            mark = key_node.start_mark
+            raise yaml.constructor.ConstructorError(None, None, f"duplicate key {key!r}", mark)
+        seen[key] = True
+    return loader.construct_mapping(node, deep=deep)
+
+
+_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+
+
+def read_yaml(path: Path) -> dict:
+    """Read a YAML mapping from ``path`` with the safe loader, or raise a one-line SpecError."""
+    if not path.exists():
+        raise SpecError([f"{path}: no such file"])
+    if path.is_dir():
+        raise SpecError([f"{path}: is a directory, expected a YAML file"])
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SpecError([f"{path}: cannot be read: {exc}"]) from None
+    return parse_yaml(text, str(path))
+
+
+def parse_yaml(text: str, source: str) -> dict:
+    """Parse YAML text that must hold a mapping; errors name the line and column."""
+    try:
+        data = yaml.load(text, Loader=_UniqueKeyLoader)
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        where = f"{source}:{mark.line + 1}:{mark.column + 1}" if mark else source
+        problem = exc.problem or exc.context or "invalid YAML"
+        raise SpecError([f"{where}: YAML syntax error: {problem}"]) from None
+    except yaml.YAMLError as exc:
+        raise SpecError([f"{source}: YAML error: {exc}"]) from None
+    except RecursionError:
+        raise SpecError([f"{source}: YAML nests too deeply"]) from None
+    if data is None:
+        raise SpecError([f"{source}: the file is empty; expected an experiment spec or a suite"])
+    if not isinstance(data, dict):
+        raise SpecError([f"{source}: expected a mapping of keys (name:, plant:, method:, ...), got a {_kind(data)}"])
+    return data
+
+
+def _kind(value: Any) -> str:
+    return {list: "list", str: "string", int: "number", float: "number", bool: "boolean"}.get(
+        type(value), type(value).__name__
+    )
+
+
+# -- overrides -------------------------------------------------------------------------------------
+def parse_set(assignment: str) -> tuple[str, Any]:
+    """``"method.lr=0.1"`` -> ``("method.lr", 0.1)``; the value is parsed as YAML."""
+    key, sep, raw = assignment.partition("=")
+    if not sep:
+        raise SpecError([f"--set {assignment!r}: expected KEY.PATH=VALUE, e.g. method.branch=elbow-up"])
+    key = _checked_key(key.strip(), f"--set {assignment!r}")
+    try:
+        value = yaml.safe_load(raw) if raw.strip() else None
+    except yaml.YAMLError:
+        raise SpecError([f"--set {assignment!r}: the value is not valid YAML"]) from None
+    return key, value
+
+
+def _checked_key(key: str, where: str) -> str:
+    if not key or any(not part for part in key.split(".")):
+        raise SpecError([f"{where}: {key!r} is not a dotted key such as method.branch"])
+    return key
+
+
+def apply_sets(data: dict, sets: Iterable[tuple[str, Any]], source: str) -> dict:
+    """A copy of ``data`` with each dotted key set; list items are addressed by index."""
+    out = copy.deepcopy(data)
+    for key, value in sets:
+        node: Any = out
+        parts = key.split(".")
+        for depth, part in enumerate(parts):
+            last = depth == len(parts) - 1
+            if isinstance(node, list):
+                if not part.lstrip("-").isdigit() or not -len(node) <= int(part) < len(node):
+                    raise SpecError(
+                        [
+                            f"{source}: --set {key}: {'.'.join(parts[:depth]) or 'top'} has "
+                            f"{len(node)} items; {part!r} is not an index of it"
+                        ]
+                    )
+                if last:
+                    node[int(part)] = value
+                else:
+                    node = node[int(part)]
+            elif isinstance(node, dict):
+                if last:
+                    node[part] = value
+                else:
+                    if not isinstance(node.get(part), (dict, list)):
+                        node[part] = {}
+                    node = node[part]
+            else:
+                raise SpecError([f"{source}: --set {key}: {'.'.join(parts[:depth])} is not a mapping"])
+    return out
+
+
+# -- validation ------------------------------------------------------------------------------------
+def validate_spec(data: dict, source: str) -> ExperimentSpec:
+    """Validate a spec mapping, then the checks that need the registries; all problems found
+    are reported together, one line each."""
+    try:
+        spec = ExperimentSpec.model_validate(data)
+    except ValidationError as exc:
+        raise SpecError([f"{source}: {line}" for line in format_errors(exc, ExperimentSpec)]) from None
+    except RecursionError:
+        raise SpecError([f"{source}: the spec refers to itself (a YAML alias cycle)"]) from None
+    problems = semantic_problems(spec)
+    if problems:
+        raise SpecError([f"{source}: {p}" for p in problems])
+    return spec
+
+
+def semantic_problems(spec: ExperimentSpec) -> list[str]:
+    """What pydantic cannot see: the method/plant pairing and the claims' metric names."""
+    entry = METHODS.get(spec.method.kind)
+    problems = []
+    if spec.plant.kind not in entry.plants:
+        problems.append(
+            f"method.kind: method {entry.name!r} does not work on plant {spec.plant.kind!r}; "
+            f"it supports: {', '.join(entry.plants)}"
+        )
+    elif entry.check is not None and (why := entry.check(spec.plant)):
+        problems.append(f"plant: {why}")
+    for metric in spec.expect:
+        if metric not in entry.metrics:
+            problems.append(
+                f"expect.{metric}: {entry.name} reports no metric {metric!r}{did_you_mean(metric, entry.metrics)}"
+            )
+    return problems
+
+
+def load(path: Path, sets: Iterable[str] = (), seed: int | None = None) -> list[tuple[str, ExperimentSpec]]:
+    """Load a spec file or a suite file into (source, spec) pairs, with the command line's
+    ``--set`` and ``--seed`` applied to every experiment. Raises SpecError listing every
+    problem found in every entry."""
+    overrides = [parse_set(s) for s in sets]
+    if seed is not None:
+        overrides.append(("seed", seed))
+    data = read_yaml(path)
+    if "experiments" not in data:
+        return [(str(path), _one(data, path.stem, overrides, str(path)))]
+    return _suite(data, path, overrides)
+
+
+def _one(data: dict, default_name: str, overrides: list[tuple[str, Any]], source: str) -> ExperimentSpec:
+    data = apply_sets(data, overrides, source)
+    data.setdefault("name", default_name)
+    return validate_spec(data, source)
+
+
+def _suite(data: dict, path: Path, overrides: list[tuple[str, Any]]) -> list[tuple[str, ExperimentSpec]]:
+    source = str(path)
+    unknown = [k for k in data if k not in Suite.model_fields]
+    problems = [f"{source}: unknown key {k!r}{did_you_mean(str(k), Suite.model_fields)}" for k in unknown]
+    entries = data.get("experiments")
+    if not isinstance(entries, list) or not entries:
+        problems.append(f"{source}: experiments: expected a non-empty list of experiments")
+        raise SpecError(problems)
+    out: list[tuple[str, ExperimentSpec]] = []
+    for i, entry in enumerate(entries):
+        where = f"{source}: experiments[{i}]"
+        try:
+            if not isinstance(entry, dict):
+                raise SpecError([f"{where}: expected a mapping (an experiment, or config: PATH), got a {_kind(entry)}"])
+            if "config" in entry:
+                out.append(_suite_ref(entry, path, overrides, where))
+            else:
+                out.append((where, _one(entry, f"{path.stem}-{i}", overrides, where)))
+        except SpecError as exc:
+            problems.extend(exc.problems)
+    names = [spec.name for _, spec in out]
+    for name in sorted({n for n in names if names.count(n) > 1}):
+        problems.append(f"{source}: experiment name {name!r} is used more than once; give entries distinct names")
+    if problems:
+        raise SpecError(problems)
+    return out
+
+
+def _suite_ref(entry: dict, suite_path: Path, overrides: list, where: str) -> tuple[str, ExperimentSpec]:
+    try:
+        ref = SuiteRef.model_validate(entry)
+    except ValidationError as exc:
+        raise SpecError([f"{where}: {line}" for line in format_errors(exc, SuiteRef)]) from None
+    path = (suite_path.parent / ref.config).resolve()
+    try:
+        shown = path.relative_to(Path.cwd())
+    except ValueError:
+        shown = path
+    data = read_yaml(Path(shown))
+    if "experiments" in data:
+        raise SpecError([f"{where}: {shown} is a suite; an entry must name a single experiment"])
+    entry_sets = [(_checked_key(k, where), v) for k, v in ref.set.items()]
+    if ref.name is not None:
+        entry_sets.append(("name", ref.name))
+    data = apply_sets(data, entry_sets, str(shown))
+    return str(shown), _one(data, path.stem, overrides, str(shown))
+
+
+# -- error sentences -------------------------------------------------------------------------------
+def format_errors(exc: ValidationError, root: type[BaseModel]) -> list[str]:
+    """pydantic's errors as ``dotted.location: sentence`` lines, with did-you-mean."""
+    lines = []
+    for err in exc.errors(include_url=False):
+        loc = tuple(err["loc"])
+        display, node = _walk(root, loc)
+        where = ".".join(display) or "top level"
+        lines.append(f"{where}: {_sentence(err, node, root, loc)}")
+    return list(dict.fromkeys(lines))
+
+
+def _sentence(err: dict, node: Any, root: type[BaseModel], loc: tuple) -> str:
+    kind, ctx, value = err["type"], err.get("ctx", {}), err.get("input")
+    if kind == "extra_forbidden":
+        parent = _walk(root, loc[:-1])[1]
+        fields = list(parent.model_fields) if _is_model(parent) else []
+        return f"unknown key {loc[-1]!r}{did_you_mean(str(loc[-1]), fields)}"
+    if kind in ("union_tag_invalid", "union_tag_not_found"):
+        tags = _tags(node)
+        if kind == "union_tag_not_found":
+            return f"missing 'kind'; one of: {', '.join(tags)}"
+        return f"unknown kind {ctx.get('tag')!r}{did_you_mean(str(ctx.get('tag')), tags)}"
+    if kind == "missing":
+        return "required, but missing"
+    if kind in ("greater_than", "greater_than_equal", "less_than", "less_than_equal"):
+        op, bound = {
+            "greater_than": (">", "gt"),
+            "greater_than_equal": (">=", "ge"),
+            "less_than": ("<", "lt"),
+            "less_than_equal": ("<=", "le"),
+        }[kind]
+        limit = ctx[bound]
+        return (
+            f"must be {op} {limit:g}, got {value!r}"
+            if isinstance(limit, float)
+            else f"must be {op} {limit}, got {value!r}"
+        )
+    if kind == "literal_error":
+        options = [str(a) for a in get_args(_strip(node))] if node is not None else []
+        return f"must be one of {ctx.get('expected')}, got {value!r}{did_you_mean(str(value), options, list_all=False)}"
+    if kind == "string_pattern_mismatch":
+        return f"{value!r} is not allowed: use letters, digits, '.', '_' and '-' only, starting with a letter or digit"
+    message = err["msg"]
+    if message.startswith("Value error, "):
+        return message[len("Value error, ") :]
+    message = message[0].lower() + message[1:]
+    if kind.endswith(("_type", "_parsing")) and not isinstance(value, (dict, list)):
+        message += f", got {value!r}"
+    return message
+
+
+def _strip(tp: Any) -> Any:
+    """Unwrap Annotated[...] and Optional[...] down to the interesting type."""
+    while True:
+        origin = get_origin(tp)
+        if origin is Annotated:
+            tp = get_args(tp)[0]
+        elif origin in (Union, types.UnionType):
+            args = [a for a in get_args(tp) if a is not type(None)]
+            if len(args) == 1:
+                tp = args[0]
+            else:
+                return tp
+        else:
+            return tp
+
+
+def _is_model(tp: Any) -> bool:
+    return isinstance(tp, type) and issubclass(tp, BaseModel)
+
+
+def _tags(tp: Any) -> list[str]:
+    """The ``kind`` values of a discriminated union of config models."""
+    tp = _strip(tp)
+    members = get_args(tp) if get_origin(tp) in (Union, types.UnionType) else (tp,)
+    return [
+        get_args(m.model_fields["kind"].annotation)[0] for m in members if _is_model(m) and "kind" in m.model_fields
+    ]
+
+
+def _walk(root: type[BaseModel], loc: tuple) -> tuple[list[str], Any]:
+    """Follow a pydantic error location through the models: the location as the user wrote it
+    (discriminator tags and union branch names dropped) and the type found there."""
+    display: list[str] = []
+    node: Any = root
+    for part in loc:
+        node = _strip(node)
+        origin = get_origin(node)
+        if origin in (Union, types.UnionType):
+            members = [m for m in get_args(node) if _is_model(m)]
+            tagged = {t: m for m in members for t in _tags(m)}
+            names = {m.__name__: m for m in members}
+            if part in tagged or part in names:  # the branch pydantic tried: not part of the path
+                node = tagged.get(part) or names[part]
+                continue
+            node = None
+        if isinstance(part, int):
+            if display:
+                display[-1] += f"[{part}]"
+            else:
+                display.append(f"[{part}]")
+            node = get_args(node)[0] if get_origin(node) is list and get_args(node) else None
+            continue
+        display.append(str(part) if re.fullmatch(r"[\w.-]+", str(part)) else repr(part))
+        if _is_model(node) and part in node.model_fields:
+            node = node.model_fields[part].annotation
+        elif get_origin(node) is dict and get_args(node):
+            node = get_args(node)[1]
+        else:
+            node = None
+    return display, node

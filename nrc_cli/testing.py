@@ -1,0 +1,163 @@
+"""Public conformance checks for every registered plant and method.
+
+``tests/test_conformance.py`` runs each check over each registry entry (ids such as
+``arm3-jacobian`` or ``dls-ik-arm3-determinism``), so a new plant or method is tested the day
+it is registered. Each check raises AssertionError with a sentence saying what is wrong; they
+are usable from a user's own test suite too.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from nrc_cli import artifacts, runner
+from nrc_cli.methods import METHODS
+from nrc_cli.plants import PLANTS
+from nrc_cli.registry import MethodEntry, PlantEntry
+from nrc_cli.spec import ExperimentSpec, parse_yaml, validate_spec
+
+
+def default_plant(entry: PlantEntry):
+    """The plant a kind builds with every default (the runtime Workcell)."""
+    return entry.config(kind=entry.name).build()
+
+
+def angle_gap(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Largest joint-wise difference between postures, modulo 2*pi."""
+    return np.max(np.abs(np.angle(np.exp(1j * (a - b)))), axis=-1)
+
+
+# -- plants ----------------------------------------------------------------------------------------
+def check_jacobian(entry: PlantEntry, n: int = 200, h: float = 1e-6, seed: int = 0) -> None:
+    """The analytic Jacobian equals central differences of fk."""
+    arm = default_plant(entry).arm
+    q = arm.sample_joints(n, np.random.default_rng(seed))
+    J = arm.jacobian(q)
+    fd = np.empty_like(J)
+    for j in range(arm.dof):
+        dq = np.zeros(arm.dof)
+        dq[j] = h
+        fd[:, :, j] = (arm.fk(q + dq) - arm.fk(q - dq)) / (2 * h)
+    worst = np.max(np.abs(J - fd))
+    assert worst < 1e-7, f"{entry.name}: analytic Jacobian differs from central differences by {worst:.3g}"
+
+
+def check_ik_roundtrip(entry: PlantEntry, n: int = 2000, seed: int = 1) -> None:
+    """fk of every valid IK solution is the target, to 1e-9 m; invalid ones are never returned as
+    a reachable posture."""
+    arm = default_plant(entry).arm
+    if not arm.has_closed_form_ik:
+        return
+    x = arm.sample_workspace(n, np.random.default_rng(seed))
+    sols, valid = arm.ik(x)
+    assert sols.shape == (n, arm.n_solutions, arm.dof) and valid.shape == (n, arm.n_solutions)
+    reached = arm.fk(sols[valid])
+    target = np.repeat(x[:, None, :], arm.n_solutions, axis=1)[valid]
+    worst = np.max(np.linalg.norm(reached - target, axis=1))
+    assert worst < 1e-9, f"{entry.name}: fk(ik(x)) misses x by {worst:.3g} m"
+    assert valid.any(axis=1).all(), f"{entry.name}: a reachable target got no valid IK solution"
+
+
+def check_posture_in_own_ik(entry: PlantEntry, n: int = 2000, seed: int = 2) -> None:
+    """Every posture is among the IK solutions of its own hand position."""
+    arm = default_plant(entry).arm
+    if not arm.has_closed_form_ik:
+        return
+    q = arm.sample_joints(n, np.random.default_rng(seed))
+    sols, valid = arm.ik(arm.fk(q))
+    gap = np.where(valid, angle_gap(sols, q[:, None, :]), np.inf).min(axis=1)
+    assert np.all(gap < 1e-6), (
+        f"{entry.name}: {np.sum(gap >= 1e-6)} of {n} postures are not among their own IK solutions"
+    )
+
+
+def check_batch_shapes(entry: PlantEntry) -> None:
+    """fk and jacobian accept one posture or a batch and answer in the same shape."""
+    arm = default_plant(entry).arm
+    q = arm.sample_joints(3, np.random.default_rng(3))
+    assert arm.fk(q).shape == (3, arm.dim) and arm.fk(q[0]).shape == (arm.dim,)
+    assert arm.jacobian(q).shape == (3, arm.dim, arm.dof) and arm.jacobian(q[0]).shape == (arm.dim, arm.dof)
+    assert np.allclose(arm.fk(q)[1], arm.fk(q[1]))
+
+
+PLANT_CHECKS: dict[str, Callable[[PlantEntry], None]] = {
+    "jacobian": check_jacobian,
+    "ik-roundtrip": check_ik_roundtrip,
+    "posture-in-own-ik": check_posture_in_own_ik,
+    "batch-shapes": check_batch_shapes,
+}
+
+
+# -- methods ---------------------------------------------------------------------------------------
+def smoke_spec(method: MethodEntry, plant: str, seed: int = 7, n_targets: int = 200) -> ExperimentSpec:
+    """The smallest spec that runs ``method`` on the default ``plant``."""
+    data = {
+        "name": f"{method.name}-{plant}",
+        "seed": seed,
+        "plant": {"kind": plant},
+        "method": {"kind": method.name},
+        "evaluate": {"n_targets": n_targets},
+    }
+    return validate_spec(data, "<conformance>")
+
+
+def check_spec_roundtrip(method: MethodEntry, plant: str) -> None:
+    """A resolved spec written as YAML and read back is the same spec."""
+    spec = runner.resolve(smoke_spec(method, plant), quick=True)
+    again = validate_spec(parse_yaml(artifacts.spec_yaml(spec), "<roundtrip>"), "<roundtrip>")
+    assert again == spec, f"{method.name}: spec changed on a YAML round trip:\n{spec}\n{again}"
+
+
+def check_determinism(method: MethodEntry, plant: str) -> None:
+    """The same spec and seed give identical metrics (compared as the JSON that is saved)."""
+    spec = smoke_spec(method, plant)
+    a, b = runner.run(spec, quick=True), runner.run(spec, quick=True)
+    assert a.status == "ok", f"{method.name}: the smoke run did not finish: {a.error}"
+    assert artifacts.to_json(a.metrics) == artifacts.to_json(b.metrics), f"{method.name}: metrics differ between runs"
+
+
+def check_metrics(method: MethodEntry, plant: str) -> None:
+    """A smoke run reports exactly the metrics the registry declares, all finite."""
+    result = runner.run(smoke_spec(method, plant), quick=True)
+    assert result.status == "ok", f"{method.name}: the smoke run did not finish: {result.error}"
+    assert set(result.metrics) == set(method.metrics), (
+        f"{method.name}: reported {sorted(result.metrics)} but declares {sorted(method.metrics)}"
+    )
+    bad = [k for k, v in result.metrics.items() if not math.isfinite(v)]
+    assert not bad, f"{method.name}: non-finite metrics {bad}"
+
+
+def check_quick_budget(method: MethodEntry, plant: str) -> None:
+    """--quick resolves to the method's quick budget, never above its default; a learning
+    method's quick budget is a real reduction."""
+    spec = runner.resolve(smoke_spec(method, plant), quick=True)
+    assert spec.budget.trials == min(method.quick_trials, method.default_trials)
+    assert method.quick_trials <= method.default_trials
+    if method.learns:
+        assert 0 < method.quick_trials < method.default_trials, f"{method.name}: quick budget is not smaller"
+
+
+METHOD_CHECKS: dict[str, Callable[[MethodEntry, str], None]] = {
+    "spec-roundtrip": check_spec_roundtrip,
+    "determinism": check_determinism,
+    "metrics": check_metrics,
+    "quick-budget": check_quick_budget,
+}
+
+
+def plant_cases() -> list[tuple[str, Callable[[], None]]]:
+    """(id, thunk) for every plant check on every registered plant."""
+    return [(f"{p.name}-{c}", (lambda p=p, f=f: f(p))) for p in PLANTS for c, f in PLANT_CHECKS.items()]
+
+
+def method_cases() -> list[tuple[str, Callable[[], None]]]:
+    """(id, thunk) for every method check on every (method, accepted plant) pair."""
+    return [
+        (f"{m.name}-{plant}-{c}", (lambda m=m, plant=plant, f=f: f(m, plant)))
+        for m in METHODS
+        for plant in m.plants
+        for c, f in METHOD_CHECKS.items()
+    ]

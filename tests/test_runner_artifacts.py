@@ -1,0 +1,80 @@
+"""The runner's divergence handling and the run folder's atomicity."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from nrc_cli import artifacts, plots, runner
+from nrc_cli.cli import app
+from nrc_cli.methods.analytic_ik import AnalyticIK
+from nrc_cli.spec import validate_spec
+
+from .conftest import ROOT
+
+SPEC = {
+    "name": "t",
+    "seed": 11,
+    "plant": {"kind": "arm3"},
+    "method": {"kind": "analytic-ik"},
+    "evaluate": {"n_targets": 50},
+    "expect": {"success_rate": {"ge": 1.0}},
+}
+
+
+def spec():
+    return validate_spec(dict(SPEC), "<test>")
+
+
+def test_resolve_fills_seed_and_budget():
+    s = runner.resolve(validate_spec({**SPEC, "seed": None}, "<t>"))
+    assert isinstance(s.seed, int) and s.budget.trials == 0
+
+
+def test_non_finite_metrics_are_reported_as_diverged(monkeypatch):
+    original = AnalyticIK.evaluate
+
+    def broken(self, plant, rng, n):
+        metrics = original(self, plant, rng, n)
+        metrics["pos_err_mean_mm"] = float("nan")
+        return metrics
+
+    monkeypatch.setattr(AnalyticIK, "evaluate", broken)
+    result = runner.run(spec())
+    assert result.status == "diverged" and "pos_err_mean_mm" in result.error
+    assert not result.passed
+    assert result.summary()["metrics"]["pos_err_mean_mm"] is None  # JSON has no NaN
+    cli = CliRunner().invoke(app, ["run", str(ROOT / "configs" / "analytic-ik-planar.yaml"), "--no-save"])
+    assert cli.exit_code == 1 and "diverged" in cli.stderr
+
+
+def test_interrupted_write_leaves_no_folder(tmp_path, monkeypatch):
+    def boom(result):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(plots, "figures", boom)
+    with pytest.raises(KeyboardInterrupt):
+        artifacts.write_run(runner.run(spec()), tmp_path, "nrc run x")
+    assert list((tmp_path / "t").iterdir()) == []
+
+
+def test_a_name_clash_never_overwrites(tmp_path):
+    result = runner.run(spec())
+    first = artifacts.write_run(result, tmp_path, "nrc run x", figures=False)
+    second = artifacts.write_run(result, tmp_path, "nrc run x", figures=False)
+    assert first != second and first.exists() and second.exists()
+    assert artifacts.read_run(second).run_dir == str(second)
+
+
+def test_history_round_trips(tmp_path):
+    s = validate_spec({**SPEC, "method": {"kind": "dls-ik"}, "expect": {}}, "<t>")
+    result = runner.run(s)
+    folder = artifacts.write_run(result, tmp_path, "nrc run x")
+    back = artifacts.read_run(folder)
+    assert list(back.history) == ["iteration", "converged_fraction", "residual_median_mm"]
+    for k, v in result.history.items():
+        assert np.array_equal(back.history[k], v)
+    assert (folder / "learning_curve.png").exists()
+    with pytest.raises(FileNotFoundError):
+        artifacts.read_run(tmp_path)

@@ -1,0 +1,46 @@
+"""Cameras and the stereo pair: projection, triangulation, noise, field of view."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from nrc_cli.plants.configs import StereoConfig
+from nrc_cli.sensors import PinholeCamera, StereoPair
+
+
+def pair(noise: float = 0.0) -> StereoPair:
+    return StereoConfig(kind="stereo", noise_px=noise).build(3)
+
+
+def test_a_point_on_the_axis_projects_to_the_principal_point():
+    cam = PinholeCamera(position=(2, 0, 1), look_at=(0, 0, 1))
+    assert np.allclose(cam.project(np.array([0.5, 0.0, 1.0])), cam.principal_point)
+    right = cam.project(np.array([0.0, 0.1, 1.0]))  # facing -x with z up, +y is to the right
+    up = cam.project(np.array([0.0, 0.0, 1.1]))  # and image v grows downwards
+    assert right[0] > cam.principal_point[0] and up[1] < cam.principal_point[1]
+
+
+def test_triangulation_inverts_projection_exactly():
+    s = pair()
+    X = np.random.default_rng(0).uniform([-0.5, -0.5, 0.0], [1.0, 0.5, 1.5], size=(1000, 3))
+    assert np.abs(s.triangulate(s.project(X)) - X).max() < 1e-9
+    assert s.triangulate(s.project(X[0])).shape == (3,)
+
+
+def test_pixel_noise_gives_millimetre_scale_error_and_is_seeded():
+    s = pair(noise=1.0)
+    X = np.random.default_rng(1).uniform([0.3, -0.4, 0.2], [0.8, 0.4, 0.8], size=(2000, 3))
+    a = s.observe(X, np.random.default_rng(2))
+    b = s.observe(X, np.random.default_rng(2))
+    assert np.array_equal(a, b)
+    err = np.linalg.norm(s.triangulate(a) - X, axis=1)
+    assert 1e-4 < err.mean() < 1e-2
+
+
+def test_points_out_of_view_are_not_seen():
+    s = pair()
+    X = np.array([[0.3, 0.0, 0.5], [10.0, 0.0, 0.5], [0.0, 6.0, 0.5]])  # seen; behind; off to the side
+    assert s.in_view(X).tolist() == [True, False, False]
+    obs = s.observe(X, np.random.default_rng(0))
+    assert np.isfinite(obs[0]).all() and np.isnan(obs[1:]).all()
+    assert np.isnan(s.triangulate(obs)[1:]).all()
