@@ -60,6 +60,15 @@ def write_run(result: RunResult, out: Path, command: str, *, figures: bool = Tru
         raise
 
 
+def update_result(result: RunResult) -> None:
+    """Rewrite a saved run's ``result.json`` (its claims resolved against the rest of its
+    suite) atomically: a reader sees the old file or the new one, never half of either."""
+    folder = Path(result.run_dir)
+    tmp = folder / f".result.json.{uuid.uuid4().hex[:8]}"
+    tmp.write_text(to_json(result.summary()))
+    os.replace(tmp, folder / "result.json")
+
+
 def _rename_free(result: RunResult, tmp: Path, parent: Path, stem: str) -> Path:
     """Rename the finished temporary folder to the first free name; ``result.json`` (which
     records the folder's own path) is written just before, so it is always right."""

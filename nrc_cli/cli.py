@@ -24,7 +24,8 @@ from nrc_cli import __version__, artifacts, report, runner
 from nrc_cli.errors import NrcError, SpecError, UsageError, did_you_mean
 from nrc_cli.methods import METHODS
 from nrc_cli.plants import PLANTS
-from nrc_cli.spec import ExperimentSpec, Suite, load
+from nrc_cli.results import check_claims
+from nrc_cli.spec import ExperimentSpec, Suite, load, reference_problems
 
 app = typer.Typer(
     name="nrc",
@@ -115,6 +116,8 @@ def run(
     try:
         specs = _load_all(paths, set_ or [], seed)
         specs = _select(specs, only or [])
+        if problems := reference_problems(specs):
+            raise SpecError(problems)
         results = []
         command = shlex.join(["nrc", "run", *map(str, paths), *_flags(only, set_, seed, quick, out, no_save, fmt)])
         for _source, spec in specs:
@@ -128,6 +131,7 @@ def run(
                 folder = artifacts.write_run(result, out, command)
                 _say(f"{spec.name}: saved {folder}")
             results.append(result)
+        _resolve_references(results)
     except NrcError as exc:
         raise _fail(exc, debug) from None
     except OSError as exc:
@@ -158,15 +162,34 @@ def _flags(only, set_, seed, quick, out, no_save, fmt) -> list[str]:
 
 
 def _select(specs: list[tuple[str, ExperimentSpec]], only: list[str]) -> list[tuple[str, ExperimentSpec]]:
+    """The experiments named by --only, and the ones their claims refer to."""
     if not only:
         return specs
-    names = [s.name for _, s in specs]
-    missing = [o for o in only if o not in names]
+    by_name = {s.name: s for _, s in specs}
+    missing = [o for o in only if o not in by_name]
     if missing:
         raise UsageError(
-            "\n".join(f"--only {m!r}: no experiment of that name{did_you_mean(m, names)}" for m in missing)
+            "\n".join(f"--only {m!r}: no experiment of that name{did_you_mean(m, by_name)}" for m in missing)
         )
-    return [(src, s) for src, s in specs if s.name in only]
+    wanted, todo = set(only), list(only)
+    while todo:
+        for _, ref in by_name[todo.pop()].refs():
+            if ref.of in by_name and ref.of not in wanted:
+                wanted.add(ref.of)
+                todo.append(ref.of)
+                _say(f"also running {ref.of} (a claim refers to it)")
+    return [(src, s) for src, s in specs if s.name in wanted]
+
+
+def _resolve_references(results: list) -> None:
+    """Check claims that compare with other runs, now that every run has been measured, and
+    bring the saved result.json files up to date."""
+    others = {r.spec.name: r.metrics for r in results}
+    for r in results:
+        if r.spec.refs():
+            r.claims = check_claims(r.spec, r.metrics, others)
+            if r.run_dir:
+                artifacts.update_result(r)
 
 
 def _run_with_progress(spec: ExperimentSpec, quick: bool):

@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from nrc_cli.spec import ExperimentSpec
+from nrc_cli.spec import ExperimentSpec, Ref
 
 _COMPARE = {"lt": operator.lt, "le": operator.le, "gt": operator.gt, "ge": operator.ge}
 
@@ -29,13 +29,15 @@ def jsonable(v: Any) -> Any:
 
 @dataclass(frozen=True)
 class Claim:
-    """One bound of ``expect`` with the value measured for it."""
+    """One bound of ``expect`` with the value measured for it. ``against`` names the
+    measurement a referenced bound came from (None for a plain number)."""
 
     metric: str
     op: str
-    value: float
+    value: float | None
     measured: float | None
     passed: bool
+    against: str | None = None
 
     def as_dict(self) -> dict[str, Any]:
         return {
@@ -44,21 +46,42 @@ class Claim:
             "value": self.value,
             "measured": self.measured,
             "passed": self.passed,
+            "against": self.against,
         }
 
     def __str__(self) -> str:
         symbol = {"lt": "<", "le": "<=", "gt": ">", "ge": ">="}[self.op]
-        return f"{self.metric} {symbol} {self.value:g}"
+        value = "?" if self.value is None else f"{self.value:.4g}"
+        return f"{self.metric} {symbol} {value}" + (f" ({self.against})" if self.against else "")
 
 
-def check_claims(spec: ExperimentSpec, metrics: dict[str, float]) -> list[Claim]:
-    """Every bound of every claim; a missing or non-finite measurement fails its claim."""
+def check_claims(
+    spec: ExperimentSpec, metrics: dict[str, float], others: dict[str, dict[str, float]] | None = None
+) -> list[Claim]:
+    """Every bound of every claim. A referenced bound is looked up in this run's metrics or in
+    ``others`` (name -> metrics of the suite's other runs); a missing or non-finite value fails
+    its claim."""
+    others = others or {}
     claims = []
     for metric, bound in spec.expect.items():
         measured = metrics.get(metric)
-        for op, value in bound.items():
-            ok = measured is not None and math.isfinite(measured) and _COMPARE[op](measured, value)
-            claims.append(Claim(metric, op, value, measured, bool(ok)))
+        for op, raw in bound.items():
+            against = None
+            if isinstance(raw, Ref):
+                source = metrics if raw.of in (None, spec.name) else others.get(raw.of, {})
+                ref_value = source.get(raw.metric or metric)
+                value = None if ref_value is None else raw.times * ref_value
+                against = raw.describe(metric)
+            else:
+                value = float(raw)
+            ok = (
+                measured is not None
+                and value is not None
+                and math.isfinite(measured)
+                and math.isfinite(value)
+                and _COMPARE[op](measured, value)
+            )
+            claims.append(Claim(metric, op, value, measured, bool(ok), against))
     return claims
 
 

@@ -40,13 +40,14 @@ def run(spec: ExperimentSpec, *, quick: bool = False, progress: Progress | None 
     spec = resolve(spec, quick=quick)
     entry = METHODS.get(spec.method.kind)
     rng = streams(spec.seed)
-    plant = spec.plant.build()
+    plant = spec.plant.build(spec.perturb)
     method = entry.factory(spec.method)
     start = time.perf_counter()
     status, error, metrics = "ok", None, {}
     try:
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             method.fit(plant, rng.train, spec.budget.trials, progress)
+            plant.apply_due(everything=True)  # the world as it ends up, for whatever did not learn
             metrics = {k: float(v) for k, v in method.evaluate(plant, rng.evaluate, spec.evaluate.n_targets).items()}
         bad = sorted(k for k, v in metrics.items() if not math.isfinite(v))
         if bad:

@@ -21,7 +21,9 @@ from pydantic import BaseModel, Field, ValidationError, model_validator
 
 from nrc_cli.errors import SpecError, did_you_mean
 from nrc_cli.methods import METHODS
+from nrc_cli.methods.base import PERTURB_METRICS
 from nrc_cli.plants import PLANTS
+from nrc_cli.plants.configs import PerturbConfig
 from nrc_cli.registry import Config
 
 PlantConfig = Annotated[Union[tuple(e.config for e in PLANTS)], Field(discriminator="kind")]  # noqa: UP007
@@ -44,13 +46,31 @@ class Evaluate(Config):
     n_targets: int = Field(1000, ge=1, le=10_000_000, description="Number of held-out targets.")
 
 
-class Bound(Config):
-    """A claim about one metric: any of lt, le, gt, ge (all given must hold)."""
+class Ref(Config):
+    """A claim's bound taken from a measurement: another metric of this run, or a metric of
+    another run of the same suite, times a factor."""
 
-    lt: float | None = Field(None, description="The metric must be below this.")
-    le: float | None = Field(None, description="The metric must be at most this.")
-    gt: float | None = Field(None, description="The metric must be above this.")
-    ge: float | None = Field(None, description="The metric must be at least this.")
+    of: str | None = Field(None, description="Name of the other experiment; default this one.")
+    metric: str | None = Field(None, description="Its metric; default the claim's own metric.")
+    times: float = Field(1.0, description="Factor applied to the referenced value.")
+
+    def describe(self, own_metric: str) -> str:
+        name = f"{self.of}." if self.of else ""
+        factor = "" if self.times == 1.0 else f"{self.times:g} x "
+        return f"{factor}{name}{self.metric or own_metric}"
+
+
+BoundValue = float | Ref
+
+
+class Bound(Config):
+    """A claim about one metric: any of lt, le, gt, ge (all given must hold). Each bound is a
+    number or a reference {of: run, metric: m, times: k} to another measured value."""
+
+    lt: BoundValue | None = Field(None, description="The metric must be below this.")
+    le: BoundValue | None = Field(None, description="The metric must be at most this.")
+    gt: BoundValue | None = Field(None, description="The metric must be above this.")
+    ge: BoundValue | None = Field(None, description="The metric must be at least this.")
 
     @model_validator(mode="after")
     def _one_op(self) -> Bound:
@@ -58,11 +78,11 @@ class Bound(Config):
             raise ValueError("a claim needs at least one of lt, le, gt, ge")
         for op in OPS:
             v = getattr(self, op)
-            if v is not None and not math.isfinite(v):
+            if isinstance(v, float) and not math.isfinite(v):
                 raise ValueError(f"{op} must be a finite number, got {v}")
         return self
 
-    def items(self) -> list[tuple[str, float]]:
+    def items(self) -> list[tuple[str, float | Ref]]:
         return [(op, getattr(self, op)) for op in OPS if getattr(self, op) is not None]
 
 
@@ -86,9 +106,18 @@ class ExperimentSpec(Config):
     )
     budget: Budget = Field(default_factory=Budget, description="Learning budget.")
     evaluate: Evaluate = Field(default_factory=Evaluate, description="Held-out evaluation.")
+    perturb: list[PerturbConfig] = Field(
+        default_factory=list,
+        description="Wear and tear: changes to the real plant after a number of plant calls "
+        "(link-length, joint-offset, camera). A method that does not learn meets them all before it is evaluated.",
+    )
     expect: dict[str, Bound] = Field(
         default_factory=dict, description="Claims: metric -> {lt|le|gt|ge: value}; the exit code says if they held."
     )
+
+    def refs(self) -> list[tuple[str, Ref]]:
+        """(claim metric, reference) for every bound given as a reference."""
+        return [(m, v) for m, b in self.expect.items() for _, v in b.items() if isinstance(v, Ref)]
 
 
 class SuiteRef(Config):
@@ -241,8 +270,16 @@ def validate_spec(data: dict, source: str) -> ExperimentSpec:
     return spec
 
 
+def reported_metrics(spec: ExperimentSpec) -> tuple[str, ...]:
+    """The metrics a run of ``spec`` reports: its method's, plus the recovery metrics of a
+    learning method meeting wear and tear."""
+    entry = METHODS.get(spec.method.kind)
+    return entry.metrics + (PERTURB_METRICS if spec.perturb and entry.learns else ())
+
+
 def semantic_problems(spec: ExperimentSpec) -> list[str]:
-    """What pydantic cannot see: the method/plant pairing and the claims' metric names."""
+    """What pydantic cannot see: the method/plant pairing, the perturbations' fit to the plant,
+    and the claims' metric names."""
     entry = METHODS.get(spec.method.kind)
     problems = []
     if spec.plant.kind not in entry.plants:
@@ -252,11 +289,38 @@ def semantic_problems(spec: ExperimentSpec) -> list[str]:
         )
     elif entry.check is not None and (why := entry.check(spec.plant)):
         problems.append(f"plant: {why}")
-    for metric in spec.expect:
-        if metric not in entry.metrics:
+    for i, event in enumerate(spec.perturb):
+        if why := event.problem(spec.plant):
+            problems.append(f"perturb[{i}]: {why}")
+    metrics = reported_metrics(spec)
+    own = [*spec.expect, *(r.metric for _, r in spec.refs() if r.of in (None, spec.name) and r.metric)]
+    for metric in dict.fromkeys(own):
+        if metric not in metrics:
             problems.append(
-                f"expect.{metric}: {entry.name} reports no metric {metric!r}{did_you_mean(metric, entry.metrics)}"
+                f"expect.{metric}: {entry.name} reports no metric {metric!r}{did_you_mean(metric, metrics)}"
             )
+    return problems
+
+
+def reference_problems(specs: list[tuple[str, ExperimentSpec]]) -> list[str]:
+    """Claims that refer to other experiments must name ones being run, and metrics they report."""
+    by_name = {s.name: s for _, s in specs}
+    problems = []
+    for source, spec in specs:
+        for metric, ref in spec.refs():
+            if ref.of is None or ref.of == spec.name:
+                continue
+            other = by_name.get(ref.of)
+            if other is None:
+                problems.append(
+                    f"{source}: expect.{metric}: refers to experiment {ref.of!r}, which is not being run"
+                    f"{did_you_mean(ref.of, by_name)}"
+                )
+            elif (m := ref.metric or metric) not in reported_metrics(other):
+                problems.append(
+                    f"{source}: expect.{metric}: experiment {ref.of!r} reports no metric {m!r}"
+                    f"{did_you_mean(m, reported_metrics(other))}"
+                )
     return problems
 
 

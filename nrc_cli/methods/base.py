@@ -47,6 +47,15 @@ POSITIONING_METRICS = (
 )
 
 
+#: What a learning method adds when the spec perturbs the plant (see ``perturb`` in the spec).
+PERTURB_METRICS = (
+    "err_before_perturb_mm",
+    "err_after_perturb_mm",
+    "recover_plant_calls",
+    "recovered",
+)
+
+
 def positioning_metrics(
     plant: Workcell, targets: np.ndarray, reached: np.ndarray, tolerance_mm: float
 ) -> dict[str, float]:

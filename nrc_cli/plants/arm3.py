@@ -67,6 +67,19 @@ class Arm3:
     def copy(self) -> Arm3:
         return Arm3(self.l1, self.l2, self.l3, self.lower.copy(), self.upper.copy())
 
+    def with_link_scaled(self, link: int, scale: float) -> Arm3:
+        """A copy with l_link (1: shoulder height, 2: upper arm, 3: forearm) scaled."""
+        lengths = [self.l1, self.l2, self.l3]
+        lengths[link - 1] *= scale
+        return Arm3(*lengths, self.lower.copy(), self.upper.copy())
+
+    def elbow_up(self, q: np.ndarray) -> np.ndarray:
+        """Whether each posture has its elbow above the shoulder-hand line: theta_3 <= 0 when the
+        hand is in front of the base's plane (rho > 0), theta_3 >= 0 when reaching over behind."""
+        q = np.asarray(q, dtype=float)
+        rho = self.l2 * np.cos(q[..., 1]) + self.l3 * np.cos(q[..., 1] + q[..., 2])
+        return np.where(rho >= 0, q[..., 2] <= 0.0, q[..., 2] >= 0.0)
+
     # -- forward kinematics ----------------------------------------------------------------------
     def fk(self, q: np.ndarray) -> np.ndarray:
         """Hand position(s): q (N, 3) or (3,) -> x (N, 3) or (3,)."""

@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import Annotated, Literal
 
 import numpy as np
@@ -11,7 +12,7 @@ from pydantic import Field, PositiveFloat, model_validator
 
 from nrc_cli.plants.arm3 import Arm3
 from nrc_cli.plants.planar_arm import PlanarArm
-from nrc_cli.plants.workcell import CartesianBox, JointBox, Workcell
+from nrc_cli.plants.workcell import CartesianBox, JointBox, Ring, Workcell
 from nrc_cli.registry import Config
 from nrc_cli.sensors.camera import DirectSensor, PinholeCamera, StereoPair
 
@@ -103,12 +104,35 @@ class BoxConfig(Config):
         return CartesianBox(lo, hi)
 
 
+class RingConfig(Config):
+    """Targets drawn uniformly over a ring sector around a planar arm's base (Psaltis et al.'s
+    operating region: radius 0.3-0.9 m over a quarter circle by default)."""
+
+    kind: Literal["ring"]
+    r: tuple[float, float] = Field((0.3, 0.9), description="Inner and outer radius, m.")
+    angle: tuple[float, float] = Field((0.0, math.pi / 2), description="First and last direction, rad.")
+
+    @model_validator(mode="after")
+    def _ordered(self) -> RingConfig:
+        if not 0 <= self.r[0] < self.r[1]:
+            raise ValueError(f"ring radii must satisfy 0 <= inner < outer, got {list(self.r)}")
+        if not self.angle[0] < self.angle[1]:
+            raise ValueError(f"ring angles must be increasing, got {list(self.angle)}")
+        return self
+
+    def build(self, arm: PlanarArm | Arm3) -> Ring:
+        return Ring(self.r, self.angle)
+
+
 WorkspaceConfig = Annotated[JointBoxConfig | BoxConfig, Field(discriminator="kind")]
+PlanarWorkspaceConfig = Annotated[JointBoxConfig | BoxConfig | RingConfig, Field(discriminator="kind")]
 JOINT_BOX = JointBoxConfig(kind="joint-box")
 
 
 def _check_workspace(ws: JointBoxConfig | BoxConfig, dof: int, dim: int, lower, upper) -> None:
     """Shared validation: vector lengths match the arm, boxes are non-empty."""
+    if isinstance(ws, RingConfig):
+        return
     if isinstance(ws, JointBoxConfig):
         (a, b), names, width, unit = (ws.lower, ws.upper), ("lower", "upper"), dof, "joint"
     else:
@@ -147,7 +171,7 @@ class PlanarArmConfig(Config):
     lower: list[float] | None = Field(None, description="Lower joint limits, rad; default -pi each.")
     upper: list[float] | None = Field(None, description="Upper joint limits, rad; default +pi each.")
     sensor: DirectSensorConfig = Field(DirectSensorConfig(kind="direct"), description="How the target is observed.")
-    workspace: WorkspaceConfig = Field(JOINT_BOX, description="Where targets come from.")
+    workspace: PlanarWorkspaceConfig = Field(JOINT_BOX, description="Where targets come from.")
 
     @model_validator(mode="after")
     def _consistent(self) -> PlanarArmConfig:
@@ -155,9 +179,9 @@ class PlanarArmConfig(Config):
         _check_workspace(self.workspace, len(self.lengths), 2, lo, hi)
         return self
 
-    def build(self) -> Workcell:
+    def build(self, perturb: Sequence[PerturbConfig] = ()) -> Workcell:
         arm = PlanarArm(self.lengths, self.lower, self.upper)
-        return Workcell(arm, self.sensor.build(2), self.workspace.build(arm))
+        return Workcell(arm, self.sensor.build(2), self.workspace.build(arm), pending=list(perturb))
 
 
 class Arm3Config(Config):
@@ -180,6 +204,62 @@ class Arm3Config(Config):
         _check_workspace(self.workspace, 3, 3, lo, hi)
         return self
 
-    def build(self) -> Workcell:
+    def build(self, perturb: Sequence[PerturbConfig] = ()) -> Workcell:
         arm = Arm3(self.l1, self.l2, self.l3, self.lower, self.upper)
-        return Workcell(arm, self.sensor.build(3), self.workspace.build(arm))
+        return Workcell(arm, self.sensor.build(3), self.workspace.build(arm), pending=list(perturb))
+
+
+# -- wear and tear ---------------------------------------------------------------------------------
+class LinkLengthChange(Config):
+    """A link becomes longer or shorter (a bent or replaced link, a changed tool)."""
+
+    kind: Literal["link-length"]
+    at: int = Field(0, ge=0, description="After this many plant calls (trials).")
+    link: int = Field(2, ge=1, description="Which link, 1-based (arm3: 1 shoulder height, 2 upper arm, 3 forearm).")
+    scale: PositiveFloat = Field(1.05, description="New length / old length.")
+
+    def apply(self, cell: Workcell) -> None:
+        cell.arm = cell.arm.with_link_scaled(self.link, self.scale)
+
+    def problem(self, plant: Config) -> str | None:
+        n = len(plant.lengths) if isinstance(plant, PlanarArmConfig) else 3
+        return None if self.link <= n else f"link must be 1..{n} for this arm, got {self.link}"
+
+
+class JointOffset(Config):
+    """A joint's encoder slips: the joint sits at the commanded angle plus an offset."""
+
+    kind: Literal["joint-offset"]
+    at: int = Field(0, ge=0, description="After this many plant calls (trials).")
+    joint: int = Field(1, ge=1, description="Which joint, 1-based.")
+    offset: float = Field(0.05, description="Offset added to the joint's real angle, rad.")
+
+    def apply(self, cell: Workcell) -> None:
+        cell.offset = cell.offset.copy()
+        cell.offset[self.joint - 1] += self.offset
+
+    def problem(self, plant: Config) -> str | None:
+        n = len(plant.lengths) if isinstance(plant, PlanarArmConfig) else 3
+        return None if self.joint <= n else f"joint must be 1..{n} for this arm, got {self.joint}"
+
+
+class CameraMove(Config):
+    """A camera of the stereo pair is knocked: moved and turned."""
+
+    kind: Literal["camera"]
+    at: int = Field(0, ge=0, description="After this many plant calls (trials).")
+    camera: Literal["left", "right", "both"] = Field("left", description="Which camera moves.")
+    translate: Vec3 = Field((0.0, 0.0, 0.0), description="Shift of the optical centre, m (world axes).")
+    rotate_deg: Vec3 = Field(
+        (0.0, 0.0, 0.0), description="Roll about the optical axis, pitch, yaw (about the image axes), degrees."
+    )
+
+    def apply(self, cell: Workcell) -> None:
+        cell.sensor = cell.sensor.moved(self.camera, self.translate, self.rotate_deg)
+
+    def problem(self, plant: Config) -> str | None:
+        ok = getattr(getattr(plant, "sensor", None), "kind", None) == "stereo"
+        return None if ok else "a camera perturbation needs the plant's sensor to be the stereo pair"
+
+
+PerturbConfig = Annotated[LinkLengthChange | JointOffset | CameraMove, Field(discriminator="kind")]

@@ -71,6 +71,16 @@ class PlanarArm:
     def copy(self) -> PlanarArm:
         return PlanarArm(self.lengths.copy(), self.lower.copy(), self.upper.copy())
 
+    def with_link_scaled(self, link: int, scale: float) -> PlanarArm:
+        """A copy with link ``link`` (1-based, l_1 at the base) ``scale`` times as long."""
+        lengths = self.lengths.copy()
+        lengths[link - 1] *= scale
+        return PlanarArm(lengths, self.lower.copy(), self.upper.copy())
+
+    def elbow_up(self, q: np.ndarray) -> np.ndarray:
+        """Whether each posture is on the elbow-up branch (q_2 <= 0, solution 0 of ``ik``)."""
+        return np.asarray(q)[..., 1] <= 0.0
+
     # -- forward kinematics ----------------------------------------------------------------------
     def fk(self, q: np.ndarray) -> np.ndarray:
         """Hand position(s): q (N, dof) or (dof,) -> x (N, 2) or (2,)."""

@@ -7,7 +7,7 @@ is a plant call (the arm physically moving and the sensor looking), however it i
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
@@ -56,11 +56,47 @@ class CartesianBox:
 
 
 @dataclass
+class Ring:
+    """Targets drawn uniformly over the area of a ring sector of a planar arm's plane."""
+
+    r: tuple[float, float]
+    angle: tuple[float, float]
+
+    def sample(self, n: int, rng: np.random.Generator, arm: PlanarArm | Arm3) -> np.ndarray:
+        r = np.sqrt(rng.uniform(self.r[0] ** 2, self.r[1] ** 2, size=n))
+        phi = rng.uniform(*self.angle, size=n)
+        return np.stack([r * np.cos(phi), r * np.sin(phi)], axis=1)
+
+
+class Perturbation(Protocol):
+    """Wear and tear: something that changes the real plant after ``at`` plant calls."""
+
+    at: int
+
+    def apply(self, cell: Workcell) -> None: ...
+
+
+@dataclass
 class Workcell:
+    """The arm as it really is, its sensor, the target region, and the wear still to come.
+
+    ``move`` is the robot moving (counted in ``moves``); ``hand`` is the experimenter measuring
+    where a posture puts the hand (not counted: it is how nrc scores a method, not something a
+    method may use to learn). ``offset`` is a joint-angle offset the real arm has acquired.
+    """
+
     arm: PlanarArm | Arm3
     sensor: Sensor
     workspace: Workspace
     moves: int = 0
+    offset: np.ndarray | None = None
+    pending: list[Perturbation] = field(default_factory=list)
+    happened: list[tuple[int, Perturbation]] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        self.pending = sorted(self.pending, key=lambda e: e.at)
+        if self.offset is None:
+            self.offset = np.zeros(self.arm.dof)
 
     @property
     def kind(self) -> str:
@@ -70,8 +106,31 @@ class Workcell:
         """n target positions from the workspace, (n, dim) in m."""
         return self.workspace.sample(n, rng, self.arm)
 
+    def hand(self, q: np.ndarray) -> np.ndarray:
+        """Where posture(s) q put the real hand. Not counted as a plant call."""
+        return self.arm.fk(np.asarray(q, dtype=float) + self.offset)
+
     def move(self, q: np.ndarray) -> np.ndarray:
         """Send the arm to posture(s) q and return where the hand really is. Counted."""
         q = np.asarray(q, dtype=float)
         self.moves += 1 if q.ndim == 1 else q.shape[0]
-        return self.arm.fk(q)
+        return self.hand(q)
+
+    def look(self, x: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """Where the sensor says points x are, in world coordinates (NaN if unseen)."""
+        return self.sensor.locate(self.sensor.observe(x, rng))
+
+    # -- wear and tear -----------------------------------------------------------------------
+    def due(self) -> bool:
+        """Whether a perturbation's time has come (its ``at`` has been reached)."""
+        return bool(self.pending) and self.pending[0].at <= self.moves
+
+    def apply_due(self, everything: bool = False) -> list[Perturbation]:
+        """Apply the perturbations whose time has come (all of them with ``everything``)."""
+        done = []
+        while self.pending and (everything or self.pending[0].at <= self.moves):
+            event = self.pending.pop(0)
+            event.apply(self)
+            self.happened.append((self.moves, event))
+            done.append(event)
+        return done

@@ -11,9 +11,11 @@ The stereo pair concatenates two such maps into the 4-D retinal vector of Ritter
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Sequence
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from nrc_cli.arrays import as_batch, unbatch
 
@@ -51,6 +53,16 @@ class PinholeCamera:
         self.focal_px = float(focal_px)
         self.width_px, self.height_px = int(width_px), int(height_px)
         self.noise_px = float(noise_px)
+
+    def moved(self, translate: Sequence[float], rotate_deg: Sequence[float]) -> PinholeCamera:
+        """A copy moved by ``translate`` (m, world frame) and turned by (roll, pitch, yaw) in
+        degrees about its own optical, horizontal and vertical image axes."""
+        cam = copy.copy(self)
+        cam.position = self.position + np.asarray(translate, dtype=float)
+        roll, pitch, yaw = np.radians(rotate_deg)
+        turn = Rotation.from_euler("zxy", [roll, pitch, yaw]).as_matrix()
+        cam.R = turn.T @ self.R  # rows of R are the camera axes; turn them in camera coordinates
+        return cam
 
     @property
     def principal_point(self) -> tuple[float, float]:
@@ -103,6 +115,15 @@ class StereoPair:
     @property
     def noise_px(self) -> float:
         return max(c.noise_px for c in self.cameras)
+
+    def moved(self, which: str, translate: Sequence[float], rotate_deg: Sequence[float]) -> StereoPair:
+        """A copy with the left, right or both cameras moved (see :meth:`PinholeCamera.moved`)."""
+        left, right = self.cameras
+        if which in ("left", "both"):
+            left = left.moved(translate, rotate_deg)
+        if which in ("right", "both"):
+            right = right.moved(translate, rotate_deg)
+        return StereoPair(left, right)
 
     def project(self, X: np.ndarray) -> np.ndarray:
         """Noise-free retinal coordinates: (N, 3) -> (N, 4)."""
