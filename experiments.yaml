@@ -11,3 +11,84 @@ experiments:
   - config: configs/analytic-ik-planar.yaml
   - config: configs/dls-ik-arm3.yaml
   - config: configs/dls-ik-planar3.yaml
+
+  # Feed-forward controllers (section 8.1.1, Approach 1; Psaltis, Sideris & Yamamura 1988)
+  # -- specialised learning: the budget, the optimiser and the depth
+  - config: configs/ffn-specialised-planar.yaml
+  - config: configs/ffn-specialised-planar.yaml
+    name: ffn-specialised-planar-2m
+    set:
+      budget.trials: 2000000
+      expect: {pos_err_mean_mm: {le: 0.5}}
+  - config: configs/ffn-specialised-planar.yaml
+    name: ffn-specialised-planar-sgd
+    set:
+      method.optimizer: sgd
+      method.lr: 0.05
+      method.lr_final: 5.0e-4
+      expect: {pos_err_mean_mm: {gt: 1.0}}
+  - config: configs/ffn-specialised-planar.yaml
+    name: ffn-specialised-planar-1-layer
+    set:
+      method.hidden: [128]
+      expect: {pos_err_mean_mm: {gt: 1.0}}
+  # -- the measured Jacobian (eq. 8.6) at 4x the plant calls reaches the analytic one's accuracy
+  - config: configs/ffn-specialised-planar.yaml
+    name: ffn-specialised-planar-fd
+    set:
+      method.jacobian: finite-difference
+      budget.trials: 2000000
+      expect:
+        pos_err_mean_mm: {le: {of: ffn-specialised-planar}}
+  # -- general learning: the choice of theta
+  - config: configs/ffn-general-planar.yaml
+  - config: configs/ffn-general-planar.yaml
+    name: ffn-general-planar-real-ranges
+    set:
+      plant.lower: [-3.141592653589793, -3.141592653589793]
+      plant.upper: [3.141592653589793, 0.0]
+      method.sample_lower: null
+      method.sample_upper: null
+      expect:
+        pos_err_mean_mm: {ge: {of: ffn-specialised-planar, times: 10}}
+  - config: configs/ffn-general-planar.yaml
+    name: ffn-general-planar-both-branches
+    set:
+      method.branch: free
+      method.sample_lower: [-1.3, -2.55]
+      method.sample_upper: [2.85, 2.55]
+      expect:
+        pos_err_mean_mm:
+          ge: {metric: averaged_branches_err_mean_mm, times: 0.8}
+          le: {metric: averaged_branches_err_mean_mm, times: 1.2}
+        elbow_bend_ratio: {lt: 0.2}
+  # -- indirect learning: healthy from an ordinary start, collapsed from a near-constant one
+  - config: configs/ffn-indirect-planar.yaml
+    set:
+      expect: {collapse_spread_ratio: {gt: 0.5}}
+  - config: configs/ffn-indirect-planar.yaml
+    name: ffn-indirect-planar-collapsed
+    set:
+      method.init_gain: 0.01
+      expect: {collapse_spread_ratio: {lt: 0.1}}
+  # -- hybrid: general first, then specialised
+  - config: configs/ffn-hybrid-planar.yaml
+    set:
+      expect:
+        pos_err_mean_mm: {lt: {of: ffn-specialised-planar}}
+  # -- wear and tear: a 5% longer forearm
+  - config: configs/ffn-specialised-planar-wear.yaml
+  - name: analytic-ik-planar-wear
+    description: The analytic controller keeps its factory model when the forearm grows 5%.
+    seed: 1
+    plant:
+      kind: planar-arm
+      workspace: {kind: ring, r: [0.3, 0.9], angle: [0.0, 1.5707963267948966]}
+    method: {kind: analytic-ik}
+    perturb:
+      - {kind: link-length, at: 150000, link: 2, scale: 1.05}
+    evaluate: {n_targets: 5000}
+    expect:
+      pos_err_mean_mm: {gt: {of: ffn-specialised-planar-wear, metric: err_before_perturb_mm, times: 2}}
+  # -- the same controllers on arm3, seen through the stereo pair
+  - config: configs/ffn-specialised-arm3-stereo.yaml

@@ -179,3 +179,53 @@ def test_every_suite_entry_runs_quick(tmp_path):
     runs = json.loads(r.stdout)
     assert len(runs) == len(load(SUITE)) and all(x["status"] == "ok" for x in runs)
     assert all(Path(x["run_dir"]).is_dir() for x in runs)
+
+
+REF_SUITE = """
+experiments:
+  - name: base
+    seed: 1
+    plant: {kind: planar-arm}
+    evaluate: {n_targets: 50}
+  - name: noisy
+    seed: 1
+    plant: {kind: planar-arm, sensor: {kind: direct, noise_m: 0.001}}
+    evaluate: {n_targets: 50}
+    expect:
+      pos_err_mean_mm: {gt: {of: base, times: 1000}, le: {metric: pos_err_max_mm}}
+"""
+
+
+def test_claims_can_refer_to_other_runs_and_to_own_metrics(write, tmp_path):
+    suite = write(REF_SUITE, name="refs.yaml")
+    r = nrc("run", suite, "--format", "json", "--out", tmp_path)
+    assert r.exit_code == 0, r.stdout + r.stderr
+    base, noisy = json.loads(r.stdout)
+    le, gt = noisy["claims"]  # in the order lt, le, gt, ge
+    assert gt["against"] == "1000 x base.pos_err_mean_mm" and gt["value"] == 1000 * base["metrics"]["pos_err_mean_mm"]
+    assert le["against"] == "pos_err_max_mm" and le["passed"]
+    saved = json.loads((Path(noisy["run_dir"]) / "result.json").read_text())
+    assert saved["claims"] == noisy["claims"]  # the saved result was brought up to date
+
+
+def test_only_brings_in_the_runs_a_claim_refers_to(write):
+    r = nrc("run", write(REF_SUITE, name="refs.yaml"), "--only", "noisy", "--no-save", "--format", "json")
+    assert r.exit_code == 0 and "also running base" in r.stderr
+    assert [x["name"] for x in json.loads(r.stdout)] == ["base", "noisy"]
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ("of: base,", "refers to experiment 'bsae', which is not being run (did you mean 'base'?)"),
+        ("metric: pos_err_max_mm}", "reports no metric 'pos_err_maxx_mm'"),
+    ],
+)
+def test_bad_references_are_spec_errors(write, change, message):
+    text = (
+        REF_SUITE.replace("of: base,", "of: bsae,")
+        if change.startswith("of")
+        else REF_SUITE.replace("metric: pos_err_max_mm}", "metric: pos_err_maxx_mm}")
+    )
+    r = nrc("validate" if change.startswith("metric") else "run", write(text, name="refs.yaml"))
+    assert r.exit_code == 2 and message in r.stderr

@@ -73,3 +73,14 @@ def test_adam_first_step_is_lr_sized():
     p = [np.zeros(3)]
     Adam(p).step([np.array([1e-3, -5.0, 2.0])], 0.1)
     assert np.allclose(np.abs(p[0]), 0.1, rtol=1e-3)
+
+
+def test_copy_is_independent_and_views_stay_bound():
+    rng = np.random.default_rng(3)
+    net = MLP([2, 4, 1], rng)
+    twin = net.copy()
+    x = rng.normal(size=(5, 2))
+    assert np.array_equal(net(x), twin(x))
+    twin.flat += 0.1  # moving the flat vector moves the layers that view it
+    assert not np.allclose(net(x), twin(x))
+    assert np.shares_memory(twin.W[0], twin.flat) and not np.shares_memory(twin.flat, net.flat)

@@ -6,16 +6,26 @@ from __future__ import annotations
 from nrc_cli.methods.analytic_ik import AnalyticIK, AnalyticIKConfig
 from nrc_cli.methods.base import POSITIONING_METRICS, Method
 from nrc_cli.methods.dls_ik import DLSIK, DLSIKConfig
+from nrc_cli.methods.ffn_base import FFN_METRICS
+from nrc_cli.methods.ffn_general import FFNGeneral, FFNGeneralConfig
+from nrc_cli.methods.ffn_hybrid import FFNHybrid, FFNHybridConfig
+from nrc_cli.methods.ffn_indirect import FFNIndirect, FFNIndirectConfig
+from nrc_cli.methods.ffn_specialised import FFNSpecialised, FFNSpecialisedConfig
 from nrc_cli.registry import MethodEntry, Registry
 
 
-def _needs_closed_form(plant_config) -> str | None:
-    if plant_config.kind == "planar-arm" and len(plant_config.lengths) != 2:
-        return (
-            f"analytic-ik needs closed-form inverse kinematics, which a {len(plant_config.lengths)}-link "
-            "planar arm does not have (it is redundant for a 2-D target); use dls-ik, or 2 links"
-        )
-    return None
+def _needs_closed_form(method: str):
+    """A plant check: the method (or its measurements) needs closed-form IK of the arm."""
+
+    def check(plant_config) -> str | None:
+        if plant_config.kind == "planar-arm" and len(plant_config.lengths) != 2:
+            return (
+                f"{method} needs closed-form inverse kinematics, which a {len(plant_config.lengths)}-link "
+                "planar arm does not have (it is redundant for a 2-D target); use dls-ik, or 2 links"
+            )
+        return None
+
+    return check
 
 
 METHODS: Registry[MethodEntry] = Registry(
@@ -29,7 +39,7 @@ METHODS: Registry[MethodEntry] = Registry(
             summary="the perfect controller R: locate the target, closed-form IK on the factory model, move",
             reference="ch. 8.1, eq. 8.2; Craig 1989",
             metrics=(*POSITIONING_METRICS, "target_est_err_mean_mm"),
-            check=_needs_closed_form,
+            check=_needs_closed_form("analytic-ik"),
         ),
         MethodEntry(
             name="dls-ik",
@@ -39,6 +49,54 @@ METHODS: Registry[MethodEntry] = Registry(
             summary="damped-least-squares (Levenberg-Marquardt) iterative IK with random restarts",
             reference="ch. 8 introduction (inverse kinematics), eq. 8.5; Wampler 1986, Nakamura & Hanafusa 1986",
             metrics=(*POSITIONING_METRICS, "iterations_mean", "iterations_max"),
+        ),
+        MethodEntry(
+            name="ffn-specialised",
+            config=FFNSpecialisedConfig,
+            factory=FFNSpecialised,
+            plants=("planar-arm", "arm3"),
+            summary="specialised learning: back-propagate x - x' through the plant Jacobian (analytic or measured)",
+            reference="ch. 8.1.1 Approach 1, fig. 8.3, eqs. 8.5-8.6; Psaltis, Sideris & Yamamura 1988",
+            metrics=FFN_METRICS,
+            default_trials=500_000,
+            quick_trials=4_000,
+            check=_needs_closed_form("ffn-specialised"),
+        ),
+        MethodEntry(
+            name="ffn-general",
+            config=FFNGeneralConfig,
+            factory=FFNGeneral,
+            plants=("planar-arm", "arm3"),
+            summary="general learning: supervised on (x, theta) from postures theta the user chooses to sample",
+            reference="ch. 8.1.1 Approach 1; Psaltis, Sideris & Yamamura 1988; Jordan & Rumelhart 1992",
+            metrics=(*FFN_METRICS, "averaged_branches_err_mean_mm"),
+            default_trials=500_000,
+            quick_trials=4_000,
+            check=_needs_closed_form("ffn-general"),
+        ),
+        MethodEntry(
+            name="ffn-indirect",
+            config=FFNIndirectConfig,
+            factory=FFNIndirect,
+            plants=("planar-arm", "arm3"),
+            summary="indirect learning: train N(x') towards theta = N(x); can collapse onto a point or a curve",
+            reference="ch. 8.1.1 Approach 1, fig. 8.2; Psaltis, Sideris & Yamamura 1988",
+            metrics=FFN_METRICS,
+            default_trials=200_000,
+            quick_trials=4_000,
+            check=_needs_closed_form("ffn-indirect"),
+        ),
+        MethodEntry(
+            name="ffn-hybrid",
+            config=FFNHybridConfig,
+            factory=FFNHybrid,
+            plants=("planar-arm", "arm3"),
+            summary="general learning first, then specialised, with a fresh optimiser warming up at the switch",
+            reference="ch. 8.1.1 Approach 1; Psaltis, Sideris & Yamamura 1988",
+            metrics=FFN_METRICS,
+            default_trials=500_000,
+            quick_trials=4_000,
+            check=_needs_closed_form("ffn-hybrid"),
         ),
     ],
 )

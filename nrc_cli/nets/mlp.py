@@ -10,6 +10,7 @@ as one more, unmodifiable layer). It also returns dL/dx, the gradient with respe
 
 from __future__ import annotations
 
+import copy
 import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -57,22 +58,43 @@ class MLP:
             raise ValueError(f"sizes must list at least an input and an output width, got {list(sizes)}")
         self.sizes = list(sizes)
         self.hidden, self.output = hidden, output
-        self.W: list[np.ndarray] = []
-        self.b: list[np.ndarray] = []
-        for k, (n_in, n_out) in enumerate(itertools.pairwise(sizes)):
-            gain = init_gain if k == len(sizes) - 2 else 1.0
-            self.W.append(rng.normal(0.0, gain / np.sqrt(n_in), size=(n_in, n_out)))
-            self.b.append(np.zeros(n_out))
+        # All weights live in one flat vector (W_k and b_k are views of it), and so do their
+        # gradients: an optimiser step is then a handful of whole-vector operations.
+        self._shapes = [s for n_in, n_out in itertools.pairwise(sizes) for s in ((n_in, n_out), (n_out,))]
+        self.flat = np.zeros(sum(int(np.prod(s)) for s in self._shapes))
+        self.grad = np.zeros_like(self.flat)
+        self._bind()
+        for k, W in enumerate(self.W):
+            gain = init_gain if k == len(self.W) - 1 else 1.0
+            W[...] = rng.normal(0.0, gain / np.sqrt(W.shape[0]), size=W.shape)
         self.in_mid, self.in_half = _mid_half(in_range, sizes[0])
         self.out_mid, self.out_half = _mid_half(out_range, sizes[-1])
         if output == "sigmoid":  # sigmoid units span 0..1: shift so 0.5 is the box's middle
             self.out_mid = self.out_mid - self.out_half
             self.out_half = 2.0 * self.out_half
 
+    def _bind(self) -> None:
+        """Make W_k, b_k (and their gradients) views into the flat vectors."""
+        views, gviews, start = [], [], 0
+        for shape in self._shapes:
+            size = int(np.prod(shape))
+            views.append(self.flat[start : start + size].reshape(shape))
+            gviews.append(self.grad[start : start + size].reshape(shape))
+            start += size
+        self.W, self.b = views[0::2], views[1::2]
+        self._gW, self._gb = gviews[0::2], gviews[1::2]
+
+    def copy(self) -> MLP:
+        """An independent network with the same weights and scaling."""
+        other = copy.copy(self)
+        other.flat, other.grad = self.flat.copy(), np.zeros_like(self.grad)
+        other._bind()
+        return other
+
     @property
     def params(self) -> list[np.ndarray]:
-        """All weights and biases, in the order ``backward`` returns their gradients."""
-        return [p for pair in zip(self.W, self.b, strict=True) for p in pair]
+        """The weights and biases as one flat vector (in a list, for the optimisers)."""
+        return [self.flat]
 
     def forward(self, x: np.ndarray) -> tuple[np.ndarray, Trace]:
         """Network output y (N, n_out) in plant units for inputs x (N, n_in), with its trace."""
@@ -91,25 +113,24 @@ class MLP:
     def backward(self, trace: Trace, dL_dy: np.ndarray) -> tuple[list[np.ndarray], np.ndarray]:
         """Back-propagate an output-side error dL/dy (N, n_out), summed over the batch.
 
-        Returns the gradients of L with respect to ``params`` and dL/dx (N, n_in). The deltas
-        are eq. 4.14's: delta_k = F'(s_k) * (W_{k+1} delta_{k+1}).
+        Returns the gradient of L with respect to ``params`` (one flat vector, overwritten by
+        the next call) and dL/dx (N, n_in). The deltas are eq. 4.14's:
+        delta_k = F'(s_k) * (W_{k+1} delta_{k+1}).
         """
         acts = trace.activations
         last = len(self.W) - 1
         delta = np.asarray(dL_dy, dtype=float) * self.out_half * ACTIVATIONS[self.output][1](acts[-1])
-        grads: list[np.ndarray] = []
         for k in range(last, -1, -1):
-            grads.append(delta.sum(axis=0))  # db_k
-            grads.append(acts[k].T @ delta)  # dW_k
+            np.sum(delta, axis=0, out=self._gb[k])
+            np.matmul(acts[k].T, delta, out=self._gW[k])
             delta = delta @ self.W[k].T
             if k > 0:
                 delta = delta * ACTIVATIONS[self.hidden][1](acts[k])
-        grads.reverse()  # -> W_0, b_0, W_1, b_1, ...
-        return grads, delta / self.in_half
+        return [self.grad], delta / self.in_half
 
     def weight_norm(self) -> float:
-        """Largest absolute weight: a cheap divergence watch."""
-        return max(float(np.max(np.abs(W))) for W in self.W)
+        """Largest absolute weight or bias: a cheap divergence watch."""
+        return float(np.max(np.abs(self.flat)))
 
 
 def _mid_half(box: tuple[np.ndarray, np.ndarray] | None, n: int) -> tuple[np.ndarray, np.ndarray]:

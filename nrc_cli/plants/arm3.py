@@ -31,6 +31,8 @@ class Arm3:
     dof = 3
     dim = 3
     #: Which closed-form solutions (indices into ik's second axis) make up each elbow branch.
+    #: Index of the elbow joint (theta_3), whose sign picks the elbow branch.
+    ELBOW = 2
     BRANCHES: ClassVar[dict[str, tuple[int, ...]]] = {"elbow-up": (0, 2), "elbow-down": (1, 3)}
 
     def __init__(

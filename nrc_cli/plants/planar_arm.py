@@ -25,6 +25,8 @@ class PlanarArm:
 
     kind = "planar-arm"
     #: Which closed-form solutions (indices into ik's second axis) make up each elbow branch.
+    #: Index of the elbow joint (q_2), whose sign picks the elbow branch.
+    ELBOW = 1
     BRANCHES: ClassVar[dict[str, tuple[int, ...]]] = {"elbow-up": (0,), "elbow-down": (1,)}
 
     def __init__(

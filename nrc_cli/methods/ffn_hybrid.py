@@ -1,0 +1,70 @@
+"""``ffn-hybrid``: general learning first, then specialised (Psaltis, Sideris & Yamamura 1988).
+
+Psaltis et al. suggest combining the two: general learning cheaply puts the network near the
+inverse over the region, and specialised learning then refines it where it matters, on the
+positioning error itself. The switch is where it can go wrong: specialised gradients are of
+another kind and scale, and an optimiser carrying general learning's momentum and step sizes
+can throw away what general learning found. So at the switch the optimiser starts afresh, at a
+lower rate (``switch_lr``), ramped up from zero over ``warmup`` plant calls again.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from pydantic import Field, PositiveFloat
+
+from nrc_cli.methods.base import Progress
+from nrc_cli.methods.ffn_base import FFNMethod
+from nrc_cli.methods.ffn_general import Sampling, general_step, sample_box
+from nrc_cli.methods.ffn_specialised import FFNSpecialisedConfig, specialised_step
+from nrc_cli.nets import make_optimizer
+from nrc_cli.plants.workcell import Workcell
+
+
+class FFNHybridConfig(FFNSpecialisedConfig, Sampling):
+    """General learning for a share of the budget, then specialised learning."""
+
+    kind: Literal["ffn-hybrid"]
+    general_share: float = Field(0.2, gt=0, lt=1, description="Share of the plant calls spent on general learning.")
+    switch_lr: PositiveFloat = Field(1e-3, description="Learning rate specialised learning starts from.")
+
+
+class FFNHybrid(FFNMethod):
+    def calls_per_sample(self, plant: Workcell) -> int:
+        return 1 + (plant.arm.dof if self.config.jacobian == "finite-difference" else 0)
+
+    def fit(
+        self, plant: Workcell, rng: np.random.Generator, trials: int, progress: Progress | None = None
+    ) -> FFNHybrid:
+        cfg = self.config
+        self.setup(plant, rng, trials)
+        self.sample_box_ = sample_box(self, plant)
+        switch = int(cfg.general_share * trials)
+        # 1. general learning on postures of the user's choosing
+        self.train(
+            plant,
+            rng,
+            switch,
+            progress,
+            learn=lambda p, r, n, lr: general_step(self, p, r, n, lr),
+            schedule=lambda calls: self.lr_at(calls, 0, switch),
+            per_sample=1,
+        )
+        # 2. specialised learning, with a fresh optimiser warming up from zero
+        self.optimizer_ = make_optimizer(cfg.optimizer, self.net_.params, cfg.momentum)
+        self.switch_ = plant.moves
+
+        self.train(
+            plant,
+            rng,
+            trials,
+            progress,
+            learn=self.learn,
+            schedule=lambda calls: self.lr_at(calls, self.switch_, trials, cfg.switch_lr),
+        )
+        return self
+
+    def learn(self, plant: Workcell, rng: np.random.Generator, n: int, lr: float) -> None:
+        specialised_step(self, plant, rng, n, lr)

@@ -1,0 +1,86 @@
+"""``ffn-specialised``: specialised learning (Psaltis, Sideris & Yamamura 1988; section 8.1.1,
+figure 8.3).
+
+The goal is to minimise the error at the plant's output, eps = x - x'. Targets x from the
+operating region go into the network N, which gives theta; the arm moves there and the
+cameras see the hand at x'. The error is back-propagated through the plant, treated as one more
+and unmodifiable layer: with the Jacobian J_ij = dP_i/dtheta_j (eq. 8.5) the deltas at N's
+output are delta_j = sum_i delta_i J_ij with delta_i = x_i - x'_i, and from there eq. 4.14
+carries them back through N.
+
+The Jacobian is the factory model's analytic one, or measured from the plant itself by moving
+each joint a little (eq. 8.6): J[:, j] = (P(theta + h e_j) - P(theta)) / h, which costs ``dof``
+extra plant calls per sample. (The book prints the step as h*theta_j*e_j over h, a relative
+step divided by an absolute one; nrc uses the absolute step h, in rad.) The measured Jacobian
+keeps up with a changed arm; the model's does not, but the error it multiplies is real.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from pydantic import Field, PositiveFloat
+
+from nrc_cli.methods.ffn_base import FFNConfig, FFNMethod
+from nrc_cli.plants.workcell import Workcell
+
+
+class FFNSpecialisedConfig(FFNConfig):
+    """Specialised learning: back-propagate the positioning error through the plant."""
+
+    kind: Literal["ffn-specialised"]
+    jacobian: Literal["analytic", "finite-difference"] = Field(
+        "analytic", description="The plant Jacobian: the factory model's, or measured by moving the arm (eq. 8.6)."
+    )
+    h: PositiveFloat = Field(1e-4, description="Finite-difference step, rad.")
+
+
+class FFNSpecialised(FFNMethod):
+    def calls_per_sample(self, plant: Workcell) -> int:
+        return 1 + (plant.arm.dof if self.config.jacobian == "finite-difference" else 0)
+
+    def learn(self, plant: Workcell, rng: np.random.Generator, n: int, lr: float) -> None:
+        specialised_step(self, plant, rng, n, lr)
+
+
+def specialised_step(
+    method: FFNMethod,
+    plant: Workcell,
+    rng: np.random.Generator,
+    n: int,
+    lr: float,
+    jacobian: str | None = None,
+    h: float | None = None,
+) -> None:
+    """One update of specialised learning from n targets (figure 8.3)."""
+    jacobian = jacobian or method.config.jacobian
+    x = plant.targets(n, rng)
+    x_obs = plant.look(x, rng)  # where the cameras see the target
+    seen = np.isfinite(x_obs).all(axis=1)
+    x_obs = x_obs[seen]
+    theta, trace = method.net_.forward(x_obs)  # theta = N(x)
+    x_hand = plant.look(plant.move(theta), rng)  # the arm moves; the cameras see the hand: x'
+    eps = x_obs - x_hand  # eps = x - x'
+    if jacobian == "analytic":
+        J = method.model_.jacobian(theta)  # eq. 8.5 on the factory model
+    else:
+        J = measured_jacobian(plant, rng, theta, x_hand, h or method.config.h)
+    ok = np.isfinite(eps).all(axis=1) & np.isfinite(J).all(axis=(1, 2))
+    dL_dtheta = np.zeros_like(theta)
+    dL_dtheta[ok] = -np.einsum("nij,ni->nj", J[ok], eps[ok])  # L = |eps|^2 / 2: the plant as a layer
+    method.step(trace, dL_dtheta, lr)
+
+
+def measured_jacobian(
+    plant: Workcell, rng: np.random.Generator, theta: np.ndarray, x_hand: np.ndarray, h: float
+) -> np.ndarray:
+    """eq. 8.6: move each joint by h from theta and look where the hand goes; dof plant calls
+    per posture. Returns (N, dim, dof)."""
+    n, dof = theta.shape
+    J = np.empty((n, x_hand.shape[1], dof))
+    for j in range(dof):
+        nudged = theta.copy()
+        nudged[:, j] += h
+        J[:, :, j] = (plant.look(plant.move(nudged), rng) - x_hand) / h
+    return J
