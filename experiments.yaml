@@ -20,6 +20,16 @@ experiments:
     set:
       budget.trials: 2000000
       expect: {pos_err_mean_mm: {le: 0.5}}
+  # -- the same with the damped-inverse error through the plant (nrc's variant of the rule)
+  - config: configs/ffn-specialised-planar.yaml
+    name: ffn-specialised-planar-dls
+    set: {method.through: damped-inverse}
+  - config: configs/ffn-specialised-planar.yaml
+    name: ffn-specialised-planar-dls-2m
+    set:
+      method.through: damped-inverse
+      budget.trials: 2000000
+      expect: {pos_err_mean_mm: {le: 0.5}}
   - config: configs/ffn-specialised-planar.yaml
     name: ffn-specialised-planar-sgd
     set:
@@ -71,11 +81,20 @@ experiments:
     set:
       method.init_gain: 0.01
       expect: {collapse_spread_ratio: {lt: 0.1}}
-  # -- hybrid: general first, then specialised
+  # -- hybrid: general first, then specialised, at the default budget and at 100,000 calls
   - config: configs/ffn-hybrid-planar.yaml
     set:
       expect:
         pos_err_mean_mm: {lt: {of: ffn-specialised-planar}}
+  - config: configs/ffn-specialised-planar.yaml
+    name: ffn-specialised-planar-100k
+    set: {budget.trials: 100000, expect: {}}
+  - config: configs/ffn-hybrid-planar.yaml
+    name: ffn-hybrid-planar-100k
+    set:
+      budget.trials: 100000
+      expect:
+        pos_err_mean_mm: {lt: {of: ffn-specialised-planar-100k}}
   # -- wear and tear: a 5% longer forearm
   - config: configs/ffn-specialised-planar-wear.yaml
   - name: analytic-ik-planar-wear

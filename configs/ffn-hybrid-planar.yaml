@@ -1,4 +1,4 @@
-# General learning for the first 20% of the plant calls (sampling the box that covers the
+# General learning for the first 10% of the plant calls (sampling the box that covers the
 # inverse of the region), then specialised learning with a fresh optimiser that warms up.
 name: ffn-hybrid-planar
 description: General then specialised learning, 500,000 plant calls.
@@ -9,10 +9,10 @@ plant:
 method:
   kind: ffn-hybrid
   hidden: [128, 128]
-  general_share: 0.2
+  general_share: 0.1
   sample_lower: [0.45, -2.53]
   sample_upper: [2.84, -0.90]
-  switch_lr: 0.001
+  switch_lr: 0.005
 budget:
   trials: 500000
 evaluate:

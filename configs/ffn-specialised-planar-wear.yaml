@@ -1,6 +1,8 @@
 # Wear and tear, the chapter's reason to learn at all: after 150,000 plant calls the forearm
 # becomes 5% longer. Specialised learning keeps learning (learning-curve points every 250
-# calls show the recovery); the analytic controller's factory model does not know.
+# calls show the recovery); the analytic controller's factory model does not know. The
+# controller measured is the raw network (average: 0): an averaged copy of the weights is more
+# precise when nothing changes but lags a change by about 1/(1 - average) updates.
 name: ffn-specialised-planar-wear
 description: Specialised learning meets a 5% longer forearm after 150,000 plant calls.
 seed: 1
@@ -10,6 +12,7 @@ plant:
 method:
   kind: ffn-specialised
   eval_every: 250
+  average: 0.0
 budget:
   trials: 200000
 perturb:

@@ -167,3 +167,18 @@ def test_perturbations_are_checked_against_the_plant(bad):
 
     with pytest.raises(SpecError, match="perturb"):
         validate_spec({"plant": RING, "method": {"kind": "ffn-specialised"}, "perturb": [bad]}, "<t>")
+
+
+def test_damped_inverse_through_the_plant_is_a_joint_correction():
+    """With no damping the error sent back is -J^-1 eps: for a small posture error it is the
+    posture error itself (the move that would correct it)."""
+    from nrc_cli.methods.ffn_specialised import error_through_plant
+
+    cell = PlanarArmConfig(kind="planar-arm").build()
+    theta = np.array([[0.4, -1.2], [1.0, -2.0]])
+    d = np.array([[1e-4, -2e-4], [-3e-4, 1e-4]])
+    eps = cell.arm.fk(theta + d) - cell.arm.fk(theta)
+    J = cell.arm.jacobian(theta)
+    back = error_through_plant(J, eps, "damped-inverse", damping=1e-9)
+    assert np.allclose(-back, d, rtol=1e-3)
+    assert np.allclose(error_through_plant(J, eps, "transpose", 0.0), -np.einsum("nij,ni->nj", J, eps))

@@ -61,7 +61,10 @@ class FFNConfig(Config):
     )
     optimizer: Literal["adam", "sgd"] = Field("adam", description="Adam, or SGD with momentum.")
     lr: PositiveFloat = Field(5e-3, description="Initial learning rate.")
-    lr_final: PositiveFloat = Field(5e-5, description="Learning rate at the end of the budget (exponential decay).")
+    lr_final: PositiveFloat = Field(5e-5, description="Learning rate at the end of the budget.")
+    decay: Literal["exponential", "cosine"] = Field(
+        "exponential", description="How the rate falls from lr to lr_final over the budget."
+    )
     warmup: int = Field(5000, ge=0, description="Plant calls over which the rate ramps up from 0 at the start.")
     momentum: float = Field(0.9, ge=0, lt=1, description="SGD momentum.")
     batch: PositiveInt = Field(8, description="Samples (plant moves) per weight update; 1 is online learning.")
@@ -153,6 +156,8 @@ class FFNMethod(Method):
         end = self.trials_ if end is None else end
         ramp = min(1.0, (calls - start + 1) / max(1, cfg.warmup))
         frac = min(1.0, max(0.0, (calls - start) / max(1, end - start)))
+        if cfg.decay == "cosine":
+            return ramp * (cfg.lr_final + 0.5 * (lr0 - cfg.lr_final) * (1.0 + np.cos(np.pi * frac)))
         return ramp * lr0 * (cfg.lr_final / lr0) ** frac
 
     # -- the loop ------------------------------------------------------------------------------
@@ -259,16 +264,18 @@ class FFNMethod(Method):
         return metrics
 
     def perturb_metrics(self) -> dict[str, float]:
-        """Error just before and just after the first perturbation, and the plant calls it took
-        to get back within 2x the error before (``recovered`` 0 if it never did)."""
+        """Error before (the mean of the last five learning-curve points) and just after the first
+        perturbation, and the plant calls it took to get back within 2x the error before
+        (``recovered`` 0 if it never did)."""
         if not self.events_:
             return {}
         before, after = self.events_[0]
         calls, err = self.curve_["plant_calls"], self.curve_["pos_err_mean_mm"]
-        target = 2.0 * err[before]
+        level = float(np.mean(err[max(0, before - 4) : before + 1]))  # the last 5 points: one is noisy
+        target = 2.0 * level
         back = next((i for i in range(after, len(err)) if err[i] <= target), None)
         return {
-            "err_before_perturb_mm": err[before],
+            "err_before_perturb_mm": level,
             "err_after_perturb_mm": err[after],
             "recover_plant_calls": float((calls[back] if back is not None else calls[-1]) - calls[after]),
             "recovered": float(back is not None),

@@ -4,8 +4,10 @@ Psaltis et al. suggest combining the two: general learning cheaply puts the netw
 inverse over the region, and specialised learning then refines it where it matters, on the
 positioning error itself. The switch is where it can go wrong: specialised gradients are of
 another kind and scale, and an optimiser carrying general learning's momentum and step sizes
-can throw away what general learning found. So at the switch the optimiser starts afresh, at a
-lower rate (``switch_lr``), ramped up from zero over ``warmup`` plant calls again.
+can throw away what general learning found. So at the switch the optimiser starts afresh, its
+rate (``switch_lr``) ramped up from zero over ``warmup`` plant calls again and then decaying
+over the rest of the budget. General learning pays off early: at 100,000 plant calls the hybrid
+is ahead of specialised learning alone (see the suite), at 500,000 it is not.
 """
 
 from __future__ import annotations
@@ -16,9 +18,8 @@ import numpy as np
 from pydantic import Field, PositiveFloat
 
 from nrc_cli.methods.base import Progress
-from nrc_cli.methods.ffn_base import FFNMethod
 from nrc_cli.methods.ffn_general import Sampling, general_step, sample_box
-from nrc_cli.methods.ffn_specialised import FFNSpecialisedConfig, specialised_step
+from nrc_cli.methods.ffn_specialised import FFNSpecialised, FFNSpecialisedConfig
 from nrc_cli.nets import make_optimizer
 from nrc_cli.plants.workcell import Workcell
 
@@ -27,13 +28,12 @@ class FFNHybridConfig(FFNSpecialisedConfig, Sampling):
     """General learning for a share of the budget, then specialised learning."""
 
     kind: Literal["ffn-hybrid"]
-    general_share: float = Field(0.2, gt=0, lt=1, description="Share of the plant calls spent on general learning.")
-    switch_lr: PositiveFloat = Field(1e-3, description="Learning rate specialised learning starts from.")
+    general_share: float = Field(0.1, gt=0, lt=1, description="Share of the plant calls spent on general learning.")
+    switch_lr: PositiveFloat = Field(5e-3, description="Learning rate specialised learning starts from.")
 
 
-class FFNHybrid(FFNMethod):
-    def calls_per_sample(self, plant: Workcell) -> int:
-        return 1 + (plant.arm.dof if self.config.jacobian == "finite-difference" else 0)
+class FFNHybrid(FFNSpecialised):
+    """Specialised learning (its ``learn`` and plant-call cost) after a general-learning start."""
 
     def fit(
         self, plant: Workcell, rng: np.random.Generator, trials: int, progress: Progress | None = None
@@ -61,10 +61,6 @@ class FFNHybrid(FFNMethod):
             rng,
             trials,
             progress,
-            learn=self.learn,
             schedule=lambda calls: self.lr_at(calls, self.switch_, trials, cfg.switch_lr),
         )
         return self
-
-    def learn(self, plant: Workcell, rng: np.random.Generator, n: int, lr: float) -> None:
-        specialised_step(self, plant, rng, n, lr)

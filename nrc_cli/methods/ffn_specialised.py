@@ -34,6 +34,12 @@ class FFNSpecialisedConfig(FFNConfig):
         "analytic", description="The plant Jacobian: the factory model's, or measured by moving the arm (eq. 8.6)."
     )
     h: PositiveFloat = Field(1e-4, description="Finite-difference step, rad.")
+    through: Literal["transpose", "damped-inverse"] = Field(
+        "transpose",
+        description="How eps crosses the plant layer: J^T eps (the gradient, as the book), or the damped "
+        "least-squares joint correction J^T (J J^T + damping^2 I)^-1 eps.",
+    )
+    damping: PositiveFloat = Field(0.01, description="Damping of the damped inverse, m.")
 
 
 class FFNSpecialised(FFNMethod):
@@ -44,17 +50,9 @@ class FFNSpecialised(FFNMethod):
         specialised_step(self, plant, rng, n, lr)
 
 
-def specialised_step(
-    method: FFNMethod,
-    plant: Workcell,
-    rng: np.random.Generator,
-    n: int,
-    lr: float,
-    jacobian: str | None = None,
-    h: float | None = None,
-) -> None:
+def specialised_step(method: FFNMethod, plant: Workcell, rng: np.random.Generator, n: int, lr: float) -> None:
     """One update of specialised learning from n targets (figure 8.3)."""
-    jacobian = jacobian or method.config.jacobian
+    cfg = method.config
     x = plant.targets(n, rng)
     x_obs = plant.look(x, rng)  # where the cameras see the target
     seen = np.isfinite(x_obs).all(axis=1)
@@ -62,14 +60,31 @@ def specialised_step(
     theta, trace = method.net_.forward(x_obs)  # theta = N(x)
     x_hand = plant.look(plant.move(theta), rng)  # the arm moves; the cameras see the hand: x'
     eps = x_obs - x_hand  # eps = x - x'
-    if jacobian == "analytic":
+    if cfg.jacobian == "analytic":
         J = method.model_.jacobian(theta)  # eq. 8.5 on the factory model
     else:
-        J = measured_jacobian(plant, rng, theta, x_hand, h or method.config.h)
+        J = measured_jacobian(plant, rng, theta, x_hand, cfg.h)
     ok = np.isfinite(eps).all(axis=1) & np.isfinite(J).all(axis=(1, 2))
     dL_dtheta = np.zeros_like(theta)
-    dL_dtheta[ok] = -np.einsum("nij,ni->nj", J[ok], eps[ok])  # L = |eps|^2 / 2: the plant as a layer
+    dL_dtheta[ok] = error_through_plant(J[ok], eps[ok], cfg.through, cfg.damping)
     method.step(trace, dL_dtheta, lr)
+
+
+def error_through_plant(J: np.ndarray, eps: np.ndarray, through: str, damping: float) -> np.ndarray:
+    """dL/dtheta at the plant's input for the error eps at its output, (N, dof).
+
+    ``transpose``: the book's rule, the plant as one more layer of the network: with
+    L = |eps|^2 / 2, dL/dtheta_j = -sum_i eps_i J_ij (eq. 8.5 in eq. 4.14's delta rule).
+    ``damped-inverse``: nrc's variant: send back the joint correction that would remove eps,
+    -J^T (J J^T + damping^2 I)^-1 eps (damped least squares, as ``dls-ik``). It is no longer
+    the gradient of |eps|^2 but of |theta - (theta + delta_theta)|^2 / 2 for the corrective move
+    delta_theta; it weighs the workspace evenly where J^T eps is weak (near the base, where a
+    joint turn moves the hand little) and is bounded near a singularity by the damping.
+    """
+    if through == "transpose":
+        return -np.einsum("nij,ni->nj", J, eps)
+    A = J @ np.swapaxes(J, 1, 2) + damping**2 * np.eye(J.shape[1])
+    return -np.einsum("nij,ni->nj", J, np.linalg.solve(A, eps[..., None])[..., 0])
 
 
 def measured_jacobian(
