@@ -93,16 +93,13 @@ def test_hybrid_switches_after_its_general_share():
 
 
 def test_wear_is_applied_on_time_and_recovery_is_measured():
-    r = run(
-        {"kind": "ffn-specialised", "hidden": [32, 32], "eval_every": 250},
-        30_000,
-        perturb=[{"kind": "link-length", "at": 20_000, "link": 2, "scale": 1.1}],
-    )
+    r = run({"kind": "ffn-specialised", "hidden": [32, 32], "eval_every": 250, "average": 0.0}, 30_000,
+            perturb=[{"kind": "link-length", "at": 20_000, "link": 2, "scale": 1.4}])
     m = r.metrics
-    assert m["err_after_perturb_mm"] > m["err_before_perturb_mm"] + 20  # a 5 cm longer forearm
+    assert m["err_after_perturb_mm"] > m["err_before_perturb_mm"] + 50  # a 20 cm longer forearm
     assert {"recovered", "recover_plant_calls"} <= set(m)
     i = list(r.history["plant_calls"]).index(20_000)  # the points just before and after the change
-    assert r.history["pos_err_mean_mm"][i + 1] > r.history["pos_err_mean_mm"][i]
+    assert r.history["pos_err_mean_mm"][i + 1] > r.history["pos_err_mean_mm"][i] + 50
 
 
 def test_the_analytic_baseline_meets_all_wear_before_it_is_measured():
