@@ -42,6 +42,15 @@ experiments:
     set:
       method.hidden: [128]
       expect: {pos_err_mean_mm: {gt: 1.0}}
+  # -- the elbow branch: split between both when free, kept when chosen
+  - config: configs/ffn-specialised-planar-half-ring.yaml
+  - config: configs/ffn-specialised-planar-half-ring.yaml
+    name: ffn-specialised-planar-half-ring-elbow-up
+    set:
+      method.branch: elbow-up
+      expect:
+        elbow_up_fraction: {ge: 1.0}
+        pos_err_mean_mm: {lt: {of: ffn-specialised-planar-half-ring}}
   # -- the measured Jacobian (eq. 8.6) at 4x the plant calls reaches the analytic one's accuracy
   - config: configs/ffn-specialised-planar.yaml
     name: ffn-specialised-planar-fd
@@ -111,3 +120,87 @@ experiments:
       pos_err_mean_mm: {gt: {of: ffn-specialised-planar-wear, metric: err_before_perturb_mm, times: 2}}
   # -- the same controllers on arm3, seen through the stereo pair
   - config: configs/ffn-specialised-arm3-stereo.yaml
+
+  # Eye-in-hand (section 8.1.1; van der Smagt & Kröse 1991)
+  - config: configs/eye-in-hand.yaml
+    set:
+      expect.steps_steady: {le: {of: visual-servo}}
+  - config: configs/eye-in-hand.yaml
+    name: eye-in-hand-raw-features
+    set: {method.features: raw, expect: {}}
+  - config: configs/eye-in-hand.yaml
+    name: eye-in-hand-not-odd
+    set: {method.odd: false, expect: {}}
+  - config: configs/visual-servo.yaml
+  - config: configs/visual-servo.yaml
+    name: visual-servo-gain-0.5
+    set: {method.gain: 0.5}
+  - config: configs/visual-servo.yaml
+    name: reconstruct-ik
+    set: {method: {kind: reconstruct-ik}}
+  # -- small changes after 100 reaches are absorbed even by a frozen controller
+  - config: configs/eye-in-hand.yaml
+    name: eye-in-hand-frozen-focal-0.9
+    set: &frozen_small
+      budget.trials: 200
+      method.freeze_at: 100
+      perturb: [{kind: hand-camera, at: 100, focal_scale: 0.9}]
+      expect: {success_rate_50_after_perturb: {ge: 0.95}}
+  - config: configs/eye-in-hand.yaml
+    name: eye-in-hand-frozen-focal-1.1
+    set:
+      <<: *frozen_small
+      perturb: [{kind: hand-camera, at: 100, focal_scale: 1.1}]
+  - config: configs/eye-in-hand.yaml
+    name: eye-in-hand-frozen-tilt-5
+    set:
+      <<: *frozen_small
+      perturb: [{kind: hand-camera, at: 100, tilt_deg: 5}]
+  - config: configs/eye-in-hand.yaml
+    name: eye-in-hand-frozen-forearm-5pct
+    set:
+      <<: *frozen_small
+      perturb: [{kind: link-length, at: 100, link: 3, scale: 1.05}]
+  # -- a camera rolled about its optical axis defeats a fixed controller; the learner recovers
+  - config: configs/eye-in-hand.yaml
+    name: eye-in-hand-roll-90
+    set: &roll90
+      budget.trials: 200
+      perturb: [{kind: hand-camera, at: 100, roll_deg: 90}]
+      expect: {recover_trials: {le: 50}, recovered: {ge: 1}}
+  - config: configs/eye-in-hand.yaml
+    name: eye-in-hand-frozen-roll-90
+    set:
+      <<: *roll90
+      method.freeze_at: 100
+      expect: {success_rate_50_after_perturb: {lt: 0.5}}
+  - config: configs/visual-servo.yaml
+    name: visual-servo-roll-90
+    set:
+      <<: *roll90
+      expect: {success_rate_50_after_perturb: {lt: 0.5}}
+  - config: configs/visual-servo.yaml
+    name: reconstruct-ik-roll-90
+    set:
+      <<: *roll90
+      method: {kind: reconstruct-ik}
+      expect: {}
+  - config: configs/eye-in-hand.yaml
+    name: eye-in-hand-roll-45
+    set:
+      <<: *roll90
+      perturb: [{kind: hand-camera, at: 100, roll_deg: 45}]
+      expect: {}
+  - config: configs/eye-in-hand.yaml
+    name: eye-in-hand-frozen-roll-45
+    set:
+      <<: *roll90
+      method.freeze_at: 100
+      perturb: [{kind: hand-camera, at: 100, roll_deg: 45}]
+      expect: {}
+  - config: configs/visual-servo.yaml
+    name: visual-servo-roll-45
+    set:
+      <<: *roll90
+      perturb: [{kind: hand-camera, at: 100, roll_deg: 45}]
+      expect: {}

@@ -7,7 +7,7 @@ registration magic, so reading that list tells you everything that exists.
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Generic, TypeVar
 
 from pydantic import BaseModel, ConfigDict
@@ -35,9 +35,13 @@ class PlantEntry:
 class MethodEntry:
     """A method: config model, factory, the plant kinds it accepts, its budgets and metrics.
 
-    ``default_trials``/``quick_trials`` are its budget in trials (0 for a method that does not
-    learn); ``metrics`` names every metric its ``evaluate`` returns, so a spec's claims can be
-    checked before anything runs. ``check`` may refuse a plant config it cannot work with.
+    ``default_trials``/``quick_trials`` are its budget in trials (plant calls for the
+    feed-forward controllers, reaches for the eye-in-hand ones; 0 for a method with no trials);
+    ``learns`` says whether it learns; ``metrics`` names every metric its ``evaluate``
+    returns, so a spec's claims can be checked before anything runs; ``perturb_metrics`` are
+    added when the spec perturbs the plant; ``sensors`` are the plant sensor kinds it can use;
+    ``example_plant`` is what its smoke runs add to a default plant config; ``check`` may refuse
+    a plant config it cannot work with.
     """
 
     name: str
@@ -50,10 +54,10 @@ class MethodEntry:
     default_trials: int = 0
     quick_trials: int = 0
     check: Callable[[Any], str | None] | None = None
-    learns: bool = field(init=False)
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "learns", self.default_trials > 0)
+    sensors: tuple[str, ...] = ("direct", "stereo")
+    perturb_metrics: tuple[str, ...] = ()
+    learns: bool = False
+    example_plant: dict[str, Any] | None = None
 
 
 E = TypeVar("E", PlantEntry, MethodEntry)

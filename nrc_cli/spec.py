@@ -21,7 +21,6 @@ from pydantic import BaseModel, Field, ValidationError, model_validator
 
 from nrc_cli.errors import SpecError, did_you_mean
 from nrc_cli.methods import METHODS
-from nrc_cli.methods.base import PERTURB_METRICS
 from nrc_cli.plants import PLANTS
 from nrc_cli.plants.configs import PerturbConfig
 from nrc_cli.registry import Config
@@ -145,18 +144,19 @@ class _UniqueKeyLoader(yaml.SafeLoader):
 
 
 def _construct_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: bool = False) -> dict:
-    loader.flatten_mapping(node)
-    seen: dict[Any, Any] = {}
-    for key_node, _ in node.value:
+    seen: set = set()
+    for key_node, _ in node.value:  # the mapping's own keys; merged ones (<<) may be overridden
+        if key_node.tag == "tag:yaml.org,2002:merge":
+            continue
         key = loader.construct_object(key_node, deep=deep)
         try:
             duplicate = key in seen
         except TypeError:  # unhashable key: let the base constructor report it
             break
         if duplicate:
-            mark = key_node.start_mark
-            raise yaml.constructor.ConstructorError(None, None, f"duplicate key {key!r}", mark)
-        seen[key] = True
+            raise yaml.constructor.ConstructorError(None, None, f"duplicate key {key!r}", key_node.start_mark)
+        seen.add(key)
+    loader.flatten_mapping(node)
     return loader.construct_mapping(node, deep=deep)
 
 
@@ -271,10 +271,10 @@ def validate_spec(data: dict, source: str) -> ExperimentSpec:
 
 
 def reported_metrics(spec: ExperimentSpec) -> tuple[str, ...]:
-    """The metrics a run of ``spec`` reports: its method's, plus the recovery metrics of a
-    learning method meeting wear and tear."""
+    """The metrics a run of ``spec`` reports: its method's, plus its recovery metrics when the
+    plant meets wear and tear."""
     entry = METHODS.get(spec.method.kind)
-    return entry.metrics + (PERTURB_METRICS if spec.perturb and entry.learns else ())
+    return entry.metrics + (entry.perturb_metrics if spec.perturb else ())
 
 
 def semantic_problems(spec: ExperimentSpec) -> list[str]:
@@ -286,6 +286,11 @@ def semantic_problems(spec: ExperimentSpec) -> list[str]:
         problems.append(
             f"method.kind: method {entry.name!r} does not work on plant {spec.plant.kind!r}; "
             f"it supports: {', '.join(entry.plants)}"
+        )
+    elif (sensor := getattr(getattr(spec.plant, "sensor", None), "kind", None)) and sensor not in entry.sensors:
+        problems.append(
+            f"plant.sensor.kind: method {entry.name!r} does not work with the {sensor!r} sensor; "
+            f"it works with: {', '.join(entry.sensors)}"
         )
     elif entry.check is not None and (why := entry.check(spec.plant)):
         problems.append(f"plant: {why}")

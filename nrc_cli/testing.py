@@ -93,11 +93,12 @@ PLANT_CHECKS: dict[str, Callable[[PlantEntry], None]] = {
 
 # -- methods ---------------------------------------------------------------------------------------
 def smoke_spec(method: MethodEntry, plant: str, seed: int = 7, n_targets: int = 200) -> ExperimentSpec:
-    """The smallest spec that runs ``method`` on the default ``plant``."""
+    """The smallest spec that runs ``method`` on the default ``plant`` (with the method's
+    ``example_plant`` settings, such as the sensor it needs)."""
     data = {
         "name": f"{method.name}-{plant}",
         "seed": seed,
-        "plant": {"kind": plant},
+        "plant": {"kind": plant, **(method.example_plant or {})},
         "method": {"kind": method.name},
         "evaluate": {"n_targets": n_targets},
     }

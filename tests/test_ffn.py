@@ -93,8 +93,11 @@ def test_hybrid_switches_after_its_general_share():
 
 
 def test_wear_is_applied_on_time_and_recovery_is_measured():
-    r = run({"kind": "ffn-specialised", "hidden": [32, 32], "eval_every": 250, "average": 0.0}, 30_000,
-            perturb=[{"kind": "link-length", "at": 20_000, "link": 2, "scale": 1.4}])
+    r = run(
+        {"kind": "ffn-specialised", "hidden": [32, 32], "eval_every": 250, "average": 0.0},
+        30_000,
+        perturb=[{"kind": "link-length", "at": 20_000, "link": 2, "scale": 1.4}],
+    )
     m = r.metrics
     assert m["err_after_perturb_mm"] > m["err_before_perturb_mm"] + 50  # a 20 cm longer forearm
     assert {"recovered", "recover_plant_calls"} <= set(m)

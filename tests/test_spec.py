@@ -263,3 +263,11 @@ def test_arbitrary_text_never_raises_anything_but_spec_error(text):
         validate_spec(parse_yaml(text, "<t>"), "<t>")
     except SpecError as exc:
         assert all(p.startswith("<t>") for p in exc.problems)
+
+
+def test_merge_keys_may_be_overridden_but_plain_duplicates_may_not(write):
+    text = "base: &b {kind: arm3, l2: 0.4}\nplant:\n  <<: *b\n  l2: 0.6\n"
+    data = parse_yaml(text, "<m>")
+    assert data["plant"] == {"kind": "arm3", "l2": 0.6}
+    with pytest.raises(SpecError, match="duplicate key 'l2'"):
+        parse_yaml("plant:\n  <<: {kind: arm3}\n  l2: 0.6\n  l2: 0.7\n", "<m>")

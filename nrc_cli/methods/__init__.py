@@ -4,13 +4,17 @@ methods a spec can name; ``nrc list-methods`` prints it."""
 from __future__ import annotations
 
 from nrc_cli.methods.analytic_ik import AnalyticIK, AnalyticIKConfig
-from nrc_cli.methods.base import POSITIONING_METRICS, Method
+from nrc_cli.methods.base import PERTURB_METRICS, POSITIONING_METRICS, Method
 from nrc_cli.methods.dls_ik import DLSIK, DLSIKConfig
+from nrc_cli.methods.eye_in_hand import EyeInHand, EyeInHandConfig
+from nrc_cli.methods.eye_in_hand_base import EYE_METRICS, EYE_PERTURB_METRICS
 from nrc_cli.methods.ffn_base import FFN_METRICS
 from nrc_cli.methods.ffn_general import FFNGeneral, FFNGeneralConfig
 from nrc_cli.methods.ffn_hybrid import FFNHybrid, FFNHybridConfig
 from nrc_cli.methods.ffn_indirect import FFNIndirect, FFNIndirectConfig
 from nrc_cli.methods.ffn_specialised import FFNSpecialised, FFNSpecialisedConfig
+from nrc_cli.methods.reconstruct_ik import ReconstructIK, ReconstructIKConfig
+from nrc_cli.methods.visual_servo import VisualServo, VisualServoConfig
 from nrc_cli.registry import MethodEntry, Registry
 
 
@@ -27,6 +31,12 @@ def _needs_closed_form(method: str):
 
     return check
 
+
+#: A camera in the hand and a table of objects within comfortable reach below it.
+EYE_IN_HAND_PLANT = {
+    "sensor": {"kind": "hand-camera"},
+    "workspace": {"kind": "box", "lo": [0.4, -0.3, 0.0], "hi": [0.7, 0.3, 0.05]},
+}
 
 METHODS: Registry[MethodEntry] = Registry(
     "method",
@@ -58,9 +68,11 @@ METHODS: Registry[MethodEntry] = Registry(
             summary="specialised learning: back-propagate x - x' through the plant Jacobian (analytic or measured)",
             reference="ch. 8.1.1 Approach 1, fig. 8.3, eqs. 8.5-8.6; Psaltis, Sideris & Yamamura 1988",
             metrics=FFN_METRICS,
+            perturb_metrics=PERTURB_METRICS,
             default_trials=500_000,
             quick_trials=4_000,
             check=_needs_closed_form("ffn-specialised"),
+            learns=True,
         ),
         MethodEntry(
             name="ffn-general",
@@ -70,9 +82,11 @@ METHODS: Registry[MethodEntry] = Registry(
             summary="general learning: supervised on (x, theta) from postures theta the user chooses to sample",
             reference="ch. 8.1.1 Approach 1; Psaltis, Sideris & Yamamura 1988; Jordan & Rumelhart 1992",
             metrics=(*FFN_METRICS, "averaged_branches_err_mean_mm"),
+            perturb_metrics=PERTURB_METRICS,
             default_trials=500_000,
             quick_trials=4_000,
             check=_needs_closed_form("ffn-general"),
+            learns=True,
         ),
         MethodEntry(
             name="ffn-indirect",
@@ -82,9 +96,11 @@ METHODS: Registry[MethodEntry] = Registry(
             summary="indirect learning: train N(x') towards theta = N(x); can collapse onto a point or a curve",
             reference="ch. 8.1.1 Approach 1, fig. 8.2; Psaltis, Sideris & Yamamura 1988",
             metrics=FFN_METRICS,
+            perturb_metrics=PERTURB_METRICS,
             default_trials=200_000,
             quick_trials=4_000,
             check=_needs_closed_form("ffn-indirect"),
+            learns=True,
         ),
         MethodEntry(
             name="ffn-hybrid",
@@ -94,9 +110,54 @@ METHODS: Registry[MethodEntry] = Registry(
             summary="general learning first, then specialised, with a fresh optimiser warming up at the switch",
             reference="ch. 8.1.1 Approach 1; Psaltis, Sideris & Yamamura 1988",
             metrics=FFN_METRICS,
+            perturb_metrics=PERTURB_METRICS,
             default_trials=500_000,
             quick_trials=4_000,
             check=_needs_closed_form("ffn-hybrid"),
+            learns=True,
+        ),
+        MethodEntry(
+            name="ffn-eye-in-hand",
+            config=EyeInHandConfig,
+            factory=EyeInHand,
+            plants=("arm3",),
+            sensors=("hand-camera",),
+            example_plant=EYE_IN_HAND_PLANT,
+            summary="eye-in-hand learner: teach ((x - R x', theta), delta_theta) from its own moves, online",
+            reference="ch. 8.1.1 (six steps); van der Smagt & Kröse 1991",
+            metrics=EYE_METRICS,
+            perturb_metrics=EYE_PERTURB_METRICS,
+            default_trials=100,
+            quick_trials=8,
+            learns=True,
+        ),
+        MethodEntry(
+            name="visual-servo",
+            config=VisualServoConfig,
+            factory=VisualServo,
+            plants=("arm3",),
+            sensors=("hand-camera",),
+            example_plant=EYE_IN_HAND_PLANT,
+            summary="image-based visual servoing with the analytic interaction matrix (nominal models)",
+            reference="Espiau, Chaumette & Rives 1992; Hutchinson, Hager & Corke 1996",
+            metrics=EYE_METRICS,
+            perturb_metrics=EYE_PERTURB_METRICS,
+            default_trials=100,
+            quick_trials=8,
+        ),
+        MethodEntry(
+            name="reconstruct-ik",
+            config=ReconstructIKConfig,
+            factory=ReconstructIK,
+            plants=("arm3",),
+            sensors=("hand-camera",),
+            example_plant=EYE_IN_HAND_PLANT,
+            summary="reconstruct the object from the nominal hand-camera model, then closed-form IK",
+            reference="ch. 8.1 (the traditional pipeline); Craig 1989",
+            metrics=EYE_METRICS,
+            perturb_metrics=EYE_PERTURB_METRICS,
+            default_trials=100,
+            quick_trials=8,
         ),
     ],
 )

@@ -15,6 +15,7 @@ from nrc_cli.plants.planar_arm import PlanarArm
 from nrc_cli.plants.workcell import CartesianBox, JointBox, Ring, Workcell
 from nrc_cli.registry import Config
 from nrc_cli.sensors.camera import DirectSensor, PinholeCamera, StereoPair
+from nrc_cli.sensors.hand_camera import HandCamera
 
 Vec3 = tuple[float, float, float]
 
@@ -70,6 +71,25 @@ class StereoConfig(Config):
 
     def build(self, dim: int) -> StereoPair:
         return StereoPair(self.left.build(self.noise_px), self.right.build(self.noise_px))
+
+
+class HandCameraConfig(Config):
+    """A camera in the hand looking straight down, turning with theta_1, seeing a sphere of known
+    radius (van der Smagt & Kröse 1991); the task puts the sphere at the image centre at the
+    apparent size it has from ``goal_depth``."""
+
+    kind: Literal["hand-camera"]
+    focal_px: PositiveFloat = Field(500.0, description="Focal length in pixels.")
+    width_px: int = Field(640, gt=0, description="Image width in pixels.")
+    height_px: int = Field(480, gt=0, description="Image height in pixels.")
+    noise_px: float = Field(0.0, ge=0, description="Standard deviation of Gaussian noise on u, v and r, pixels.")
+    object_radius: PositiveFloat = Field(0.02, description="Radius of the sphere, m.")
+    goal_depth: PositiveFloat = Field(0.2, description="Distance from camera to sphere at the goal, m.")
+
+    def build(self, dim: int) -> HandCamera:
+        return HandCamera(
+            self.focal_px, self.width_px, self.height_px, self.noise_px, self.object_radius, self.goal_depth
+        )
 
 
 # -- workspaces ------------------------------------------------------------------------------------
@@ -193,8 +213,9 @@ class Arm3Config(Config):
     l3: PositiveFloat = Field(0.5, description="Forearm length, m.")
     lower: list[float] | None = Field(None, description="Lower joint limits (theta_1..3), rad; default -pi each.")
     upper: list[float] | None = Field(None, description="Upper joint limits (theta_1..3), rad; default +pi each.")
-    sensor: Annotated[DirectSensorConfig | StereoConfig, Field(discriminator="kind")] = Field(
-        DirectSensorConfig(kind="direct"), description="How the target is observed: direct or stereo."
+    sensor: Annotated[DirectSensorConfig | StereoConfig | HandCameraConfig, Field(discriminator="kind")] = Field(
+        DirectSensorConfig(kind="direct"),
+        description="How the target is observed: direct, the fixed stereo pair, or a camera in the hand.",
     )
     workspace: WorkspaceConfig = Field(JOINT_BOX, description="Where targets come from.")
 
@@ -262,4 +283,25 @@ class CameraMove(Config):
         return None if ok else "a camera perturbation needs the plant's sensor to be the stereo pair"
 
 
-PerturbConfig = Annotated[LinkLengthChange | JointOffset | CameraMove, Field(discriminator="kind")]
+class HandCameraChange(Config):
+    """The camera in the hand is knocked or changed: rolled about its optical axis, tilted, or
+    given another focal length."""
+
+    kind: Literal["hand-camera"]
+    at: int = Field(0, ge=0, description="After this many trials.")
+    roll_deg: float = Field(0.0, description="Added roll about the optical axis, degrees.")
+    tilt_deg: float = Field(0.0, description="Added tilt about the image's horizontal axis, degrees.")
+    focal_scale: PositiveFloat = Field(1.0, description="New focal length / old.")
+
+    def apply(self, cell: Workcell) -> None:
+        cam = cell.sensor
+        cam.roll += np.radians(self.roll_deg)
+        cam.tilt += np.radians(self.tilt_deg)
+        cam.focal_scale *= self.focal_scale
+
+    def problem(self, plant: Config) -> str | None:
+        ok = getattr(getattr(plant, "sensor", None), "kind", None) == "hand-camera"
+        return None if ok else "a hand-camera perturbation needs the plant's sensor to be the hand camera"
+
+
+PerturbConfig = Annotated[LinkLengthChange | JointOffset | CameraMove | HandCameraChange, Field(discriminator="kind")]

@@ -121,16 +121,19 @@ class Workcell:
         return self.sensor.locate(self.sensor.observe(x, rng))
 
     # -- wear and tear -----------------------------------------------------------------------
-    def due(self) -> bool:
-        """Whether a perturbation's time has come (its ``at`` has been reached)."""
-        return bool(self.pending) and self.pending[0].at <= self.moves
+    def due(self, clock: int | None = None) -> bool:
+        """Whether a perturbation's time has come: its ``at`` reached by ``clock`` (default the
+        plant calls made; a method counting in trials passes its trial number)."""
+        clock = self.moves if clock is None else clock
+        return bool(self.pending) and self.pending[0].at <= clock
 
-    def apply_due(self, everything: bool = False) -> list[Perturbation]:
+    def apply_due(self, clock: int | None = None, everything: bool = False) -> list[Perturbation]:
         """Apply the perturbations whose time has come (all of them with ``everything``)."""
+        clock = self.moves if clock is None else clock
         done = []
-        while self.pending and (everything or self.pending[0].at <= self.moves):
+        while self.pending and (everything or self.pending[0].at <= clock):
             event = self.pending.pop(0)
             event.apply(self)
-            self.happened.append((self.moves, event))
+            self.happened.append((clock, event))
             done.append(event)
         return done

@@ -1,0 +1,202 @@
+"""The reaching task of the eye-in-hand controllers (van der Smagt & Kröse 1991; section 8.1.1).
+
+"The camera is situated in the hand of the robot, the task is to move the hand such that the
+object is in the centre of the image and has some predetermined size." A trial is one reach:
+a sphere is put somewhere on the table, the arm starts from a random posture that has it in
+view, and the controller moves until the sphere is centred (within ``tol_px``) at the goal size
+(within ``size_tol_px``), or the step cap is hit, or the sphere leaves the image (lost).
+
+Every controller (the learner and the analytic baselines) runs this same protocol; learning
+happens inside the trials, so the trial record is the learning curve and the metrics are read
+off it. Wear and tear (``perturb`` with ``at`` counted in trials) happens between trials.
+
+Metrics over a window of trials (``success_rate_50_100``: trials 50-100; ``steps_31_40``: the
+mean steps of the successful reaches among trials 31-40) use the last trials of the same number
+when a run is shorter. ``steps_steady`` is over the last fifth (at least 10) of the trials
+before any perturbation; the hand errors are over the successful reaches before it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydantic import Field, PositiveFloat, PositiveInt
+
+from nrc_cli.methods.base import Method, Progress
+from nrc_cli.plants.workcell import Workcell
+from nrc_cli.registry import Config
+from nrc_cli.sensors.hand_camera import HandCamera
+
+EYE_METRICS = (
+    "success_rate",
+    "success_rate_from_5",
+    "success_rate_50_100",
+    "steps_31_40",
+    "steps_steady",
+    "lost_rate",
+    "final_img_err_px_mean",
+    "hand_err_median_mm",
+    "hand_err_p95_mm",
+    "plant_calls",
+)
+#: Added when the spec perturbs the plant (the first perturbation's trial is T).
+EYE_PERTURB_METRICS = (
+    "success_rate_before_perturb",
+    "success_rate_50_after_perturb",
+    "recover_trials",
+    "recovered",
+)
+
+
+class TrialConfig(Config):
+    """The reaching protocol shared by the eye-in-hand controllers."""
+
+    max_steps: PositiveInt = Field(20, description="Step cap of one reach.")
+    tol_px: PositiveFloat = Field(1.0, description="Success: the sphere's centre within this of the image centre, px.")
+    size_tol_px: PositiveFloat = Field(0.5, description="Success: its apparent radius within this of the goal's, px.")
+    start_depth: tuple[float, float] = Field(
+        (0.05, 0.25), description="A reach starts this much higher than the goal depth (range), m."
+    )
+    start_offset: float = Field(
+        0.6, gt=0, le=1, description="... and off to the side by up to this fraction of the half field of view."
+    )
+    window: PositiveInt = Field(10, description="Trials in the moving success rate used for recovery.")
+
+
+@dataclass
+class Outcome:
+    """How one reach went."""
+
+    success: bool
+    steps: int
+    lost: bool
+    img_err_px: float
+    hand_err_mm: float
+
+
+class EyeInHandMethod(Method):
+    """Runs the trials; subclasses implement ``reach``."""
+
+    def fit(self, plant: Workcell, rng: np.random.Generator, trials: int, progress: Progress | None = None):
+        if not isinstance(plant.sensor, HandCamera):
+            raise TypeError("the eye-in-hand controllers need the hand-camera sensor")
+        self.model_ = plant.arm.copy()  # the factory model of the arm
+        self.setup(plant, rng)
+        self.trials_: list[Outcome] = []
+        self.perturbed_at_: int | None = None
+        for k in range(1, trials + 1):
+            if plant.due(k - 1):  # "at: T" happens after T trials
+                plant.apply_due(k - 1)
+                self.perturbed_at_ = self.perturbed_at_ or k
+            obj = plant.targets(1, rng)[0]
+            theta = start_posture(plant, self.model_, obj, self.config, rng)
+            self.trials_.append(self.reach(plant, obj, theta, rng, k))
+            if progress:
+                progress(k, trials)
+        self.plant_calls_ = plant.moves
+        return self
+
+    def setup(self, plant: Workcell, rng: np.random.Generator) -> None:
+        """Anything to build before the first trial."""
+
+    def reach(
+        self, plant: Workcell, obj: np.ndarray, theta: np.ndarray, rng: np.random.Generator, trial: int
+    ) -> Outcome:
+        raise NotImplementedError
+
+    # -- shared pieces of a reach ----------------------------------------------------------------
+    def done(self, cam: HandCamera, s: np.ndarray) -> bool:
+        cfg = self.config
+        return bool(
+            np.all(np.abs(s[:2] - cam.centre) <= cfg.tol_px) and abs(s[2] - cam.goal_radius_px) <= cfg.size_tol_px
+        )
+
+    def outcome(
+        self, plant: Workcell, obj: np.ndarray, theta: np.ndarray, s: np.ndarray, steps: int, success: bool
+    ) -> Outcome:
+        cam = plant.sensor
+        lost = bool(np.isnan(s).any())
+        img = float("nan") if lost else float(np.linalg.norm(s[:2] - cam.centre))
+        goal = obj + np.array([0.0, 0.0, cam.goal_depth])
+        hand_err = float(1000.0 * np.linalg.norm(plant.hand(theta) - goal))
+        return Outcome(success, steps, lost, img, hand_err)
+
+    # -- measurement ---------------------------------------------------------------------------
+    def evaluate(self, plant: Workcell, rng: np.random.Generator, n: int) -> dict[str, float]:
+        t = self.trials_
+        success = np.array([o.success for o in t], dtype=float)
+        steps = np.array([o.steps for o in t], dtype=float)
+        lost = np.array([o.lost for o in t], dtype=float)
+        img = np.array([o.img_err_px for o in t])
+        hand = np.array([o.hand_err_mm for o in t])
+        N = len(t)
+        end = self.perturbed_at_ - 1 if self.perturbed_at_ else N  # the steady state before any change
+        ok_hand = hand[:end][(success > 0)[:end]]
+
+        def span(a: int, b: int) -> slice:
+            """Trials a..b (1-based, inclusive); for a run too short, its last b - a + 1 trials."""
+            if a > N:
+                a, b = max(1, N - (b - a)), N
+            return slice(a - 1, min(b, N))
+
+        def rate(a: int, b: int) -> float:  # success over trials a..b
+            return float(success[span(a, b)].mean())
+
+        def steps_over(a: int, b: int) -> float:  # mean steps of the successful reaches a..b
+            part = steps[span(a, b)][success[span(a, b)] > 0]
+            return float(part.mean()) if part.size else float(self.config.max_steps)
+
+        steady_from = max(1, end - max(10, end // 5) + 1)
+        metrics = {
+            "success_rate": float(success.mean()),
+            "success_rate_from_5": rate(5, N),
+            "success_rate_50_100": rate(50, 100),
+            "steps_31_40": steps_over(31, 40),
+            "steps_steady": steps_over(steady_from, end),
+            "lost_rate": float(lost.mean()),
+            "final_img_err_px_mean": float(np.nanmean(img)) if np.isfinite(img).any() else float("nan"),
+            "hand_err_median_mm": float(np.median(ok_hand)) if ok_hand.size else float("nan"),
+            "hand_err_p95_mm": float(np.percentile(ok_hand, 95)) if ok_hand.size else float("nan"),
+            "plant_calls": float(self.plant_calls_),
+        }
+        if self.perturbed_at_:
+            T, w = self.perturbed_at_, self.config.window
+            moving = [rate(k - w + 1, k) for k in range(T + w - 1, N + 1)]
+            back = next((i for i, r in enumerate(moving) if r >= 0.95), None)
+            metrics.update(
+                {
+                    "success_rate_before_perturb": rate(max(1, T - 50), T - 1),
+                    "success_rate_50_after_perturb": rate(T, T + 49),
+                    "recover_trials": float(w + back if back is not None else N - T + 1),
+                    "recovered": float(back is not None),
+                }
+            )
+        self.history_ = {
+            "trial": np.arange(1, N + 1, dtype=float),
+            "success": success,
+            "steps": steps,
+            "lost": lost,
+            "final_img_err_px": img,
+            "hand_err_mm": hand,
+        }
+        return metrics
+
+
+def start_posture(plant: Workcell, model, obj: np.ndarray, cfg: TrialConfig, rng: np.random.Generator) -> np.ndarray:
+    """A random posture with the sphere in view: the hand above it, higher than the goal by a
+    random amount and off to the side by part of the field of view (found with the model's
+    inverse kinematics, front elbow up: the experimenter setting up a trial)."""
+    cam = plant.sensor
+    half_fov = min(cam.width_px, cam.height_px) / 2.0 / cam.focal_px
+    for _ in range(1000):
+        depth = cam.goal_depth + rng.uniform(*cfg.start_depth)
+        r = cfg.start_offset * half_fov * depth * np.sqrt(rng.uniform())
+        phi = rng.uniform(0, 2 * np.pi)
+        hand = obj + np.array([r * np.cos(phi), r * np.sin(phi), depth])
+        sols, valid = model.ik(hand)
+        if valid[0]:
+            theta = sols[0]
+            if np.isfinite(cam.features(theta, plant.hand(theta), obj, rng)).all():
+                return theta
+    raise RuntimeError("no start posture with the object in view: is the workspace within reach?")
