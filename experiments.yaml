@@ -204,3 +204,66 @@ experiments:
       <<: *roll90
       perturb: [{kind: hand-camera, at: 100, roll_deg: 45}]
       expect: {}
+
+  # Topology-conserving map (section 8.1.1, Approach 2; Ritter, Martinetz & Schulten 1989)
+  - config: configs/som-jacobian.yaml
+  - config: configs/som-jacobian.yaml
+    name: som-jacobian-6000
+    set:
+      budget.trials: 6000
+      expect:
+        pos_err_pct_L: {le: 0.5, lt: {of: som-jacobian-delta-6000}}
+        extra_move_err_pct_L: {le: 0.05}
+  - config: configs/som-jacobian.yaml
+    name: som-jacobian-delta-6000
+    set: {budget.trials: 6000, method.neighbourhood: false, expect: {}}
+  - config: configs/som-jacobian.yaml
+    name: som-jacobian-noise-1px
+    set: {plant.sensor.noise_px: 1.0, expect: {pos_err_pct_L: {le: 0.3}}}
+  # -- the book's rule without exploration: A at zero learns nothing
+  - config: configs/som-jacobian.yaml
+    name: som-jacobian-book-rule-6000
+    set: {budget.trials: 6000, method.explore: [0.0, 0.0], expect: {}}
+  # -- no failed run over 10 seeds
+  - config: configs/som-jacobian.yaml
+    name: som-jacobian-seed-2
+    set: {seed: 2, expect: {pos_err_pct_L: {le: 0.3}}}
+  - config: configs/som-jacobian.yaml
+    name: som-jacobian-seed-3
+    set: {seed: 3, expect: {pos_err_pct_L: {le: 0.3}}}
+  - config: configs/som-jacobian.yaml
+    name: som-jacobian-seed-4
+    set: {seed: 4, expect: {pos_err_pct_L: {le: 0.3}}}
+  - config: configs/som-jacobian.yaml
+    name: som-jacobian-seed-5
+    set: {seed: 5, expect: {pos_err_pct_L: {le: 0.3}}}
+  - config: configs/som-jacobian.yaml
+    name: som-jacobian-seed-6
+    set: {seed: 6, expect: {pos_err_pct_L: {le: 0.3}}}
+  - config: configs/som-jacobian.yaml
+    name: som-jacobian-seed-7
+    set: {seed: 7, expect: {pos_err_pct_L: {le: 0.3}}}
+  - config: configs/som-jacobian.yaml
+    name: som-jacobian-seed-8
+    set: {seed: 8, expect: {pos_err_pct_L: {le: 0.3}}}
+  - config: configs/som-jacobian.yaml
+    name: som-jacobian-seed-9
+    set: {seed: 9, expect: {pos_err_pct_L: {le: 0.3}}}
+  - config: configs/som-jacobian.yaml
+    name: som-jacobian-seed-10
+    set: {seed: 10, expect: {pos_err_pct_L: {le: 0.3}}}
+  # -- wear and tear: the upper arm grows 5% after 20,000 trials
+  - config: configs/som-jacobian.yaml
+    name: som-jacobian-wear
+    set:
+      method.eval_every: 100
+      perturb: [{kind: link-length, at: 20000, link: 2, scale: 1.05}]
+      expect: {recovered: {ge: 1}}
+  # -- the baselines on the same targets: analytic IK through triangulation, and specialised
+  #    learning with the same number of plant moves (two per trial)
+  - config: configs/som-jacobian.yaml
+    name: analytic-ik-som-workspace
+    set: {method: {kind: analytic-ik, branch: elbow-up}, expect: {}}
+  - config: configs/som-jacobian.yaml
+    name: ffn-specialised-som-workspace
+    set: {method: {kind: ffn-specialised}, budget.trials: 60000, expect: {}}

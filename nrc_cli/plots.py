@@ -19,7 +19,30 @@ def figures(result: RunResult) -> dict[str, Figure]:
         out["reach"] = reach_figure(result)
     if result.history and len(next(iter(result.history.values()))) > 1:
         out["learning_curve"] = curve_figure(result)
+    if "lattice_hand" in result.arrays:
+        out["lattice"] = lattice_figure(result)
     return out
+
+
+def lattice_figure(result: RunResult) -> Figure:
+    """The map in the workspace (the picture of Ritter et al.'s paper): each neuron drawn where
+    its posture theta_k puts the hand, lattice neighbours joined; from above and from the side."""
+    pts, edges = result.arrays["lattice_hand"], result.arrays["lattice_edges"].astype(int)
+    fig = Figure(figsize=(11, 5), layout="constrained")
+    for ax, (i, j, xl, yl) in zip(
+        fig.subplots(1, 2), [(0, 1, "x (m)", "y (m)"), (0, 2, "x (m)", "z (m)")], strict=True
+    ):
+        if "targets" in result.arrays:
+            t = result.arrays["targets"][:1000]
+            ax.scatter(t[:, i], t[:, j], s=2, color="0.8", label="targets")
+        ax.add_collection(LineCollection(pts[edges][:, :, [i, j]], colors="tab:blue", linewidths=0.6))
+        ax.scatter(pts[:, i], pts[:, j], s=6, color="tab:blue", label="neurons at fk(theta_k)")
+        ax.set_xlabel(xl)
+        ax.set_ylabel(yl)
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.legend(loc="upper right", fontsize=7)
+    fig.suptitle(_title(result), fontsize=10)
+    return fig
 
 
 def _title(result: RunResult) -> str:

@@ -14,6 +14,7 @@ from nrc_cli.methods.ffn_hybrid import FFNHybrid, FFNHybridConfig
 from nrc_cli.methods.ffn_indirect import FFNIndirect, FFNIndirectConfig
 from nrc_cli.methods.ffn_specialised import FFNSpecialised, FFNSpecialisedConfig
 from nrc_cli.methods.reconstruct_ik import ReconstructIK, ReconstructIKConfig
+from nrc_cli.methods.som_jacobian import SOM_METRICS, SOMJacobian, SOMJacobianConfig
 from nrc_cli.methods.visual_servo import VisualServo, VisualServoConfig
 from nrc_cli.registry import MethodEntry, Registry
 
@@ -37,6 +38,9 @@ EYE_IN_HAND_PLANT = {
     "sensor": {"kind": "hand-camera"},
     "workspace": {"kind": "box", "lo": [0.4, -0.3, 0.0], "hi": [0.7, 0.3, 0.05]},
 }
+
+#: The two fixed cameras and a block of targets in front of the robot, reachable elbow up.
+SOM_PLANT = {"sensor": {"kind": "stereo"}, "workspace": {"kind": "box", "lo": [0.3, -0.4, 0.2], "hi": [0.8, 0.4, 0.8]}}
 
 METHODS: Registry[MethodEntry] = Registry(
     "method",
@@ -158,6 +162,21 @@ METHODS: Registry[MethodEntry] = Registry(
             perturb_metrics=EYE_PERTURB_METRICS,
             default_trials=100,
             quick_trials=8,
+        ),
+        MethodEntry(
+            name="som-jacobian",
+            config=SOMJacobianConfig,
+            factory=SOMJacobian,
+            plants=("arm3",),
+            sensors=("stereo",),
+            summary="3-D Kohonen lattice with a posture and a Jacobian per neuron, two-camera reaching",
+            reference="ch. 8.1.1 Approach 2, eqs. 8.7-8.9, fig. 8.4; Ritter, Martinetz & Schulten 1989",
+            metrics=SOM_METRICS,
+            perturb_metrics=PERTURB_METRICS,
+            default_trials=30_000,
+            quick_trials=500,
+            learns=True,
+            example_plant=SOM_PLANT,
         ),
     ],
 )

@@ -20,7 +20,7 @@ import numpy as np
 from pydantic import Field, PositiveFloat, PositiveInt, model_validator
 
 from nrc_cli.errors import Diverged
-from nrc_cli.methods.base import Method, Progress, positioning_metrics
+from nrc_cli.methods.base import Method, Progress, positioning_metrics, recovery_metrics
 from nrc_cli.nets import MLP, make_optimizer
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import Config
@@ -264,22 +264,10 @@ class FFNMethod(Method):
         return metrics
 
     def perturb_metrics(self) -> dict[str, float]:
-        """Error before (the mean of the last five learning-curve points) and just after the first
-        perturbation, and the plant calls it took to get back within 2x the error before
-        (``recovered`` 0 if it never did)."""
+        """Recovery from the first perturbation, read off the learning curve."""
         if not self.events_:
             return {}
-        before, after = self.events_[0]
-        calls, err = self.curve_["plant_calls"], self.curve_["pos_err_mean_mm"]
-        level = float(np.mean(err[max(0, before - 4) : before + 1]))  # the last 5 points: one is noisy
-        target = 2.0 * level
-        back = next((i for i in range(after, len(err)) if err[i] <= target), None)
-        return {
-            "err_before_perturb_mm": level,
-            "err_after_perturb_mm": err[after],
-            "recover_plant_calls": float((calls[back] if back is not None else calls[-1]) - calls[after]),
-            "recovered": float(back is not None),
-        }
+        return recovery_metrics(self.curve_["plant_calls"], self.curve_["pos_err_mean_mm"], *self.events_[0])
 
 
 def true_inverse(plant: Workcell, targets: np.ndarray, branch: str) -> np.ndarray:

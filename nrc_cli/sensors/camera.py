@@ -72,23 +72,25 @@ class PinholeCamera:
         """World points (N, 3) to camera coordinates (N, 3); z is the depth along the axis."""
         return (X - self.position) @ self.R.T
 
+    def view(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Pixel coordinates of world points (N, 3) and whether each is seen (in front of the
+        camera and inside the image), from one projection."""
+        Xc = self.to_camera(X)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            uv = self.focal_px * Xc[:, :2] / Xc[:, 2:3] + self.principal_point
+        seen = (Xc[:, 2] > 0) & (uv[:, 0] >= 0) & (uv[:, 0] <= self.width_px)
+        seen &= (uv[:, 1] >= 0) & (uv[:, 1] <= self.height_px)
+        return uv, seen
+
     def project(self, X: np.ndarray) -> np.ndarray:
         """Noise-free pixel coordinates (u, v) of world point(s): (N, 3) -> (N, 2)."""
         X, single = as_batch(X, 3, "X")
-        Xc = self.to_camera(X)
-        cu, cv = self.principal_point
-        uv = self.focal_px * Xc[:, :2] / Xc[:, 2:3] + (cu, cv)
-        return unbatch(uv, single)
+        return unbatch(self.view(X)[0], single)
 
     def in_view(self, X: np.ndarray) -> np.ndarray:
         """Whether each point lies in front of the camera and inside the image."""
         X, single = as_batch(X, 3, "X")
-        Xc = self.to_camera(X)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            uv = self.focal_px * Xc[:, :2] / Xc[:, 2:3] + self.principal_point
-        ok = (Xc[:, 2] > 0) & (uv[:, 0] >= 0) & (uv[:, 0] <= self.width_px)
-        ok &= (uv[:, 1] >= 0) & (uv[:, 1] <= self.height_px)
-        return unbatch(ok, single)
+        return unbatch(self.view(X)[1], single)
 
     def rays(self, uv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The two planes through the camera centre that contain the ray of each pixel.
@@ -134,12 +136,14 @@ class StereoPair:
     def observe(self, X: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """What the cameras report: the projection plus each camera's Gaussian pixel noise;
         NaN for a point that either camera cannot see."""
-        u = self.project(X)
-        noise = np.concatenate([np.full(2, c.noise_px) for c in self.cameras])
-        if np.any(noise > 0):
-            u = u + rng.normal(size=u.shape) * noise
-        u[~self.in_view(X)] = np.nan
-        return u
+        X, single = as_batch(X, 3, "X")
+        (uv1, seen1), (uv2, seen2) = self.cameras[0].view(X), self.cameras[1].view(X)
+        u = np.concatenate([uv1, uv2], axis=1)
+        noise = self.noise_px
+        if noise > 0:
+            u += rng.normal(size=u.shape) * np.repeat([c.noise_px for c in self.cameras], 2)
+        u[~(seen1 & seen2)] = np.nan
+        return unbatch(u, single)
 
     def in_view(self, X: np.ndarray) -> np.ndarray:
         """Whether each point is seen by both cameras."""

@@ -1,0 +1,237 @@
+"""``som-jacobian``: the topology-conserving map of Ritter, Martinetz & Schulten (1989) with a
+posture and a Jacobian per neuron; section 8.1.1, Approach 2, eqs. 8.7-8.9, figure 8.4.
+
+Two fixed cameras see the target as a 4-D retinal vector x. Each trial:
+
+- the neuron k whose w_k is nearest to x wins; the gross move sends the arm to theta_k and the
+  cameras see the hand at x_g;
+- the fine move corrects for the lattice's discreteness with the neuron's Jacobian,
+  theta_final = theta_k + A_k (x - w_k) (eq. 8.7), and the cameras see the hand at x_f;
+- improved estimates: theta* = theta_k + A_k (x - x_f) (eq. 8.8), and the Widrow-Hoff rule
+  A* = A_k + (delta_theta - A_k delta_x) delta_x^T / |delta_x|^2 with delta_x = x_f - x_g and
+  delta_theta the fine move (eq. 8.9);
+- every neuron j learns, weighted by Gaussian neighbourhoods of lattice distance:
+  w_j += gamma(t) g_jk (x - w_j), (theta, A)_j += gamma'(t) g'_jk ((theta, A)* - (theta, A)_j).
+
+Widths and rates anneal exponentially from their initial to their final values over the budget.
+``neighbourhood: false`` makes g = g' = delta ("similar to perceptron learning").
+
+A deviation from the book, and why. In eq. 8.9 the fine move delta_theta = A_k (x - w_k) lies in
+the range of A_k, so the Widrow-Hoff update can keep or lower A's rank but never raise it: a map
+whose early fine moves go astray can lose a joint direction for good, and A initialised at zero
+learns nothing at all (there is no fine move, delta_x = 0). nrc adds a small exploration
+perturbation xi ~ N(0, explore(t)^2) to each training fine move, annealed to nothing, and
+computes the estimates from the move actually made: delta_theta = A_k (x - w_k) + xi in eq. 8.9,
+and theta* = theta_k + xi + A_k (x - x_f), the posture that would have put the hand on x had the
+neuron been used with its own fine move. ``explore: [0, 0]`` is the book's rule.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from pydantic import Field
+
+from nrc_cli.methods.base import Method, Progress, recovery_metrics
+from nrc_cli.nets.som import JacobianLattice, exponential
+from nrc_cli.plants.workcell import Workcell
+from nrc_cli.registry import Config
+
+Range = tuple[float, float]
+
+SOM_METRICS = (
+    "pos_err_mean_mm",
+    "pos_err_p95_mm",
+    "pos_err_pct_L",
+    "extra_move_err_pct_L",
+    "lattice_limit_pct_L",
+    "limit_ratio",
+    "untrained_winner_fraction",
+    "dead_unit_fraction",
+    "rank_deficient_fraction",
+    "plant_calls",
+)
+
+
+class SOMJacobianConfig(Config):
+    """The topology-conserving map with per-neuron postures and Jacobians."""
+
+    kind: Literal["som-jacobian"]
+    shape: tuple[int, int, int] = Field(
+        (7, 12, 4), description="Lattice shape (the size usually quoted for Ritter et al.)."
+    )
+    neighbourhood: bool = Field(True, description="Gaussian neighbourhoods; false: g = g' = delta.")
+    gamma: Range = Field((1.0, 0.005), description="Learning rate of w, initial and final.")
+    sigma: Range = Field((3.0, 0.1), description="Width of g (lattice units), initial and final.")
+    gamma_out: Range = Field((0.9, 0.5), description="Learning rate of theta and A, initial and final.")
+    sigma_out: Range = Field((2.0, 0.1), description="Width of g', initial and final.")
+    explore: Range = Field((0.1, 0.0005), description="Exploration on the training fine move, rad, initial and final.")
+    theta_lower: list[float] = Field(
+        [-1.5708, -1.5708, -3.1416], description="Initial postures are drawn in this box, rad."
+    )
+    theta_upper: list[float] = Field([1.5708, 1.5708, 0.0], description="Initial postures are drawn in this box, rad.")
+    a_init: float = Field(0.0, ge=0, description="Scale of random initial Jacobians, rad per pixel (0: zero).")
+    extra_moves: int = Field(1, ge=0, le=10, description="Extra corrective fine moves measured at evaluation.")
+    eval_every: int | None = Field(
+        None, ge=1, description="Trials between learning-curve points; default 1/100 of the budget."
+    )
+    curve_targets: int = Field(500, ge=10, description="Held-out targets the learning curve is measured on.")
+
+
+class SOMJacobian(Method):
+    def fit(
+        self, plant: Workcell, rng: np.random.Generator, trials: int, progress: Progress | None = None
+    ) -> SOMJacobian:
+        cfg = self.config
+        cams = plant.sensor
+        sample = plant.targets(4096, rng)
+        U = cams.project(sample)
+        n = int(np.prod(cfg.shape))
+        lo, hi = np.nanmin(U, axis=0), np.nanmax(U, axis=0)
+        self.lattice_ = JacobianLattice(
+            cfg.shape,
+            w=rng.uniform(lo, hi, size=(n, 4)),
+            theta=rng.uniform(cfg.theta_lower, cfg.theta_upper, size=(n, 3)),
+            A=cfg.a_init * rng.normal(size=(n, 3, 4)),
+        )
+        self.L_ = float(np.max(sample.max(axis=0) - sample.min(axis=0)))  # linear size of the workspace
+        self.curve_rng_ = np.random.default_rng(rng.integers(2**63))
+        self.curve_x_ = plant.targets(cfg.curve_targets, self.curve_rng_)
+        self.curve_: dict[str, list[float]] = {
+            "trial": [],
+            "plant_calls": [],
+            "pos_err_mean_mm": [],
+            "pos_err_pct_L": [],
+        }
+        self.events_: list[tuple[int, int]] = []
+        every = cfg.eval_every or max(1, trials // 100)
+        lat = self.lattice_
+        for t in range(trials):
+            if plant.due(t):
+                before = self.record(plant, t)
+                plant.apply_due(t)
+                self.events_.append((before, self.record(plant, t)))
+            if t % every == 0:
+                self.record(plant, t)
+                if progress:
+                    progress(t, trials)
+            frac = t / max(1, trials - 1)
+            x = cams.observe(plant.targets(1, rng), rng)[0]  # the target, seen by both cameras
+            if np.isnan(x).any():
+                continue
+            k = lat.winner(x)
+            lat.wins[k] += 1
+            x_g = cams.observe(plant.move(lat.theta[k]), rng)  # gross move
+            xi = exponential(*cfg.explore, frac) * rng.normal(size=3) if cfg.explore[0] > 0 else np.zeros(3)
+            d_theta = lat.A[k] @ (x - lat.w[k]) + xi
+            x_f = cams.observe(plant.move(lat.theta[k] + d_theta), rng)  # fine move (eq. 8.7)
+            if np.isnan(x_g).any() or np.isnan(x_f).any():
+                continue
+            theta_star = lat.theta[k] + xi + lat.A[k] @ (x - x_f)  # eq. 8.8, from the move made
+            d_x = x_f - x_g
+            nrm = float(d_x @ d_x)
+            A_star = lat.A[k] + np.outer(d_theta - lat.A[k] @ d_x, d_x) / nrm if nrm > 1e-12 else lat.A[k]  # eq. 8.9
+            sig, sig_out = (
+                (exponential(*cfg.sigma, frac), exponential(*cfg.sigma_out, frac)) if cfg.neighbourhood else (0, 0)
+            )
+            lat.learn_input(x, lat.neighbourhood(k, sig), exponential(*cfg.gamma, frac))
+            lat.learn_output(theta_star, A_star, lat.neighbourhood(k, sig_out), exponential(*cfg.gamma_out, frac))
+        self.record(plant, trials)
+        self.plant_calls_ = plant.moves
+        return self
+
+    # -- using the map -----------------------------------------------------------------------------
+    def reach(self, plant: Workcell, U: np.ndarray, extra: int = 0) -> tuple[np.ndarray, np.ndarray]:
+        """Gross and fine move for each retinal target (N, 4), then ``extra`` corrective fine
+        moves theta += A_k (x - x_f); returns (hand positions after the fine move, after the
+        last extra move). Measured (not counted) with the real hand."""
+        lat = self.lattice_
+        k = lat.winners(U)
+        theta = lat.theta[k] + np.einsum("nij,nj->ni", lat.A[k], U - lat.w[k])
+        first = plant.hand(theta)
+        hand = first
+        for _ in range(extra):
+            u_f = plant.sensor.project(hand)
+            theta = theta + np.einsum("nij,nj->ni", lat.A[k], U - u_f)
+            hand = plant.hand(theta)
+        return first, hand
+
+    def record(self, plant: Workcell, trial: int) -> int:
+        U = plant.sensor.observe(self.curve_x_, self.curve_rng_)
+        first, _ = self.reach(plant, U)
+        err = 1000.0 * np.linalg.norm(first - self.curve_x_, axis=1)
+        c = self.curve_
+        c["trial"].append(trial)
+        c["plant_calls"].append(plant.moves)
+        c["pos_err_mean_mm"].append(float(np.nanmean(err)))
+        c["pos_err_pct_L"].append(float(np.nanmean(err) / (10.0 * self.L_)))
+        return len(c["trial"]) - 1
+
+    # -- measurement ---------------------------------------------------------------------------
+    def evaluate(self, plant: Workcell, rng: np.random.Generator, n: int) -> dict[str, float]:
+        lat, cfg = self.lattice_, self.config
+        targets = plant.targets(n, rng)
+        U = plant.sensor.observe(targets, rng)
+        seen = np.isfinite(U).all(axis=1)
+        targets, U = targets[seen], U[seen]
+        first, last = self.reach(plant, U, cfg.extra_moves)
+        plant.moves += 2 * len(U)  # the gross and fine move of each held-out reach
+        err = 1000.0 * np.linalg.norm(first - targets, axis=1)
+        err_extra = 1000.0 * np.linalg.norm(last - targets, axis=1)
+        k = lat.winners(U)
+        limit = self.lattice_limit(plant, rng)
+        mean_pct = float(err.mean() / (10.0 * self.L_))
+        sv = np.linalg.svd(lat.A, compute_uv=False)
+        metrics = {
+            "pos_err_mean_mm": float(err.mean()),
+            "pos_err_p95_mm": float(np.percentile(err, 95)),
+            "pos_err_pct_L": mean_pct,
+            "extra_move_err_pct_L": float(err_extra.mean() / (10.0 * self.L_)),
+            "lattice_limit_pct_L": limit,
+            "limit_ratio": mean_pct / limit,
+            "untrained_winner_fraction": float(np.mean(lat.wins[k] == 0)),
+            "dead_unit_fraction": float(np.mean(lat.wins == 0)),
+            "rank_deficient_fraction": float(np.mean(sv[:, -1] <= 1e-3 * sv[:, 0])),
+            "plant_calls": float(self.plant_calls_),
+        }
+        if self.events_:
+            metrics.update(recovery_metrics(self.curve_["trial"], self.curve_["pos_err_mean_mm"], *self.events_[0]))
+        self.history_ = {k: np.asarray(v, dtype=float) for k, v in self.curve_.items()}
+        self.arrays_ = {
+            "targets": targets,
+            "reached": first,
+            "w": lat.w,
+            "theta": lat.theta,
+            "A": lat.A,
+            "lattice_hand": plant.hand(lat.theta),
+            "lattice_edges": lat.edges(),
+            "wins": lat.wins,
+        }
+        return metrics
+
+    def lattice_limit(self, plant: Workcell, rng: np.random.Generator, per_cell: int = 60) -> float:
+        """The best any map with these w can do: per neuron, theta and A fitted by least squares
+        to the exact inverse kinematics (front, elbow up) over the targets of its cell (the
+        targets it wins), then measured on other targets. Mean error in % of L."""
+        lat = self.lattice_
+        n = per_cell * lat.size
+        fit_x, test_x = plant.targets(n, rng), plant.targets(n // 4, rng)
+        fit_u, test_u = plant.sensor.project(fit_x), plant.sensor.project(test_x)
+        sols, valid = plant.arm.ik(fit_x)
+        ok = valid[:, 0] & np.isfinite(fit_u).all(axis=1)
+        fit_u, true = fit_u[ok], sols[ok, 0]
+        k = lat.winners(fit_u)
+        theta, A = lat.theta.copy(), lat.A.copy()
+        for j in np.unique(k):
+            cell = k == j
+            if cell.sum() < 6:
+                continue
+            design = np.hstack([np.ones((cell.sum(), 1)), fit_u[cell] - lat.w[j]])
+            coef, *_ = np.linalg.lstsq(design, true[cell], rcond=None)
+            theta[j], A[j] = coef[0], coef[1:].T
+        test_ok = np.isfinite(test_u).all(axis=1)
+        kt = lat.winners(test_u[test_ok])
+        q = theta[kt] + np.einsum("nij,nj->ni", A[kt], test_u[test_ok] - lat.w[kt])
+        err = 1000.0 * np.linalg.norm(plant.hand(q) - test_x[test_ok], axis=1)
+        return float(err.mean() / (10.0 * self.L_))

@@ -1,0 +1,88 @@
+"""The Kohonen lattice with Jacobians: its parts, its learning, the pitfall and its remedy."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from nrc_cli import runner
+from nrc_cli.nets.som import JacobianLattice, exponential
+from nrc_cli.spec import validate_spec
+
+PLANT = {
+    "kind": "arm3",
+    "sensor": {"kind": "stereo"},
+    "workspace": {"kind": "box", "lo": [0.4, -0.3, 0.3], "hi": [0.75, 0.3, 0.5]},
+}
+
+
+def run(method: dict, trials: int, seed: int = 1, **extra):
+    spec = validate_spec(
+        {
+            "name": "t",
+            "seed": seed,
+            "plant": PLANT,
+            "method": {"kind": "som-jacobian", **method},
+            "budget": {"trials": trials},
+            "evaluate": {"n_targets": 500},
+            **extra,
+        },
+        "<t>",
+    )
+    r = runner.run(spec)
+    assert r.status == "ok", r.error
+    return r
+
+
+def test_lattice_neighbourhood_winner_and_edges():
+    lat = JacobianLattice(
+        (2, 3, 2), np.arange(12 * 4, dtype=float).reshape(12, 4), np.zeros((12, 3)), np.zeros((12, 3, 4))
+    )
+    assert lat.winner(lat.w[5] + 0.1) == 5 and list(lat.winners(lat.w[[3, 7]])) == [3, 7]
+    g = lat.neighbourhood(0, 1.0)
+    assert g[0] == 1.0 and np.isclose(g[1], np.exp(-0.5)) and np.argmin(g) == 11
+    assert lat.neighbourhood(4, 0).tolist() == [0, 0, 0, 0, 1] + [0] * 7
+    assert len(lat.edges()) == 3 * 2 + 2 * 2 * 2 + 2 * 3 * 1  # (a-1) b c + a (b-1) c + a b (c-1)
+    assert np.isclose(exponential(1.0, 0.01, 0.5), 0.1)
+
+
+def test_widrow_hoff_update_recovers_a_linear_map_from_explored_moves():
+    """eq. 8.9 with explored moves: A converges to the true inverse Jacobian."""
+    rng = np.random.default_rng(0)
+    B = rng.normal(size=(4, 3))  # the plant's true d x / d theta
+    A = np.zeros((3, 4))
+    for _ in range(300):
+        d_theta = rng.normal(size=3) * 0.01 + A @ rng.normal(size=4) * 0.01
+        d_x = B @ d_theta
+        A = A + np.outer(d_theta - A @ d_x, d_x) / (d_x @ d_x)
+    assert np.allclose(A @ B, np.eye(3), atol=1e-6)
+
+
+def test_the_map_learns_and_reports_its_limit():
+    r = run({"shape": [4, 6, 2]}, 2000)
+    m = r.metrics
+    assert r.history["pos_err_pct_L"][-1] < 0.2 * r.history["pos_err_pct_L"][0]
+    assert m["plant_calls"] == 4000 and 0 < m["lattice_limit_pct_L"] < m["pos_err_pct_L"] * 1.2
+    assert m["extra_move_err_pct_L"] < m["pos_err_pct_L"]
+    assert {"lattice_hand", "lattice_edges"} <= set(r.arrays)
+
+
+def test_zero_jacobians_learn_nothing_without_exploration():
+    book = run({"shape": [4, 6, 2], "explore": [0.0, 0.0]}, 1000).metrics
+    ours = run({"shape": [4, 6, 2]}, 1000).metrics
+    assert book["rank_deficient_fraction"] == 1.0 and ours["rank_deficient_fraction"] == 0.0
+    assert ours["pos_err_pct_L"] < 0.2 * book["pos_err_pct_L"]
+
+
+def test_without_neighbourhood_units_stay_dead():
+    m = run({"shape": [4, 6, 2], "neighbourhood": False}, 1000).metrics
+    assert m["dead_unit_fraction"] > 0.2
+
+
+def test_wear_is_met_at_its_trial():
+    r = run(
+        {"shape": [4, 6, 2], "eval_every": 50},
+        2000,
+        perturb=[{"kind": "link-length", "at": 1500, "link": 2, "scale": 1.05}],
+    )
+    m = r.metrics
+    assert m["err_after_perturb_mm"] > m["err_before_perturb_mm"] and "recovered" in m
