@@ -107,6 +107,8 @@ class SOMJacobian(Method):
         self.events_: list[tuple[int, int]] = []
         every = cfg.eval_every or max(1, trials // 100)
         lat = self.lattice_
+        # The targets do not depend on what the map has learned: draw and look at them all at once.
+        seen_targets = cams.observe(plant.targets(trials, rng), rng)
         for t in range(trials):
             if plant.due(t):
                 before = self.record(plant, t)
@@ -117,7 +119,7 @@ class SOMJacobian(Method):
                 if progress:
                     progress(t, trials)
             frac = t / max(1, trials - 1)
-            x = cams.observe(plant.targets(1, rng), rng)[0]  # the target, seen by both cameras
+            x = seen_targets[t]  # the target, seen by both cameras
             if np.isnan(x).any():
                 continue
             k = lat.winner(x)

@@ -13,6 +13,7 @@ Every reachable target off the z axis has four closed-form solutions: shoulder f
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import ClassVar
 
@@ -85,6 +86,11 @@ class Arm3:
     # -- forward kinematics ----------------------------------------------------------------------
     def fk(self, q: np.ndarray) -> np.ndarray:
         """Hand position(s): q (N, 3) or (3,) -> x (N, 3) or (3,)."""
+        if np.ndim(q) == 1 and len(q) == 3:  # one posture: plain floats beat a dozen numpy calls
+            t1, t2, t3 = (float(v) for v in q)
+            rho = self.l2 * math.cos(t2) + self.l3 * math.cos(t2 + t3)
+            z = self.l1 + self.l2 * math.sin(t2) + self.l3 * math.sin(t2 + t3)
+            return np.array([math.cos(t1) * rho, math.sin(t1) * rho, z])
         q, single = as_batch(q, 3, "q")
         (c1, s1), (c2, s2), (c23, s23) = cos_sin(q[:, 0]), cos_sin(q[:, 1]), cos_sin(q[:, 1] + q[:, 2])
         rho = self.l2 * c2 + self.l3 * c23

@@ -53,6 +53,7 @@ class PinholeCamera:
         self.focal_px = float(focal_px)
         self.width_px, self.height_px = int(width_px), int(height_px)
         self.noise_px = float(noise_px)
+        self._cache_floats()
 
     def moved(self, translate: Sequence[float], rotate_deg: Sequence[float]) -> PinholeCamera:
         """A copy moved by ``translate`` (m, world frame) and turned by (roll, pitch, yaw) in
@@ -62,7 +63,13 @@ class PinholeCamera:
         roll, pitch, yaw = np.radians(rotate_deg)
         turn = Rotation.from_euler("zxy", [roll, pitch, yaw]).as_matrix()
         cam.R = turn.T @ self.R  # rows of R are the camera axes; turn them in camera coordinates
+        cam._cache_floats()
         return cam
+
+    def _cache_floats(self) -> None:
+        """The pose as plain floats, for the one-point path of StereoPair.observe."""
+        self._R_rows = tuple(tuple(float(v) for v in row) for row in self.R)
+        self._C = tuple(float(v) for v in self.position)
 
     @property
     def principal_point(self) -> tuple[float, float]:
@@ -136,6 +143,8 @@ class StereoPair:
     def observe(self, X: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """What the cameras report: the projection plus each camera's Gaussian pixel noise;
         NaN for a point that either camera cannot see."""
+        if np.ndim(X) == 1:
+            return self._observe_point(X, rng)
         X, single = as_batch(X, 3, "X")
         (uv1, seen1), (uv2, seen2) = self.cameras[0].view(X), self.cameras[1].view(X)
         u = np.concatenate([uv1, uv2], axis=1)
@@ -144,6 +153,27 @@ class StereoPair:
             u += rng.normal(size=u.shape) * np.repeat([c.noise_px for c in self.cameras], 2)
         u[~(seen1 & seen2)] = np.nan
         return unbatch(u, single)
+
+    def _observe_point(self, X: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """``observe`` for one point in plain floats (the per-trial path of the learning
+        methods, where a dozen small numpy calls would cost more than the arithmetic)."""
+        x, y, z = (float(v) for v in X)
+        out = []
+        for cam in self.cameras:
+            (r11, r12, r13), (r21, r22, r23), (r31, r32, r33) = cam._R_rows
+            px, py, pz = x - cam._C[0], y - cam._C[1], z - cam._C[2]
+            depth = r31 * px + r32 * py + r33 * pz
+            if depth <= 0:
+                return np.full(4, np.nan)
+            u = cam.focal_px * (r11 * px + r12 * py + r13 * pz) / depth + cam.width_px / 2.0
+            v = cam.focal_px * (r21 * px + r22 * py + r23 * pz) / depth + cam.height_px / 2.0
+            if not (0 <= u <= cam.width_px and 0 <= v <= cam.height_px):
+                return np.full(4, np.nan)
+            out += [u, v]
+        u = np.array(out)
+        if self.noise_px > 0:
+            u += rng.normal(size=4) * np.repeat([c.noise_px for c in self.cameras], 2)
+        return u
 
     def in_view(self, X: np.ndarray) -> np.ndarray:
         """Whether each point is seen by both cameras."""
