@@ -147,7 +147,7 @@ class EyeInHand(EyeInHandMethod):
                 self.stored_ += 1
                 self.teach(rng)
             theta, s = theta_new, s_new
-        return self.outcome(plant, obj, theta, s, cfg.max_steps, bool(np.isfinite(s).all() and self.done(cam, s)))
+        return self.outcome(plant, obj, theta, s, cfg.max_steps, self.seen_and_done(cam, s))
 
     @staticmethod
     def image_rotation(d_theta1: float) -> np.ndarray:

@@ -106,6 +106,26 @@ class EyeInHandMethod(Method):
         raise NotImplementedError
 
     # -- shared pieces of a reach ----------------------------------------------------------------
+    def servo(
+        self, plant: Workcell, obj: np.ndarray, theta: np.ndarray, rng: np.random.Generator, next_posture
+    ) -> Outcome:
+        """A reach by a controller that does not learn: look, and while the sphere is seen and
+        not at the goal, move to ``next_posture(camera, features, theta)`` (None: give up)."""
+        cam = plant.sensor
+        s = cam.features(theta, plant.hand(theta), obj, rng)
+        for step in range(self.config.max_steps):
+            if np.isnan(s).any() or self.done(cam, s):
+                return self.outcome(plant, obj, theta, s, step, not np.isnan(s).any())
+            new = next_posture(cam, s, theta)
+            if new is None:
+                return self.outcome(plant, obj, theta, s, step, False)
+            theta = new
+            s = cam.features(theta, plant.move(theta), obj, rng)
+        return self.outcome(plant, obj, theta, s, self.config.max_steps, self.seen_and_done(cam, s))
+
+    def seen_and_done(self, cam: HandCamera, s: np.ndarray) -> bool:
+        return bool(np.isfinite(s).all() and self.done(cam, s))
+
     def done(self, cam: HandCamera, s: np.ndarray) -> bool:
         cfg = self.config
         return bool(

@@ -20,26 +20,13 @@ import numpy as np
 from pydantic import Field, PositiveFloat, PositiveInt, model_validator
 
 from nrc_cli.errors import Diverged
-from nrc_cli.methods.base import Method, Progress, positioning_metrics, recovery_metrics
+from nrc_cli.methods.base import POSITIONING_METRICS, Method, Progress, positioning_metrics, recovery_metrics
 from nrc_cli.nets import MLP, make_optimizer
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import Config
 
 #: Metrics every feed-forward controller reports.
-FFN_METRICS = (
-    "pos_err_mean_mm",
-    "pos_err_p95_mm",
-    "pos_err_max_mm",
-    "pos_err_mean_pct_reach",
-    "success_rate",
-    "unreachable_targets",
-    "unsolved_targets",
-    "unseen_targets",
-    "plant_calls",
-    "elbow_up_fraction",
-    "collapse_spread_ratio",
-    "elbow_bend_ratio",
-)
+FFN_METRICS = (*POSITIONING_METRICS, "plant_calls", "elbow_up_fraction", "collapse_spread_ratio", "elbow_bend_ratio")
 
 
 class FFNConfig(Config):

@@ -29,16 +29,12 @@ class ReconstructIK(EyeInHandMethod):
     def reach(
         self, plant: Workcell, obj: np.ndarray, theta: np.ndarray, rng: np.random.Generator, trial: int
     ) -> Outcome:
-        cfg, cam = self.config, plant.sensor
-        s = cam.features(theta, plant.hand(theta), obj, rng)
-        for step in range(cfg.max_steps):
-            if np.isnan(s).any() or self.done(cam, s):
-                return self.outcome(plant, obj, theta, s, step, not np.isnan(s).any())
-            hand = self.model_.fk(theta)  # where the model says the hand (and camera) is
-            seen = hand + base_rotation(theta[0]).T @ cam.camera_coordinates(s)  # the object, reconstructed
-            sols, valid = self.model_.ik(seen + np.array([0.0, 0.0, cam.goal_depth]))
-            if not valid[0]:
-                return self.outcome(plant, obj, theta, s, step, False)
-            theta = sols[0]
-            s = cam.features(theta, plant.move(theta), obj, rng)
-        return self.outcome(plant, obj, theta, s, cfg.max_steps, bool(np.isfinite(s).all() and self.done(cam, s)))
+        return self.servo(plant, obj, theta, rng, self.next_posture)
+
+    def next_posture(self, cam, s: np.ndarray, theta: np.ndarray) -> np.ndarray | None:
+        """Where the nominal models say the hand should go: the reconstructed sphere, raised by
+        the goal depth, through closed-form IK (front, elbow up); None if out of reach."""
+        hand = self.model_.fk(theta)  # where the model says the hand (and camera) is
+        seen = hand + base_rotation(theta[0]).T @ cam.camera_coordinates(s)  # the sphere, reconstructed
+        sols, valid = self.model_.ik(seen + np.array([0.0, 0.0, cam.goal_depth]))
+        return sols[0] if valid[0] else None

@@ -50,12 +50,5 @@ class VisualServo(EyeInHandMethod):
     def reach(
         self, plant: Workcell, obj: np.ndarray, theta: np.ndarray, rng: np.random.Generator, trial: int
     ) -> Outcome:
-        cfg, cam = self.config, plant.sensor
-        s = cam.features(theta, plant.hand(theta), obj, rng)
-        for step in range(cfg.max_steps):
-            if np.isnan(s).any() or self.done(cam, s):
-                return self.outcome(plant, obj, theta, s, step, not np.isnan(s).any())
-            d_theta = np.clip(self.step(cam, s, theta), -cfg.max_move, cfg.max_move)
-            theta = theta + d_theta
-            s = cam.features(theta, plant.move(theta), obj, rng)
-        return self.outcome(plant, obj, theta, s, cfg.max_steps, bool(np.isfinite(s).all() and self.done(cam, s)))
+        move = self.config.max_move
+        return self.servo(plant, obj, theta, rng, lambda cam, s, th: th + np.clip(self.step(cam, s, th), -move, move))

@@ -231,6 +231,10 @@ class Arm3Config(Config):
 
 
 # -- wear and tear ---------------------------------------------------------------------------------
+def _joints(plant: Config) -> int:
+    return len(plant.lengths) if isinstance(plant, PlanarArmConfig) else 3
+
+
 class LinkLengthChange(Config):
     """A link becomes longer or shorter (a bent or replaced link, a changed tool)."""
 
@@ -243,7 +247,7 @@ class LinkLengthChange(Config):
         cell.arm = cell.arm.with_link_scaled(self.link, self.scale)
 
     def problem(self, plant: Config) -> str | None:
-        n = len(plant.lengths) if isinstance(plant, PlanarArmConfig) else 3
+        n = _joints(plant)
         return None if self.link <= n else f"link must be 1..{n} for this arm, got {self.link}"
 
 
@@ -260,7 +264,7 @@ class JointOffset(Config):
         cell.offset[self.joint - 1] += self.offset
 
     def problem(self, plant: Config) -> str | None:
-        n = len(plant.lengths) if isinstance(plant, PlanarArmConfig) else 3
+        n = _joints(plant)
         return None if self.joint <= n else f"joint must be 1..{n} for this arm, got {self.joint}"
 
 
