@@ -3,7 +3,8 @@ part (w updates only) against MiniSom on the same data.
 
     pip install -e ".[bench]" && python benchmarks/bench_som.py [--trials 30000] [--repeat 3]
 
-Targets (issue 5): 30,000 trials of a 7 x 12 x 4 lattice in under 5 s on one core. MiniSom has
+Targets: 30,000 trials of a 7 x 12 x 4 lattice in under 5 s on one core; ``--seeds`` maps
+trained in lock-step (``fit_lockstep``) against as many single runs, as a ratio. MiniSom has
 only 2-D lattices, so the Kohonen comparison uses a 28 x 12 lattice (the same 336 neurons) for
 both, the same 4-D retinal inputs, Gaussian neighbourhoods and one update per input; printed as
 the ratio MiniSom time / nrc time from one run (> 1: nrc faster).
@@ -24,7 +25,7 @@ import numpy as np  # noqa: E402
 from rich.console import Console  # noqa: E402
 from rich.table import Table  # noqa: E402
 
-from nrc_cli.methods.som_jacobian import SOMJacobian, SOMJacobianConfig  # noqa: E402
+from nrc_cli.methods.som_jacobian import SOMJacobian, SOMJacobianConfig, fit_lockstep  # noqa: E402
 from nrc_cli.nets.som import JacobianLattice, exponential  # noqa: E402
 from nrc_cli.plants.configs import Arm3Config  # noqa: E402
 
@@ -36,6 +37,18 @@ def som_jacobian_seconds(trials: int, seed: int) -> float:
     method = SOMJacobian(SOMJacobianConfig(kind="som-jacobian", eval_every=10**9))  # no learning curve
     start = time.perf_counter()
     method.fit(cell, np.random.default_rng(seed), trials)
+    return time.perf_counter() - start
+
+
+def lockstep_seconds(trials: int, seeds: int) -> float:
+    cfg = Arm3Config(kind="arm3", sensor={"kind": "stereo"}, workspace=WORKSPACE)
+    start = time.perf_counter()
+    fit_lockstep(
+        SOMJacobianConfig(kind="som-jacobian"),
+        [cfg.build() for _ in range(seeds)],
+        [np.random.default_rng(s) for s in range(seeds)],
+        trials,
+    )
     return time.perf_counter() - start
 
 
@@ -68,6 +81,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trials", type=int, default=30_000)
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--seeds", type=int, default=10, help="maps trained in lock-step")
     args = parser.parse_args()
     try:
         import minisom  # noqa: F401
@@ -78,6 +92,7 @@ def main() -> None:
     cell = Arm3Config(kind="arm3", sensor={"kind": "stereo"}, workspace=WORKSPACE).build()
     rng = np.random.default_rng(0)
     data = cell.sensor.project(cell.targets(args.trials, rng))
+    together = lockstep_seconds(args.trials, args.seeds)
     ours = statistics.median(kohonen_nrc(data, (28, 12), np.random.default_rng(r)) for r in range(args.repeat))
     theirs = statistics.median(kohonen_minisom(data, (28, 12), r) for r in range(args.repeat))
 
@@ -89,6 +104,12 @@ def main() -> None:
         f"{full:.2f} s ({args.trials / full:,.0f} trials/s)",
         "< 5 s" + ("  ok" if full < 5 else "  MISSED"),
         "",
+    )
+    table.add_row(
+        f"{args.seeds} seeds in lock-step, {args.trials:,} trials each",
+        f"{together:.2f} s",
+        f"{args.seeds} single runs {args.seeds * full:.2f} s",
+        f"{args.seeds * full / together:.2f}",
     )
     table.add_row(
         f"Kohonen w-updates 28x12, {args.trials:,} inputs: nrc",

@@ -86,3 +86,20 @@ def test_wear_is_met_at_its_trial():
     )
     m = r.metrics
     assert m["err_after_perturb_mm"] > m["err_before_perturb_mm"] and "recovered" in m
+
+
+def test_lock_step_training_ends_where_the_single_runs_do():
+    from nrc_cli.methods.som_jacobian import SOMJacobianConfig, fit_lockstep
+    from nrc_cli.plants.configs import Arm3Config
+
+    cfg = SOMJacobianConfig(kind="som-jacobian", shape=(3, 4, 2))
+    plant_cfg = Arm3Config(kind="arm3", sensor={"kind": "stereo", "noise_px": 0.5}, workspace=PLANT["workspace"])
+    batch = fit_lockstep(cfg, [plant_cfg.build(), plant_cfg.build()], [np.random.default_rng(s) for s in (1, 2)], 300)
+    from nrc_cli.methods.som_jacobian import SOMJacobian
+
+    for seed, together in zip((1, 2), batch, strict=True):
+        alone = SOMJacobian(cfg).fit(plant_cfg.build(), np.random.default_rng(seed), 300)
+        for name in ("w", "theta", "A"):
+            assert np.allclose(getattr(together.lattice_, name), getattr(alone.lattice_, name), atol=1e-8)
+        assert np.array_equal(together.lattice_.wins, alone.lattice_.wins)
+        assert together.plant_calls_ == alone.plant_calls_

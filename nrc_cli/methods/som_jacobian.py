@@ -85,30 +85,9 @@ class SOMJacobian(Method):
     ) -> SOMJacobian:
         cfg = self.config
         cams = plant.sensor
-        sample = plant.targets(4096, rng)
-        U = cams.project(sample)
-        n = int(np.prod(cfg.shape))
-        lo, hi = np.nanmin(U, axis=0), np.nanmax(U, axis=0)
-        self.lattice_ = JacobianLattice(
-            cfg.shape,
-            w=rng.uniform(lo, hi, size=(n, 4)),
-            theta=rng.uniform(cfg.theta_lower, cfg.theta_upper, size=(n, 3)),
-            A=cfg.a_init * rng.normal(size=(n, 3, 4)),
-        )
-        self.L_ = float(np.max(sample.max(axis=0) - sample.min(axis=0)))  # linear size of the workspace
-        self.curve_rng_ = np.random.default_rng(rng.integers(2**63))
-        self.curve_x_ = plant.targets(cfg.curve_targets, self.curve_rng_)
-        self.curve_: dict[str, list[float]] = {
-            "trial": [],
-            "plant_calls": [],
-            "pos_err_mean_mm": [],
-            "pos_err_pct_L": [],
-        }
-        self.events_: list[tuple[int, int]] = []
+        seen_targets = self.setup(plant, rng, trials)
         every = cfg.eval_every or max(1, trials // 100)
         lat = self.lattice_
-        # The targets do not depend on what the map has learned: draw and look at them all at once.
-        seen_targets = cams.observe(plant.targets(trials, rng), rng)
         for t in range(trials):
             if plant.due(t):
                 before = self.record(plant, t)
@@ -142,6 +121,33 @@ class SOMJacobian(Method):
         self.record(plant, trials)
         self.plant_calls_ = plant.moves
         return self
+
+    def setup(self, plant: Workcell, rng: np.random.Generator, trials: int) -> np.ndarray:
+        """The lattice (w spread over the cameras' view of the workspace, random postures, A at
+        a_init) and the curve's held-out set; returns the trials' targets as the cameras see
+        them (they do not depend on what the map learns, so they are drawn at once)."""
+        cfg, cams = self.config, plant.sensor
+        sample = plant.targets(4096, rng)
+        U = cams.project(sample)
+        n = int(np.prod(cfg.shape))
+        lo, hi = np.nanmin(U, axis=0), np.nanmax(U, axis=0)
+        self.lattice_ = JacobianLattice(
+            cfg.shape,
+            w=rng.uniform(lo, hi, size=(n, 4)),
+            theta=rng.uniform(cfg.theta_lower, cfg.theta_upper, size=(n, 3)),
+            A=cfg.a_init * rng.normal(size=(n, 3, 4)),
+        )
+        self.L_ = float(np.max(sample.max(axis=0) - sample.min(axis=0)))  # linear size of the workspace
+        self.curve_rng_ = np.random.default_rng(rng.integers(2**63))
+        self.curve_x_ = plant.targets(cfg.curve_targets, self.curve_rng_)
+        self.curve_: dict[str, list[float]] = {
+            "trial": [],
+            "plant_calls": [],
+            "pos_err_mean_mm": [],
+            "pos_err_pct_L": [],
+        }
+        self.events_: list[tuple[int, int]] = []
+        return cams.observe(plant.targets(trials, rng), rng)
 
     # -- using the map -----------------------------------------------------------------------------
     def reach(self, plant: Workcell, U: np.ndarray, extra: int = 0) -> tuple[np.ndarray, np.ndarray]:
@@ -237,3 +243,83 @@ class SOMJacobian(Method):
         q = theta[kt] + np.einsum("nij,nj->ni", A[kt], test_u[test_ok] - lat.w[kt])
         err = 1000.0 * np.linalg.norm(plant.hand(q) - test_x[test_ok], axis=1)
         return float(err.mean() / (10.0 * self.L_))
+
+
+def fit_lockstep(
+    config: SOMJacobianConfig, plants: list[Workcell], rngs: list[np.random.Generator], trials: int
+) -> list[SOMJacobian]:
+    """Train one map per (plant, generator) in lock-step, as whole-batch array operations over
+    the maps (for seed sweeps). Each map draws from its own generator in the same order as
+    :meth:`SOMJacobian.fit`, so it ends where its own run would (up to rounding); the plants must
+    be alike (one arm and camera pair) and meet no wear and tear, and no learning curve is kept.
+    """
+    if any(p.pending for p in plants):
+        raise ValueError("lock-step training does not take perturbations")
+    cfg, S = config, len(plants)
+    maps = [SOMJacobian(cfg) for _ in plants]
+    X = np.stack([m.setup(p, r, trials) for m, p, r in zip(maps, plants, rngs, strict=True)], axis=1)  # (T, S, 4)
+    W = np.stack([m.lattice_.w for m in maps])
+    TH = np.stack([m.lattice_.theta for m in maps])
+    A = np.stack([m.lattice_.A for m in maps])
+    for s_, m in enumerate(maps):  # the maps keep views into the stacked arrays
+        m.lattice_.w, m.lattice_.theta, m.lattice_.A = W[s_], TH[s_], A[s_]
+    arm, cams, grid = plants[0].arm, plants[0].sensor, maps[0].lattice_.grid
+    noise = cams.noise_px
+    rows = np.arange(S)
+
+    def look(theta: np.ndarray, pixel_noise: np.ndarray) -> np.ndarray:
+        hands = arm.fk(theta)
+        u = cams.project(hands) + pixel_noise
+        u[~cams.in_view(hands)] = np.nan
+        return u
+
+    for t in range(trials):
+        frac = t / max(1, trials - 1)
+        x = X[t]
+        live = np.isfinite(x).all(axis=1)
+        if not live.any():
+            continue
+        draws = [
+            (
+                r.normal(size=4) * noise if noise > 0 else np.zeros(4),
+                exponential(*cfg.explore, frac) * r.normal(size=3) if cfg.explore[0] > 0 else np.zeros(3),
+                r.normal(size=4) * noise if noise > 0 else np.zeros(4),
+            )
+            if ok
+            else (np.zeros(4), np.zeros(3), np.zeros(4))
+            for r, ok in zip(rngs, live, strict=True)
+        ]
+        n_g, xi, n_f = (np.stack(d) for d in zip(*draws, strict=True))
+        k = np.argmin(np.sum((W - np.where(live[:, None], x, 0.0)[:, None, :]) ** 2, axis=2), axis=1)
+        Ak, wk, thk = A[rows, k], W[rows, k], TH[rows, k]
+        x_g = look(thk, n_g)  # gross moves
+        d_theta = np.einsum("sij,sj->si", Ak, np.nan_to_num(x - wk)) + xi
+        x_f = look(thk + d_theta, n_f)  # fine moves (eq. 8.7)
+        ok = live & np.isfinite(x_g).all(axis=1) & np.isfinite(x_f).all(axis=1)
+        for s_ in np.flatnonzero(live):
+            maps[s_].lattice_.wins[k[s_]] += 1
+            plants[s_].moves += 2
+        if not ok.any():
+            continue
+        theta_star = thk + xi + np.einsum("sij,sj->si", Ak, np.nan_to_num(x - x_f))
+        d_x = np.nan_to_num(x_f - x_g)
+        nrm = np.sum(d_x * d_x, axis=1)
+        safe = np.where(nrm > 1e-12, nrm, 1.0)
+        corr = np.einsum("si,sj->sij", d_theta - np.einsum("sij,sj->si", Ak, d_x), d_x) / safe[:, None, None]
+        A_star = Ak + np.where((nrm > 1e-12)[:, None, None], corr, 0.0)
+        d2 = np.sum((grid[None, :, :] - grid[k][:, None, :]) ** 2, axis=2)  # (S, n)
+        if cfg.neighbourhood:
+            g = np.exp(-d2 / (2 * exponential(*cfg.sigma, frac) ** 2))
+            g_out = np.exp(-d2 / (2 * exponential(*cfg.sigma_out, frac) ** 2))
+        else:
+            g = g_out = (d2 == 0).astype(float)
+        h = exponential(*cfg.gamma, frac) * g * ok[:, None]
+        h_out = exponential(*cfg.gamma_out, frac) * g_out * ok[:, None]
+        xs = np.nan_to_num(x)
+        W += h[..., None] * (xs[:, None, :] - W)
+        TH += h_out[..., None] * (theta_star[:, None, :] - TH)
+        A += h_out[..., None, None] * (A_star[:, None] - A)
+    for m, p in zip(maps, plants, strict=True):
+        m.record(p, trials)
+        m.plant_calls_ = p.moves
+    return maps
