@@ -139,6 +139,11 @@ def run(
             raise
         _say(f"error: {exc}", "red")
         raise typer.Exit(2) from None
+    except Exception as exc:  # a bug in nrc: say so in one line, keep the traceback for --debug
+        if debug:
+            raise
+        _say(f"internal error: {type(exc).__name__}: {exc} (rerun with --debug for the traceback)", "red")
+        raise typer.Exit(1) from None
     if fmt is Format.table:
         console = _out()
         for r in results:

@@ -40,8 +40,8 @@ class MethodEntry:
     ``learns`` says whether it learns; ``metrics`` names every metric its ``evaluate``
     returns, so a spec's claims can be checked before anything runs; ``perturb_metrics`` are
     added when the spec perturbs the plant; ``sensors`` are the plant sensor kinds it can use;
-    ``example_plant`` is what its smoke runs add to a default plant config; ``check`` may refuse
-    a plant config it cannot work with.
+    ``example_plant`` is what its smoke runs add to a default plant config; ``check(plant, method)`` may
+    refuse a pair of configs it cannot work with, in a sentence.
     """
 
     name: str
@@ -53,7 +53,7 @@ class MethodEntry:
     metrics: tuple[str, ...]
     default_trials: int = 0
     quick_trials: int = 0
-    check: Callable[[Any], str | None] | None = None
+    check: Callable[[Any, Any], str | None] | None = None
     sensors: tuple[str, ...] = ("direct", "stereo")
     perturb_metrics: tuple[str, ...] = ()
     learns: bool = False

@@ -292,8 +292,8 @@ def semantic_problems(spec: ExperimentSpec) -> list[str]:
             f"plant.sensor.kind: method {entry.name!r} does not work with the {sensor!r} sensor; "
             f"it works with: {', '.join(entry.sensors)}"
         )
-    elif entry.check is not None and (why := entry.check(spec.plant)):
-        problems.append(f"plant: {why}")
+    elif entry.check is not None and (why := entry.check(spec.plant, spec.method)):
+        problems.append(why)
     for i, event in enumerate(spec.perturb):
         if why := event.problem(spec.plant):
             problems.append(f"perturb[{i}]: {why}")

@@ -182,3 +182,13 @@ def test_damped_inverse_through_the_plant_is_a_joint_correction():
     back = error_through_plant(J, eps, "damped-inverse", damping=1e-9)
     assert np.allclose(-back, d, rtol=1e-3)
     assert np.allclose(error_through_plant(J, eps, "transpose", 0.0), -np.einsum("nij,ni->nj", J, eps))
+
+
+def test_joint_boxes_must_have_one_value_per_joint():
+    from nrc_cli.errors import SpecError
+
+    with pytest.raises(SpecError, match=r"method\.sample_lower: needs 2 values, one per joint, got 3"):
+        validate_spec(
+            {"plant": RING, "method": {"kind": "ffn-general", "sample_lower": [0, 0, 0], "sample_upper": [1, 1, 1]}},
+            "<t>",
+        )

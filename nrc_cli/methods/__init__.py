@@ -19,18 +19,31 @@ from nrc_cli.methods.visual_servo import VisualServo, VisualServoConfig
 from nrc_cli.registry import MethodEntry, Registry
 
 
-def _needs_closed_form(method: str):
-    """A plant check: the method (or its measurements) needs closed-form IK of the arm."""
+def _dof(plant_config) -> int:
+    return len(plant_config.lengths) if plant_config.kind == "planar-arm" else 3
 
-    def check(plant_config) -> str | None:
-        if plant_config.kind == "planar-arm" and len(plant_config.lengths) != 2:
-            return (
-                f"{method} needs closed-form inverse kinematics, which a {len(plant_config.lengths)}-link "
-                "planar arm does not have (it is redundant for a 2-D target); use dls-ik, or 2 links"
-            )
-        return None
 
-    return check
+def _needs_closed_form(plant_config, method_config) -> str | None:
+    """The method (or its measurements) needs closed-form IK of the arm."""
+    if plant_config.kind == "planar-arm" and len(plant_config.lengths) != 2:
+        return (
+            f"plant: {method_config.kind} needs closed-form inverse kinematics, which a "
+            f"{len(plant_config.lengths)}-link planar arm does not have (it is redundant for a 2-D target); "
+            "use dls-ik, or 2 links"
+        )
+    return None
+
+
+def _ffn_check(plant_config, method_config) -> str | None:
+    """Closed-form IK for the measurements, and joint boxes with one value per joint."""
+    if why := _needs_closed_form(plant_config, method_config):
+        return why
+    dof = _dof(plant_config)
+    for name in ("joint_lower", "joint_upper", "sample_lower", "sample_upper"):
+        value = getattr(method_config, name, None)
+        if value is not None and len(value) != dof:
+            return f"method.{name}: needs {dof} values, one per joint, got {len(value)}"
+    return None
 
 
 #: A camera in the hand and a table of objects within comfortable reach below it.
@@ -53,7 +66,7 @@ METHODS: Registry[MethodEntry] = Registry(
             summary="the perfect controller R: locate the target, closed-form IK on the factory model, move",
             reference="ch. 8.1, eq. 8.2; Craig 1989",
             metrics=(*POSITIONING_METRICS, "target_est_err_mean_mm"),
-            check=_needs_closed_form("analytic-ik"),
+            check=_needs_closed_form,
         ),
         MethodEntry(
             name="dls-ik",
@@ -75,7 +88,7 @@ METHODS: Registry[MethodEntry] = Registry(
             perturb_metrics=PERTURB_METRICS,
             default_trials=500_000,
             quick_trials=4_000,
-            check=_needs_closed_form("ffn-specialised"),
+            check=_ffn_check,
             learns=True,
         ),
         MethodEntry(
@@ -89,7 +102,7 @@ METHODS: Registry[MethodEntry] = Registry(
             perturb_metrics=PERTURB_METRICS,
             default_trials=500_000,
             quick_trials=4_000,
-            check=_needs_closed_form("ffn-general"),
+            check=_ffn_check,
             learns=True,
         ),
         MethodEntry(
@@ -103,7 +116,7 @@ METHODS: Registry[MethodEntry] = Registry(
             perturb_metrics=PERTURB_METRICS,
             default_trials=200_000,
             quick_trials=4_000,
-            check=_needs_closed_form("ffn-indirect"),
+            check=_ffn_check,
             learns=True,
         ),
         MethodEntry(
@@ -117,7 +130,7 @@ METHODS: Registry[MethodEntry] = Registry(
             perturb_metrics=PERTURB_METRICS,
             default_trials=500_000,
             quick_trials=4_000,
-            check=_needs_closed_form("ffn-hybrid"),
+            check=_ffn_check,
             learns=True,
         ),
         MethodEntry(

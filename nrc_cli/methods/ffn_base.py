@@ -19,7 +19,7 @@ from typing import Literal
 import numpy as np
 from pydantic import Field, PositiveFloat, PositiveInt, model_validator
 
-from nrc_cli.errors import Diverged
+from nrc_cli.errors import Diverged, SpecError
 from nrc_cli.methods.base import POSITIONING_METRICS, Method, Progress, positioning_metrics, recovery_metrics
 from nrc_cli.nets import MLP, make_optimizer
 from nrc_cli.plants.workcell import Workcell
@@ -94,13 +94,15 @@ class FFNMethod(Method):
         arm, cfg = plant.arm, self.config
         lo = np.array(arm.lower if cfg.joint_lower is None else cfg.joint_lower, dtype=float)
         hi = np.array(arm.upper if cfg.joint_upper is None else cfg.joint_upper, dtype=float)
+        if lo.shape != (arm.dof,) or hi.shape != (arm.dof,):
+            raise SpecError([f"method.joint_lower/joint_upper: need {arm.dof} values, one per joint"])
         e = arm.ELBOW
         if cfg.branch == "elbow-up":
             hi[e] = min(hi[e], 0.0)
         elif cfg.branch == "elbow-down":
             lo[e] = max(lo[e], 0.0)
         if np.any(hi <= lo):
-            raise Diverged(f"the joint box for branch {cfg.branch} is empty: lower {lo}, upper {hi}")
+            raise SpecError([f"method.branch: the joint box for {cfg.branch} is empty (lower {lo}, upper {hi})"])
         return lo, hi
 
     def setup(self, plant: Workcell, rng: np.random.Generator, trials: int) -> None:

@@ -22,6 +22,7 @@ from typing import Literal
 import numpy as np
 from pydantic import Field, model_validator
 
+from nrc_cli.errors import SpecError
 from nrc_cli.methods.ffn_base import FFNConfig, FFNMethod
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import Config
@@ -70,7 +71,7 @@ def sample_box(method: FFNMethod, plant: Workcell) -> tuple[np.ndarray, np.ndarr
         return method.box_
     lo, hi = np.asarray(cfg.sample_lower, float), np.asarray(cfg.sample_upper, float)
     if lo.shape != (plant.arm.dof,) or hi.shape != (plant.arm.dof,) or np.any(hi <= lo):
-        raise ValueError(f"sample box needs {plant.arm.dof} lower < upper values")
+        raise SpecError([f"method.sample_lower/sample_upper: need {plant.arm.dof} values each, lower < upper"])
     return lo, hi
 
 
