@@ -6,6 +6,7 @@
 from __future__ import annotations
 
 from nrc_cli.plants.arm3 import SOLUTION_NAMES, Arm3
+from nrc_cli.plants.arm3_dynamics import Arm3Dynamics, LinkInertia
 from nrc_cli.plants.configs import Arm3Config, PlanarArmConfig
 from nrc_cli.plants.planar_arm import PlanarArm
 from nrc_cli.plants.workcell import Workcell
@@ -29,4 +30,4 @@ PLANTS: Registry[PlantEntry] = Registry(
     ],
 )
 
-__all__ = ["PLANTS", "SOLUTION_NAMES", "Arm3", "PlanarArm", "Workcell"]
+__all__ = ["PLANTS", "SOLUTION_NAMES", "Arm3", "Arm3Dynamics", "LinkInertia", "PlanarArm", "Workcell"]

@@ -1,0 +1,89 @@
+"""arm3's rigid-body dynamics: consistency, energy, and an independent derivation."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from nrc_cli.plants import Arm3
+from nrc_cli.plants.arm3_dynamics import Arm3Dynamics, simulate
+
+
+def dyn(payload: float = 0.0, friction: bool = True) -> Arm3Dynamics:
+    d = Arm3Dynamics(Arm3(l1=0.4, l2=0.5, l3=0.4), payload=payload)
+    if not friction:
+        for link in d.links:
+            link.B = 0.0
+    return d
+
+
+def sample(n: int, seed: int):
+    rng = np.random.default_rng(seed)
+    return rng.uniform(-np.pi, np.pi, (n, 3)), rng.normal(size=(n, 3)), rng.normal(size=(n, 3))
+
+
+def test_forward_dynamics_inverts_inverse_dynamics():
+    d = dyn(payload=0.3)
+    q, qd, qdd = sample(50, 0)
+    assert np.allclose(d.forward_dynamics(q, qd, d.inverse_dynamics(q, qd, qdd)), qdd, atol=1e-9)
+
+
+def test_mass_matrix_is_symmetric_positive_definite():
+    M = dyn().mass_matrix(sample(200, 1)[0])
+    assert np.allclose(M, np.swapaxes(M, 1, 2), atol=1e-12)
+    assert np.linalg.eigvalsh(M).min() > 0
+
+
+def test_gravity_is_the_gradient_of_the_potential():
+    d = dyn()
+    q = sample(20, 2)[0]
+    h = 1e-6
+    grad = np.stack([(d.potential(q + h * e) - d.potential(q - h * e)) / (2 * h) for e in np.eye(3)], axis=1)
+    assert np.allclose(d.gravity(q), grad, atol=1e-6)
+
+
+def test_kinetic_energy_from_link_velocities_matches_the_mass_matrix():
+    """An independent derivation: 1/2 sum (m |v_c|^2 + w^T I w) from finite differences of the
+    links' poses against 1/2 qd^T M qd from Newton-Euler."""
+    d = dyn(payload=0.5)
+    q, qd, _ = sample(10, 3)
+    h = 1e-6
+    plus, minus, now = d.frames(q + h * qd), d.frames(q - h * qd), d.frames(q)
+    K = np.zeros(len(q))
+    for (Rp, pp), (Rm, pm), (R0, _), link in zip(plus, minus, now, d.effective_links(), strict=True):
+        cp = pp + np.einsum("nij,j->ni", Rp, link.r)
+        cm = pm + np.einsum("nij,j->ni", Rm, link.r)
+        v = (cp - cm) / (2 * h)
+        Rdot = (Rp - Rm) / (2 * h)
+        W = np.swapaxes(R0, 1, 2) @ Rdot  # skew matrix of the angular velocity in the link frame
+        w = np.stack([W[:, 2, 1], W[:, 0, 2], W[:, 1, 0]], axis=1)
+        K += 0.5 * link.m * np.sum(v * v, axis=1) + 0.5 * np.einsum("ni,ij,nj->n", w, link.I, w)
+    M = d.mass_matrix(q)
+    assert np.allclose(K, 0.5 * np.einsum("ni,nij,nj->n", qd, M, qd), rtol=1e-6)
+
+
+def test_coriolis_vector_matches_christoffel_symbols_of_the_mass_matrix():
+    d = dyn()
+    q, qd, _ = sample(5, 4)
+    h = 1e-6
+    dM = np.stack([(d.mass_matrix(q + h * e) - d.mass_matrix(q - h * e)) / (2 * h) for e in np.eye(3)], axis=3)
+    # c_i = sum_jk (dM_ij/dq_k - 1/2 dM_jk/dq_i) qd_j qd_k
+    c = np.einsum("nijk,nj,nk->ni", dM, qd, qd) - 0.5 * np.einsum("njki,nj,nk->ni", dM, qd, qd)
+    assert np.allclose(d.coriolis(q, qd), c, atol=1e-6)
+
+
+def test_energy_is_conserved_without_friction_or_torque():
+    d = dyn(friction=False)
+    q0, qd0 = np.array([0.3, 0.4, -1.0]), np.array([0.5, -0.3, 0.8])
+    Q, V = simulate(d, q0, qd0, lambda t, q, qd: np.zeros(3), seconds=10.0, dt=5e-3)  # RK4, 2000 steps
+    E = d.energy(Q[::10], V[::10])
+    # RK4's error falls as dt^4: measured 6.4e-5 of E at 5 ms, 2.5e-6 at 2.5 ms
+    assert np.ptp(E) < 2e-4 * abs(E[0])
+
+
+def test_a_payload_changes_the_dynamics_not_the_kinematics():
+    q, qd, qdd = sample(10, 5)
+    light, heavy = dyn(), dyn(payload=1.0)
+    assert not np.allclose(light.inverse_dynamics(q, qd, qdd), heavy.inverse_dynamics(q, qd, qdd))
+    assert np.allclose(light.kin.fk(q), heavy.kin.fk(q))
+    # the hand is frame 3's origin: the kinematics and the dynamics' frames agree
+    assert np.allclose(heavy.frames(q)[2][1], heavy.kin.fk(q))
