@@ -1,0 +1,132 @@
+"""Trajectory generation (the chapter's introduction): joint motions as smooth functions of time.
+
+Each generator is a callable ``traj(t) -> (theta_d, theta_dot_d, theta_ddot_d)``, vectorised over
+an array of times (results (len(t), dof)), and says to which order it is continuous:
+
+- :class:`MinimumJerk` (quintic): rest to rest, continuous in acceleration (C2), jerk bounded;
+- :class:`Trapezoid`: accelerate from rest, glide at constant velocity, decelerate to a stop (the
+  book's example), continuous in velocity (C1; the acceleration jumps);
+- :class:`ViaPoints`: minimum-jerk segments through via points, stopping at each (C2);
+- :class:`Sinusoids`: theta_j(t) = offset_j + sum_k a_jk sin(omega_jk t + phi_jk), C-infinity;
+  :func:`kawato_pattern` is the book's repetitive pattern with omega_1 : omega_2 : omega_3 =
+  1 : sqrt 2 : sqrt 3.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+
+def _times(t) -> np.ndarray:
+    return np.atleast_1d(np.asarray(t, dtype=float))
+
+
+@dataclass
+class MinimumJerk:
+    """theta(t) = q0 + (q1 - q0) s(t/T), s(u) = 10u^3 - 15u^4 + 6u^5 (Flash & Hogan 1985);
+    at rest before 0 and after T."""
+
+    q0: np.ndarray
+    q1: np.ndarray
+    duration: float
+    order = 2
+
+    def __call__(self, t):
+        u = np.clip(_times(t) / self.duration, 0.0, 1.0)[:, None]
+        d = np.asarray(self.q1, float) - np.asarray(self.q0, float)
+        s = u**3 * (10 - 15 * u + 6 * u**2)
+        sd = 30 * u**2 * (1 - u) ** 2 / self.duration
+        sdd = 60 * u * (1 - u) * (1 - 2 * u) / self.duration**2
+        return np.asarray(self.q0, float) + d * s, d * sd, d * sdd
+
+
+@dataclass
+class Trapezoid:
+    """Rest to rest with a trapezoidal velocity profile shared by all joints (they start and stop
+    together): acceleration ``accel`` (rad/s^2) up to ``speed`` (rad/s) for the joint that moves
+    farthest, glide, decelerate. Too short a move never reaches ``speed``: a triangle."""
+
+    q0: np.ndarray
+    q1: np.ndarray
+    speed: float
+    accel: float
+    order = 1
+
+    def __post_init__(self) -> None:
+        dist = float(np.max(np.abs(np.asarray(self.q1, float) - np.asarray(self.q0, float))))
+        self.distance = dist
+        v = min(self.speed, np.sqrt(dist * self.accel)) if dist > 0 else self.speed
+        self.peak = v
+        self.ramp = v / self.accel
+        self.duration = 2 * self.ramp + (dist - v * self.ramp) / v if dist > 0 else 0.0
+
+    def __call__(self, t):
+        t = np.clip(_times(t), 0.0, self.duration)
+        a, v, tr, T = self.accel, self.peak, self.ramp, self.duration
+        s = np.where(
+            t < tr,
+            0.5 * a * t**2,
+            np.where(t < T - tr, v * tr / 2 + v * (t - tr), self.distance - 0.5 * a * (T - t) ** 2),
+        )
+        sd = np.where(t < tr, a * t, np.where(t < T - tr, v, a * (T - t)))
+        sdd = np.where(t < tr, a, np.where(t < T - tr, 0.0, -a))
+        scale = (np.asarray(self.q1, float) - np.asarray(self.q0, float)) / (self.distance or 1.0)
+        return np.asarray(self.q0, float) + s[:, None] * scale, sd[:, None] * scale, sdd[:, None] * scale
+
+
+@dataclass
+class ViaPoints:
+    """Minimum-jerk segments from each via point to the next, each taking its own duration."""
+
+    points: Sequence[Sequence[float]]
+    durations: Sequence[float]
+    order = 2
+
+    def __post_init__(self) -> None:
+        if len(self.durations) != len(self.points) - 1:
+            raise ValueError("one duration per segment: len(durations) == len(points) - 1")
+        self.starts = np.concatenate([[0.0], np.cumsum(self.durations)])
+        self.segments = [
+            MinimumJerk(np.asarray(a, float), np.asarray(b, float), d)
+            for a, b, d in zip(self.points[:-1], self.points[1:], self.durations, strict=True)
+        ]
+
+    def __call__(self, t):
+        t = _times(t)
+        idx = np.clip(np.searchsorted(self.starts, t, side="right") - 1, 0, len(self.segments) - 1)
+        out = [np.empty((len(t), len(self.points[0]))) for _ in range(3)]
+        for k, seg in enumerate(self.segments):
+            sel = idx == k
+            if sel.any():
+                for o, part in zip(out, seg(t[sel] - self.starts[k]), strict=True):
+                    o[sel] = part
+        return tuple(out)
+
+
+@dataclass
+class Sinusoids:
+    """theta_j(t) = offset_j + sum_k amplitude_jk sin(omega_jk t + phase_jk); arrays (dof, K)."""
+
+    offset: np.ndarray
+    amplitude: np.ndarray
+    omega: np.ndarray
+    phase: np.ndarray
+    order = np.inf
+
+    def __call__(self, t):
+        t = _times(t)[:, None, None]
+        arg = self.omega * t + self.phase
+        q = self.offset + np.sum(self.amplitude * np.sin(arg), axis=2)
+        qd = np.sum(self.amplitude * self.omega * np.cos(arg), axis=2)
+        qdd = -np.sum(self.amplitude * self.omega**2 * np.sin(arg), axis=2)
+        return q, qd, qdd
+
+
+def kawato_pattern(offset: Sequence[float], amplitude: Sequence[float], omega1: float = 1.0) -> Sinusoids:
+    """The book's repetitive pattern: one sinusoid per joint, omega_1 : omega_2 : omega_3 = 1 : sqrt 2 : sqrt 3."""
+    w = omega1 * np.sqrt([1.0, 2.0, 3.0])[:, None]
+    a = np.asarray(amplitude, float)[:, None]
+    return Sinusoids(np.asarray(offset, float), a, w, np.zeros_like(a))
