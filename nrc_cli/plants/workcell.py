@@ -49,11 +49,6 @@ class CartesianBox:
     def sample(self, n: int, rng: np.random.Generator, arm: PlanarArm | Arm3) -> np.ndarray:
         return rng.uniform(self.lo, self.hi, size=(n, self.lo.size))
 
-    @property
-    def linear_size(self) -> float:
-        """The largest side of the box, in m (the "linear size of the workspace")."""
-        return float(np.max(self.hi - self.lo))
-
 
 @dataclass
 class Ring:
