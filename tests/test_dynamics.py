@@ -87,3 +87,11 @@ def test_a_payload_changes_the_dynamics_not_the_kinematics():
     assert np.allclose(light.kin.fk(q), heavy.kin.fk(q))
     # the hand is frame 3's origin: the kinematics and the dynamics' frames agree
     assert np.allclose(heavy.frames(q)[2][1], heavy.kin.fk(q))
+
+
+def test_the_regressor_times_the_parameters_is_the_inverse_dynamics():
+    d = dyn(payload=0.4)
+    q, qd, qdd = sample(30, 6)
+    Y = d.regressor(q, qd, qdd)
+    assert Y.shape == (30, 3, 33)
+    assert np.abs(Y @ d.parameters() - d.inverse_dynamics(q, qd, qdd)).max() < 1e-9

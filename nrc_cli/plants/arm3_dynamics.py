@@ -97,12 +97,36 @@ class Arm3Dynamics:
             out.append(R)
         return out
 
+    def parameters(self) -> np.ndarray:
+        """The 33 dynamic parameters the torques are linear in: per link (m, m r_x, m r_y, m r_z,
+        J_xx, J_yy, J_zz, J_xy, J_xz, J_yz) with J the inertia about the link frame's origin
+        (J = I + m (|r|^2 E - r r^T), parallel axes), then the three friction coefficients."""
+        out = []
+        for link in self.effective_links():
+            J = link.I + link.m * (np.dot(link.r, link.r) * np.eye(3) - np.outer(link.r, link.r))
+            out += [link.m, *(link.m * link.r), J[0, 0], J[1, 1], J[2, 2], J[0, 1], J[0, 2], J[1, 2]]
+        return np.array(out + [link.B for link in self.links])
+
     def rne(
-        self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, gravity: float = GRAVITY, friction: bool = True
+        self,
+        q: np.ndarray,
+        qd: np.ndarray,
+        qdd: np.ndarray,
+        gravity: float = GRAVITY,
+        friction: bool = True,
+        params: np.ndarray | None = None,
     ) -> np.ndarray:
-        """Joint torques (N, 3) by recursive Newton-Euler; base acceleration +g up stands in
-        for gravity."""
-        links = self.effective_links()
+        """Joint torques (N, 3) by recursive Newton-Euler, written in the parameters of
+        :meth:`parameters` (default this arm's), in which they are linear; a base acceleration
+        of +g upwards stands in for gravity.
+
+        Forward, link by link: angular velocity w_i, acceleration wd_i, and the linear
+        acceleration vd_i of frame i's origin. The inertial force and its moment about O_i are
+        F_i = m vd_i + wd_i x h + w_i x (w_i x h) and N_i = J wd_i + w_i x (J w_i) + h x vd_i
+        (h = m r). Backward: f_i = R f_{i+1} + F_i, n_i = R n_{i+1} + N_i + p*_i x f_i about
+        joint i, and tau_i is n_i along joint i's axis.
+        """
+        pi = self.parameters() if params is None else np.asarray(params, dtype=float)
         n = q.shape[0]
         Rs = self._rotations(q)
         z = np.array([0.0, 0.0, 1.0])
@@ -110,35 +134,47 @@ class Arm3Dynamics:
         wd = np.zeros((n, 3))
         vd = np.tile([0.0, 0.0, gravity], (n, 1))
         F, N, pstar = [], [], []
-        for i, link in enumerate(links):
+        for i in range(3):
+            m, h = pi[10 * i], pi[10 * i + 1 : 10 * i + 4]
+            Jxx, Jyy, Jzz, Jxy, Jxz, Jyz = pi[10 * i + 4 : 10 * i + 10]
+            J = np.array([[Jxx, Jxy, Jxz], [Jxy, Jyy, Jyz], [Jxz, Jyz, Jzz]])
             Rt = np.swapaxes(Rs[i], 1, 2)
             p = np.array([self._a[i], self._d[i] * np.sin(self._alpha[i]), self._d[i] * np.cos(self._alpha[i])])
             w_prev = w
             w = np.einsum("nij,nj->ni", Rt, w_prev + qd[:, i : i + 1] * z)
             wd = np.einsum("nij,nj->ni", Rt, wd + qdd[:, i : i + 1] * z + np.cross(w_prev, qd[:, i : i + 1] * z))
             vd = np.cross(wd, p) + np.cross(w, np.cross(w, p)) + np.einsum("nij,nj->ni", Rt, vd)
-            vc = np.cross(wd, link.r) + np.cross(w, np.cross(w, link.r)) + vd
-            F.append(link.m * vc)
-            Iw = w @ link.I.T
-            N.append(wd @ link.I.T + np.cross(w, Iw))
+            F.append(m * vd + np.cross(wd, h) + np.cross(w, np.cross(w, h)))
+            N.append(wd @ J.T + np.cross(w, w @ J.T) + np.cross(h, vd))
             pstar.append(p)
         f = np.zeros((n, 3))
         nn = np.zeros((n, 3))
         tau = np.zeros((n, 3))
         for i in range(2, -1, -1):
             if i < 2:
-                R = Rs[i + 1]
-                f_next = np.einsum("nij,nj->ni", R, f)
-                n_next = np.einsum("nij,nj->ni", R, nn)
-            else:
-                f_next = n_next = np.zeros((n, 3))
-            f = f_next + F[i]
-            nn = N[i] + n_next + np.cross(pstar[i], f_next) + np.cross(pstar[i] + links[i].r, F[i])
+                f = np.einsum("nij,nj->ni", Rs[i + 1], f)
+                nn = np.einsum("nij,nj->ni", Rs[i + 1], nn)
+            f = f + F[i]
+            nn = nn + N[i] + np.cross(pstar[i], f)
             axis = Rs[i][:, 2, :]  # z_{i-1} in frame i: the third row of ^{i-1}R_i
             tau[:, i] = np.sum(nn * axis, axis=1)
             if friction:
-                tau[:, i] += links[i].B * qd[:, i]
+                tau[:, i] += pi[30 + i] * qd[:, i]
         return tau
+
+    def regressor(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
+        """Y(q, qd, qdd), (N, 3, 33), with tau = Y @ parameters() exactly: column k is the
+        torque of an arm whose only parameter is the k-th, set to 1 (the torques are linear in
+        the parameters, so this is the whole basis)."""
+        (q, single), (qd, _), (qdd, _) = as_batch(q, 3, "q"), as_batch(qd, 3, "qd"), as_batch(qdd, 3, "qdd")
+        n = len(q)
+        Y = np.zeros((n, 3, 33))
+        for k in range(30):
+            e = np.zeros(33)
+            e[k] = 1.0
+            Y[:, :, k] = self.rne(q, qd, qdd, friction=False, params=e)
+        Y[:, [0, 1, 2], [30, 31, 32]] = qd
+        return unbatch(Y, single)
 
     # -- the pieces --------------------------------------------------------------------------------
     def inverse_dynamics(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
