@@ -138,8 +138,9 @@ class FFNMethod(Method):
     def lr_at(self, calls: int, start: int = 0, end: int | None = None, lr0: float | None = None) -> float:
         """The learning rate after ``calls`` plant calls: a linear ramp from 0 over ``warmup``
         calls from ``start`` (Adam's first steps move every weight by about the full rate at
-        once, which can drive tanh units into saturation for good), then exponential decay from
-        ``lr0`` (default ``lr``) to ``lr_final`` at ``end`` (default the budget)."""
+        once, which can drive tanh units into saturation for good), then a decay (exponential or
+        cosine, ``decay``) from ``lr0`` (default ``lr``) to ``lr_final`` at ``end`` (default the
+        budget)."""
         cfg = self.config
         lr0 = cfg.lr if lr0 is None else lr0
         end = self.trials_ if end is None else end

@@ -279,17 +279,18 @@ def fit_lockstep(
         live = np.isfinite(x).all(axis=1)
         if not live.any():
             continue
-        draws = [
-            (
-                r.normal(size=4) * noise if noise > 0 else np.zeros(4),
-                exponential(*cfg.explore, frac) * r.normal(size=3) if cfg.explore[0] > 0 else np.zeros(3),
-                r.normal(size=4) * noise if noise > 0 else np.zeros(4),
-            )
-            if ok
-            else (np.zeros(4), np.zeros(3), np.zeros(4))
-            for r, ok in zip(rngs, live, strict=True)
-        ]
-        n_g, xi, n_f = (np.stack(d) for d in zip(*draws, strict=True))
+        # each map's random draws, in the order its own run makes them: gross-move pixel noise,
+        # exploration, fine-move pixel noise (none for a trial whose target is unseen)
+        n_g, xi, n_f = np.zeros((S, 4)), np.zeros((S, 3)), np.zeros((S, 4))
+        sd = exponential(*cfg.explore, frac)
+        for s_ in np.flatnonzero(live):
+            r = rngs[s_]
+            if noise > 0:
+                n_g[s_] = r.normal(size=4) * noise
+            if cfg.explore[0] > 0:
+                xi[s_] = sd * r.normal(size=3)
+            if noise > 0:
+                n_f[s_] = r.normal(size=4) * noise
         k = np.argmin(np.sum((W - np.where(live[:, None], x, 0.0)[:, None, :]) ** 2, axis=2), axis=1)
         Ak, wk, thk = A[rows, k], W[rows, k], TH[rows, k]
         x_g = look(thk, n_g)  # gross moves
