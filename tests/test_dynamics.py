@@ -2,18 +2,30 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from nrc_cli.plants import Arm3
-from nrc_cli.plants.arm3_dynamics import Arm3Dynamics, simulate
+from nrc_cli.plants.arm3_dynamics import Arm3Dynamics, LinkInertia, default_links, simulate
 
 
 def dyn(payload: float = 0.0, friction: bool = True) -> Arm3Dynamics:
-    d = Arm3Dynamics(Arm3(l1=0.4, l2=0.5, l3=0.4), payload=payload)
+    links = default_links(0.4, 0.5, 0.4)
     if not friction:
-        for link in d.links:
-            link.B = 0.0
-    return d
+        links = [replace(link, B=0.0) for link in links]
+    return Arm3Dynamics(Arm3(l1=0.4, l2=0.5, l3=0.4), links, payload=payload)
+
+
+def general(payload: float = 0.0, seed: int = 11) -> Arm3Dynamics:
+    """Links with centres of mass off their axes and full inertia tensors: every grouped
+    parameter of the closed form non-zero."""
+    rng = np.random.default_rng(seed)
+    links = []
+    for m in (4.0, 3.0, 2.0):
+        A = rng.normal(scale=0.1, size=(3, 3))
+        links.append(LinkInertia(m, rng.uniform(-0.2, 0.2, 3), A @ A.T + 0.01 * np.eye(3), rng.uniform(0, 0.3)))
+    return Arm3Dynamics(Arm3(l1=0.4, l2=0.5, l3=0.4), links, payload=payload)
 
 
 def sample(n: int, seed: int):
@@ -95,3 +107,19 @@ def test_the_regressor_times_the_parameters_is_the_inverse_dynamics():
     Y = d.regressor(q, qd, qdd)
     assert Y.shape == (30, 3, 33)
     assert np.abs(Y @ d.parameters() - d.inverse_dynamics(q, qd, qdd)).max() < 1e-9
+
+
+def test_the_closed_form_equals_newton_euler_for_a_general_mass_distribution():
+    """Two derivations: the Lagrangian's closed form (Lumped) against recursive Newton-Euler."""
+    for d in (general(), general(payload=0.7, seed=12), dyn(payload=0.3)):
+        q, qd, qdd = sample(200, 7)
+        assert np.abs(d.inverse_dynamics(q, qd, qdd) - d.rne_inverse_dynamics(q, qd, qdd)).max() < 1e-9
+        assert np.allclose(d.forward_dynamics(q, qd, d.rne_inverse_dynamics(q, qd, qdd)), qdd, atol=1e-9)
+
+
+def test_one_state_and_a_batch_agree():
+    d = general()
+    q, qd, qdd = sample(4, 8)
+    assert d.inverse_dynamics(q[2], qd[2], qdd[2]).shape == (3,)
+    assert np.allclose(d.inverse_dynamics(q, qd, qdd)[2], d.inverse_dynamics(q[2], qd[2], qdd[2]))
+    assert d.mass_matrix(q[0]).shape == (3, 3) and d.forward_dynamics(q, qd, qdd).shape == (4, 3)

@@ -8,16 +8,27 @@ has viscous friction B_i. arm3's DH table: (d, a, alpha) = (l1, 0, +90 deg), (0,
 (0, l3, 0). Frame i sits at the far end of link i, so a payload at the hand is a point mass at
 the origin of frame 3: grabbing an object changes the dynamics, not the kinematics.
 
-The dynamics are computed by the recursive Newton-Euler algorithm (Luh, Walker & Paul 1980;
-Craig 1989, ch. 6), vectorised over a leading batch axis:
-
     tau = M(q) qdd + c(q, qd) + g(q) + B qd.
+
+Two derivations of the same equations, each checking the other (tests/test_dynamics.py):
+
+- closed form, from the Lagrangian (what the simulator uses): the arm's kinetic and potential
+  energy depend on its 33 inertial parameters only through the 15 grouped ones of
+  :class:`Lumped` (plus three frictions), and M, c, g are short sums of those times
+  trigonometric functions of theta_2 and theta_2 + theta_3, written once in :func:`mass_entries`
+  and :func:`bias_entries`. They are plain arithmetic, so the same code runs on Python floats
+  (one arm: a few microseconds a step, where small numpy arrays cost far more) and on numpy
+  arrays (a batch of arms);
+- the recursive Newton-Euler algorithm (Luh, Walker & Paul 1980; Craig 1989, ch. 6),
+  vectorised over a leading batch axis, in the 33 parameters: :meth:`Arm3Dynamics.rne`.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from dataclasses import dataclass, field
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field, replace
+from typing import NamedTuple
 
 import numpy as np
 
@@ -54,13 +65,175 @@ def default_links(l1: float, l2: float, l3: float) -> list[LinkInertia]:
     ]
 
 
+# -- the closed form ---------------------------------------------------------------------------------
+class Lumped(NamedTuple):
+    """The grouped parameters the arm's dynamics depend on, derived from the Lagrangian.
+
+    With K_2 the inertia of link 2 about the shoulder and K_3 that of link 3 about the elbow (in
+    their own frames), h = (h_x, h_y, h_z) link 3's first moment about the elbow, and m_3 link
+    3's mass (payload included):
+
+    - link 1 turns about the vertical only: its kinetic energy is 1/2 J1_yy theta1_dot^2;
+    - link 2 turns about the fixed shoulder with w = (thd1 sin th2, thd1 cos th2, thd2);
+    - link 3 turns with w = (thd1 sin th23, thd1 cos th23, thd23) about the elbow, which moves at
+      l_2 (thd2 sin th3, thd2 cos th3, -thd1 cos th2) in frame 3.
+
+    T = 1/2 qd^T M qd then has
+    M11 = A + B s2^2 + 2 C2 s2 c2 + D s23^2 + 2 C3 s23 c23 + 2 l2 c2 (hx c23 - hy s23),
+    M12 = P s2 + Q c2 + M13, M13 = R s23 + S c23, M22 = U + W + 2a, M23 = W + a, M33 = W with
+    a = l2 (hx c3 - hy s3), and V = g (X s2 + Z c2 + hx s23 + hy c23) + constant.
+    """
+
+    A: float  #: J1_yy + K2_yy + m3 l2^2 + K3_yy: the inertia about the base axis at theta_2 = 0
+    B: float  #: K2_xx - K2_yy - m3 l2^2
+    C2: float  #: K2_xy
+    D: float  #: K3_xx - K3_yy
+    C3: float  #: K3_xy
+    hx: float  #: link 3's first moment about the elbow along x_3 (m3 times its centre's distance)
+    hy: float  #: ... along y_3
+    P: float  #: K2_xz - l2 h_z
+    Q: float  #: K2_yz
+    R: float  #: K3_xz
+    S: float  #: K3_yz
+    U: float  #: K2_zz + m3 l2^2
+    W: float  #: K3_zz
+    X: float  #: link 2's first moment about the shoulder along x_2, plus m3 l2
+    Z: float  #: link 2's first moment about the shoulder along y_2
+    B1: float  #: viscous friction of joint 1, N m s
+    B2: float
+    B3: float
+    l2: float  #: upper-arm length, m
+    g: float  #: gravity, m/s^2
+
+
+def lumped(kin: Arm3, links: Sequence[LinkInertia], gravity: float = GRAVITY) -> Lumped:
+    """The grouped parameters of an arm from its links (payload already folded in)."""
+    base, upper, fore = links
+    e_x = np.array([1.0, 0.0, 0.0])
+
+    def about(link: LinkInertia, d: np.ndarray) -> np.ndarray:
+        return link.I + link.m * (np.dot(d, d) * np.eye(3) - np.outer(d, d))
+
+    d2 = upper.r + kin.l2 * e_x  # link 2's centre from the shoulder, frame 2
+    d3 = fore.r + kin.l3 * e_x  # link 3's centre from the elbow, frame 3
+    K2, K3 = about(upper, d2), about(fore, d3)
+    h2, h3 = upper.m * d2, fore.m * d3
+    J1yy = base.I[1, 1] + base.m * (base.r[0] ** 2 + base.r[2] ** 2)  # about the vertical through O_1
+    m3l2 = fore.m * kin.l2**2
+    return Lumped(
+        A=J1yy + K2[1, 1] + m3l2 + K3[1, 1],
+        B=K2[0, 0] - K2[1, 1] - m3l2,
+        C2=K2[0, 1],
+        D=K3[0, 0] - K3[1, 1],
+        C3=K3[0, 1],
+        hx=h3[0],
+        hy=h3[1],
+        P=K2[0, 2] - kin.l2 * h3[2],
+        Q=K2[1, 2],
+        R=K3[0, 2],
+        S=K3[1, 2],
+        U=K2[2, 2] + m3l2,
+        W=K3[2, 2],
+        X=h2[0] + fore.m * kin.l2,
+        Z=h2[1],
+        B1=base.B,
+        B2=upper.B,
+        B3=fore.B,
+        l2=kin.l2,
+        g=gravity,
+    )
+
+
+def mass_entries(p: Lumped, s2, c2, s3, c3, s23, c23):
+    """(M11, M12, M13, M22, M23, M33) from the sines and cosines of theta_2, theta_3 and
+    theta_2 + theta_3; floats or arrays alike."""
+    a = p.l2 * (p.hx * c3 - p.hy * s3)
+    m11 = (
+        p.A
+        + p.B * s2 * s2
+        + 2 * p.C2 * s2 * c2
+        + p.D * s23 * s23
+        + 2 * p.C3 * s23 * c23
+        + 2 * p.l2 * c2 * (p.hx * c23 - p.hy * s23)
+    )
+    m13 = p.R * s23 + p.S * c23
+    return m11, p.P * s2 + p.Q * c2 + m13, m13, p.U + p.W + 2 * a, p.W + a, p.W + 0 * a
+
+
+def bias_entries(p: Lumped, s2, c2, s3, c3, s23, c23, v1, v2, v3):
+    """c(q, qd) + g(q) + B qd per joint: the Euler-Lagrange equations' terms without the
+    accelerations, d/dt(dT/dqd) - M qdd - dT/dq + dV/dq, worked out from :class:`Lumped`."""
+    v23 = v2 + v3
+    l2 = p.l2
+    cos2_2, cos2_23 = c2 * c2 - s2 * s2, c23 * c23 - s23 * s23
+    sin_2_23, cos_2_23 = s2 * c23 + c2 * s23, c2 * c23 - s2 * s23  # of 2 theta_2 + theta_3
+    tilt2 = p.B * s2 * c2 + p.C2 * cos2_2  # -dM11/dtheta_2 / 2 from link 2's own inertia
+    tilt3 = p.D * s23 * c23 + p.C3 * cos2_23  # ... from link 3's
+    h1 = (
+        v1 * 2 * (v2 * tilt2 + v23 * tilt3)
+        - 2 * l2 * v1 * (p.hx * (s2 * c23 * v2 + c2 * s23 * v23) + p.hy * (c2 * c23 * v23 - s2 * s23 * v2))
+        + (p.P * c2 - p.Q * s2) * v2 * v2
+        + (p.R * c23 - p.S * s23) * v23 * v23
+        + p.B1 * v1
+    )
+    grav3 = p.g * (p.hx * c23 - p.hy * s23)
+    h2 = (
+        -v1 * v1 * (tilt2 + tilt3)
+        + l2
+        * (
+            p.hx * (v1 * v1 * sin_2_23 - s3 * v3 * (2 * v2 + v3))
+            + p.hy * (v1 * v1 * cos_2_23 - c3 * v3 * (2 * v2 + v3))
+        )
+        + grav3
+        + p.g * (p.X * c2 - p.Z * s2)
+        + p.B2 * v2
+    )
+    h3 = (
+        -v1 * v1 * tilt3
+        + l2 * (p.hx * (s3 * v2 * v2 + v1 * v1 * c2 * s23) + p.hy * (c3 * v2 * v2 + v1 * v1 * c2 * c23))
+        + grav3
+        + p.B3 * v3
+    )
+    return h1, h2, h3
+
+
+def solve_symmetric3(m11, m12, m13, m22, m23, m33, b1, b2, b3):
+    """x = M^-1 b for a symmetric 3 x 3 M, by cofactors (floats or arrays)."""
+    a11 = m22 * m33 - m23 * m23
+    a12 = m13 * m23 - m12 * m33
+    a13 = m12 * m23 - m13 * m22
+    a22 = m11 * m33 - m13 * m13
+    a23 = m12 * m13 - m11 * m23
+    a33 = m11 * m22 - m12 * m12
+    det = m11 * a11 + m12 * a12 + m13 * a13
+    return (
+        (a11 * b1 + a12 * b2 + a13 * b3) / det,
+        (a12 * b1 + a22 * b2 + a23 * b3) / det,
+        (a13 * b1 + a23 * b2 + a33 * b3) / det,
+    )
+
+
+def accel(p: Lumped, q2, q3, v1, v2, v3, t1, t2, t3, sin=math.sin, cos=math.cos):
+    """Forward dynamics, theta_ddot = M^-1 (tau - c - g - B qd), joint by joint; ``sin``/``cos``
+    from :mod:`math` for one arm in floats, from numpy for arrays."""
+    s2, c2, s3, c3 = sin(q2), cos(q2), sin(q3), cos(q3)
+    s23, c23 = s2 * c3 + c2 * s3, c2 * c3 - s2 * s3
+    h1, h2, h3 = bias_entries(p, s2, c2, s3, c3, s23, c23, v1, v2, v3)
+    return solve_symmetric3(*mass_entries(p, s2, c2, s3, c3, s23, c23), t1 - h1, t2 - h2, t3 - h3)
+
+
 @dataclass
 class Arm3Dynamics:
-    """arm3 with masses, centres of mass, inertias, friction and an optional hand payload."""
+    """arm3 with masses, centres of mass, inertias, friction and an optional hand payload (kg).
+
+    The public functions take one state ((3,) arrays) or a batch ((N, 3)) and use the closed
+    form; :meth:`rne` is the independent Newton-Euler derivation.
+    """
 
     kin: Arm3
     links: list[LinkInertia] = field(default_factory=list)
     payload: float = 0.0
+    gravity_accel: float = GRAVITY
 
     def __post_init__(self) -> None:
         if not self.links:
@@ -70,6 +243,12 @@ class Arm3Dynamics:
         self._alpha = np.array([np.pi / 2, 0.0, 0.0])
         self._a = np.array([0.0, self.kin.l2, self.kin.l3])
         self._d = np.array([self.kin.l1, 0.0, 0.0])
+        #: the grouped parameters of the closed form (payload included)
+        self.p = lumped(self.kin, self.effective_links(), self.gravity_accel)
+
+    def with_payload(self, kg: float) -> Arm3Dynamics:
+        """The same arm holding ``kg`` at the hand."""
+        return replace(self, payload=float(kg))
 
     def effective_links(self) -> list[LinkInertia]:
         """The links with the payload (a point mass at the hand, frame 3's origin) folded into
@@ -112,7 +291,7 @@ class Arm3Dynamics:
         q: np.ndarray,
         qd: np.ndarray,
         qdd: np.ndarray,
-        gravity: float = GRAVITY,
+        gravity: float | None = None,
         friction: bool = True,
         params: np.ndarray | None = None,
     ) -> np.ndarray:
@@ -127,6 +306,7 @@ class Arm3Dynamics:
         joint i, and tau_i is n_i along joint i's axis.
         """
         pi = self.parameters() if params is None else np.asarray(params, dtype=float)
+        gravity = self.gravity_accel if gravity is None else gravity
         n = q.shape[0]
         Rs = self._rotations(q)
         z = np.array([0.0, 0.0, 1.0])
@@ -176,51 +356,60 @@ class Arm3Dynamics:
         Y[:, [0, 1, 2], [30, 31, 32]] = qd
         return unbatch(Y, single)
 
-    # -- the pieces --------------------------------------------------------------------------------
+    # -- the pieces (closed form) -------------------------------------------------------------------
+    def _trig(self, q: np.ndarray):
+        s2, c2, s3, c3 = np.sin(q[:, 1]), np.cos(q[:, 1]), np.sin(q[:, 2]), np.cos(q[:, 2])
+        return s2, c2, s3, c3, s2 * c3 + c2 * s3, c2 * c3 - s2 * s3
+
+    def _M(self, q: np.ndarray) -> np.ndarray:
+        m11, m12, m13, m22, m23, m33 = mass_entries(self.p, *self._trig(q))
+        return np.stack([m11, m12, m13, m12, m22, m23, m13, m23, m33], axis=1).reshape(-1, 3, 3)
+
+    def _h(self, q: np.ndarray, qd: np.ndarray, gravity: bool = True, friction: bool = True) -> np.ndarray:
+        p = self.p._replace(g=self.p.g if gravity else 0.0)
+        if not friction:
+            p = p._replace(B1=0.0, B2=0.0, B3=0.0)
+        return np.stack(bias_entries(p, *self._trig(q), qd[:, 0], qd[:, 1], qd[:, 2]), axis=1)
+
     def inverse_dynamics(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
         """tau = M qdd + c + g + B qd: (N, 3) or (3,)."""
         (q, single), (qd, _), (qdd, _) = as_batch(q, 3, "q"), as_batch(qd, 3, "qd"), as_batch(qdd, 3, "qdd")
-        return unbatch(self.rne(q, qd, qdd), single)
+        return unbatch(np.einsum("nij,nj->ni", self._M(q), qdd) + self._h(q, qd), single)
 
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
-        """M(q): (N, 3, 3) or (3, 3), column j the torques of a unit acceleration of joint j."""
+        """M(q): (N, 3, 3) or (3, 3)."""
         q, single = as_batch(q, 3, "q")
-        return unbatch(self._mass_matrix(q), single)
-
-    def _mass_matrix(self, q: np.ndarray) -> np.ndarray:
-        """M for a batch, from one Newton-Euler pass over 3N rows (a unit acceleration of each
-        joint in turn, no velocity, no gravity)."""
-        n = len(q)
-        unit = np.repeat(np.eye(3), n, axis=0)  # rows: joint 1 for every q, then joint 2, joint 3
-        cols = self.rne(np.tile(q, (3, 1)), np.zeros((3 * n, 3)), unit, gravity=0.0, friction=False)
-        return np.stack(np.split(cols, 3), axis=2)
+        return unbatch(self._M(q), single)
 
     def coriolis(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         """The Coriolis and centrifugal torque *vector* c(q, qd) = C(q, qd) qd: (N, 3) or (3,)."""
         (q, single), (qd, _) = as_batch(q, 3, "q"), as_batch(qd, 3, "qd")
-        return unbatch(self.rne(q, qd, np.zeros_like(q), gravity=0.0, friction=False), single)
+        return unbatch(self._h(q, qd, gravity=False, friction=False), single)
 
     def gravity(self, q: np.ndarray) -> np.ndarray:
         """Gravity torques g(q): (N, 3) or (3,)."""
         q, single = as_batch(q, 3, "q")
-        zero = np.zeros_like(q)
-        return unbatch(self.rne(q, zero, zero, friction=False), single)
+        return unbatch(self._h(q, np.zeros_like(q), friction=False), single)
 
     def friction(self, qd: np.ndarray) -> np.ndarray:
         """Viscous friction torques B qd."""
-        return np.asarray(qd) * np.array([link.B for link in self.links])
+        return np.asarray(qd) * np.array([self.p.B1, self.p.B2, self.p.B3])
 
     def forward_dynamics(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """qdd = M^-1 (tau - c - g - B qd): (N, 3) or (3,)."""
         (q, single), (qd, _), (tau, _) = as_batch(q, 3, "q"), as_batch(qd, 3, "qd"), as_batch(tau, 3, "tau")
-        bias = self.rne(q, qd, np.zeros_like(q))
-        qdd = np.linalg.solve(self._mass_matrix(q), (tau - bias)[..., None])[..., 0]
-        return unbatch(qdd, single)
+        qdd = accel(self.p, q[:, 1], q[:, 2], *qd.T, *tau.T, sin=np.sin, cos=np.cos)
+        return unbatch(np.stack(qdd, axis=1), single)
+
+    def rne_inverse_dynamics(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
+        """tau by Newton-Euler (the independent derivation): (N, 3) or (3,)."""
+        (q, single), (qd, _), (qdd, _) = as_batch(q, 3, "q"), as_batch(qd, 3, "qd"), as_batch(qdd, 3, "qdd")
+        return unbatch(self.rne(q, qd, qdd, gravity=self.gravity_accel), single)
 
     def energy(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         """Kinetic plus potential energy (J): ½ qd^T M qd + sum m_i g z_ci."""
         (q, single), (qd, _) = as_batch(q, 3, "q"), as_batch(qd, 3, "qd")
-        kinetic = 0.5 * np.einsum("ni,nij,nj->n", qd, self._mass_matrix(q), qd)
+        kinetic = 0.5 * np.einsum("ni,nij,nj->n", qd, self._M(q), qd)
         return unbatch(kinetic + self.potential(q), single)
 
     def frames(self, q: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -241,35 +430,78 @@ class Arm3Dynamics:
         """sum_i m_i g z of link i's centre of mass (J)."""
         V = np.zeros(q.shape[0])
         for (R0, p0), link in zip(self.frames(q), self.effective_links(), strict=True):
-            V += link.m * GRAVITY * (p0 + np.einsum("nij,j->ni", R0, link.r))[:, 2]
+            V += link.m * self.gravity_accel * (p0 + np.einsum("nij,j->ni", R0, link.r))[:, 2]
         return V
 
 
-def rk4_step(
-    dyn: Arm3Dynamics, q: np.ndarray, qd: np.ndarray, tau: np.ndarray, dt: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """One fourth-order Runge-Kutta step of (q, qd) under a torque held constant over dt."""
+INTEGRATORS = ("semi-implicit", "rk4")
 
-    def f(qq, vv):
-        return vv, dyn.forward_dynamics(qq, vv, tau)
 
-    k1q, k1v = f(q, qd)
-    k2q, k2v = f(q + 0.5 * dt * k1q, qd + 0.5 * dt * k1v)
-    k3q, k3v = f(q + 0.5 * dt * k2q, qd + 0.5 * dt * k2v)
-    k4q, k4v = f(q + dt * k3q, qd + dt * k3v)
-    return (q + dt / 6 * (k1q + 2 * k2q + 2 * k3q + k4q), qd + dt / 6 * (k1v + 2 * k2v + 2 * k3v + k4v))
+def stepper(p: Lumped, dt: float, integrator: str = "semi-implicit", sin=math.sin, cos=math.cos) -> Callable:
+    """``step(q1, q2, q3, v1, v2, v3, t1, t2, t3) -> (q1, q2, q3, v1, v2, v3)``: one step of dt
+    under a torque held over the step, on Python floats (one arm) or, with numpy's ``sin`` and
+    ``cos``, on arrays (a batch of arms).
+
+    ``semi-implicit``: symplectic Euler, v' = v + dt a(q, v), q' = q + dt v' (one evaluation
+    of the dynamics; energy error bounded, O(dt)); ``rk4``: classical fourth-order Runge-Kutta
+    (four evaluations; O(dt^4)).
+    """
+    if integrator not in INTEGRATORS:
+        raise ValueError(f"integrator must be one of {', '.join(INTEGRATORS)}, got {integrator!r}")
+
+    def f(q2, q3, v1, v2, v3, t1, t2, t3):
+        return accel(p, q2, q3, v1, v2, v3, t1, t2, t3, sin, cos)
+
+    if integrator == "semi-implicit":
+
+        def step(q1, q2, q3, v1, v2, v3, t1, t2, t3):
+            a1, a2, a3 = f(q2, q3, v1, v2, v3, t1, t2, t3)
+            v1, v2, v3 = v1 + dt * a1, v2 + dt * a2, v3 + dt * a3
+            return q1 + dt * v1, q2 + dt * v2, q3 + dt * v3, v1, v2, v3
+
+        return step
+
+    h = 0.5 * dt
+
+    def step(q1, q2, q3, v1, v2, v3, t1, t2, t3):
+        a1, a2, a3 = f(q2, q3, v1, v2, v3, t1, t2, t3)
+        b1, b2, b3 = f(q2 + h * v2, q3 + h * v3, v1 + h * a1, v2 + h * a2, v3 + h * a3, t1, t2, t3)
+        u1, u2, u3 = v1 + h * a1, v2 + h * a2, v3 + h * a3  # velocities at the first midpoint
+        c1, c2, c3 = f(q2 + h * u2, q3 + h * u3, v1 + h * b1, v2 + h * b2, v3 + h * b3, t1, t2, t3)
+        w1, w2, w3 = v1 + h * b1, v2 + h * b2, v3 + h * b3  # ... at the second
+        x1, x2, x3 = v1 + dt * c1, v2 + dt * c2, v3 + dt * c3  # ... at the end
+        d1, d2, d3 = f(q2 + dt * w2, q3 + dt * w3, x1, x2, x3, t1, t2, t3)
+        k = dt / 6
+        return (
+            q1 + k * (v1 + 2 * u1 + 2 * w1 + x1),
+            q2 + k * (v2 + 2 * u2 + 2 * w2 + x2),
+            q3 + k * (v3 + 2 * u3 + 2 * w3 + x3),
+            v1 + k * (a1 + 2 * b1 + 2 * c1 + d1),
+            v2 + k * (a2 + 2 * b2 + 2 * c2 + d2),
+            v3 + k * (a3 + 2 * b3 + 2 * c3 + d3),
+        )
+
+    return step
 
 
 def simulate(
-    dyn: Arm3Dynamics, q0: Sequence[float], qd0: Sequence[float], tau, seconds: float, dt: float = 1e-3
+    dyn: Arm3Dynamics,
+    q0: Sequence[float],
+    qd0: Sequence[float],
+    tau: Callable,
+    seconds: float,
+    dt: float = 1e-3,
+    integrator: str = "rk4",
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Integrate from (q0, qd0) under ``tau(t, q, qd)`` for ``seconds``; returns the trajectory
-    of q and qd at every step, (steps + 1, 3) each."""
+    """Integrate one arm from (q0, qd0) under ``tau(t, q, qd) -> (3,)`` for ``seconds`` at fixed
+    steps of dt (default 1 ms); returns q and qd at every step, (steps + 1, 3) each."""
+    step = stepper(dyn.p, dt, integrator)
     steps = round(seconds / dt)
-    q, qd = np.array(q0, dtype=float), np.array(qd0, dtype=float)
-    Q, V = [q], [qd]
+    x = (*map(float, q0), *map(float, qd0))
+    out = np.empty((steps + 1, 6))
+    out[0] = x
     for k in range(steps):
-        q, qd = rk4_step(dyn, q, qd, np.asarray(tau(k * dt, q, qd), dtype=float), dt)
-        Q.append(q)
-        V.append(qd)
-    return np.array(Q), np.array(V)
+        t1, t2, t3 = tau(k * dt, np.array(x[:3]), np.array(x[3:]))
+        x = step(*x, float(t1), float(t2), float(t3))
+        out[k + 1] = x
+    return out[:, :3], out[:, 3:]
