@@ -126,7 +126,8 @@ def run(
                 _say(f"{spec.name}: no seed given; drew seed {spec.seed} (recorded in the run folder)")
             result = _run_with_progress(spec, quick)
             if result.status != "ok":
-                _say(f"{spec.name}: {result.status}: {result.error}", "red")
+                expected = result.status == spec.expect_status
+                _say(f"{spec.name}: {result.status}: {result.error}" + (" (expected)" * expected), "red")
             if not no_save:
                 folder = artifacts.write_run(result, out, command)
                 _say(f"{spec.name}: saved {folder}")

@@ -21,7 +21,32 @@ def figures(result: RunResult) -> dict[str, Figure]:
         out["learning_curve"] = curve_figure(result)
     if "lattice_hand" in result.arrays:
         out["lattice"] = lattice_figure(result)
+    if "record_t_qd_q" in result.arrays and len(result.arrays["record_t_qd_q"]):
+        out["joint_patterns"] = joint_patterns_figure(result)
     return out
+
+
+def joint_patterns_figure(result: RunResult, seconds: float = 10.0) -> Figure:
+    """Figure 8.7 of the book, before and after: the desired and the actual pattern of each joint
+    over the first and the last ``seconds`` of learning."""
+    rec = result.arrays["record_t_qd_q"]
+    t = rec[:, 0]
+    spans = [t < t[0] + seconds, t > t[-1] - seconds]
+    fig = Figure(figsize=(11, 7), layout="constrained")
+    axes = fig.subplots(3, 2, sharex="col", squeeze=False)
+    for col, (span, when) in enumerate(zip(spans, ("first", "last"), strict=True)):
+        for k in range(3):
+            ax = axes[k, col]
+            ax.plot(t[span], rec[span, 1 + k], color="0.5", lw=2.5, label="desired theta_d")
+            ax.plot(t[span], rec[span, 4 + k], color="tab:red", lw=1.0, label="actual theta")
+            ax.set_ylabel(f"theta_{k + 1} (rad)")
+            ax.grid(alpha=0.3)
+            if k == 0:
+                ax.set_title(f"the {when} {seconds:g} s")
+        axes[2, col].set_xlabel("simulated time (s)")
+    axes[0, 0].legend(loc="upper right", fontsize=7)
+    fig.suptitle(_title(result), fontsize=10)
+    return fig
 
 
 def lattice_figure(result: RunResult) -> Figure:

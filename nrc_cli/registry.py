@@ -41,7 +41,8 @@ class MethodEntry:
     returns, so a spec's claims can be checked before anything runs; ``perturb_metrics`` are
     added when the spec perturbs the plant; ``sensors`` are the plant sensor kinds it can use;
     ``example_plant`` is what its smoke runs add to a default plant config; ``check(plant, method)`` may
-    refuse a pair of configs it cannot work with, in a sentence.
+    refuse a pair of configs it cannot work with, in a sentence; ``config_metrics(method)`` names
+    the metrics only some of its settings report.
     """
 
     name: str
@@ -58,6 +59,7 @@ class MethodEntry:
     perturb_metrics: tuple[str, ...] = ()
     learns: bool = False
     example_plant: dict[str, Any] | None = None
+    config_metrics: Callable[[Any], tuple[str, ...]] | None = None
 
 
 E = TypeVar("E", PlantEntry, MethodEntry)

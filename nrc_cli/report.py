@@ -112,7 +112,8 @@ def run_table(result: RunResult) -> Group:
             Text(name, style="dim"), Text(fmt_number(value), style="dim"), Text("timing, not a metric", style="dim"), ""
         )
     if result.status != "ok":
-        table.caption = f"[red]{result.status}: {result.error}[/]"
+        colour, note = ("green", " (as the spec expects)") if result.passed else ("red", "")
+        table.caption = f"[{colour}]{result.status}: {result.error}{note}[/]"
     return Group(header, table)
 
 

@@ -103,8 +103,9 @@ class RunResult:
 
     @property
     def passed(self) -> bool:
-        """True when the run finished and every claim held."""
-        return self.status == "ok" and all(c.passed for c in self.claims)
+        """True when the run ended as the spec said it would (by default: finished) and every
+        claim held."""
+        return self.status == self.spec.expect_status and all(c.passed for c in self.claims)
 
     def summary(self) -> dict[str, Any]:
         """The stable JSON shape of ``nrc run --format json`` (one object per run)."""

@@ -14,7 +14,7 @@ import re
 import types
 from collections.abc import Iterable
 from pathlib import Path
-from typing import Annotated, Any, Union, get_args, get_origin
+from typing import Annotated, Any, Literal, Union, get_args, get_origin
 
 import yaml
 from pydantic import BaseModel, Field, ValidationError, model_validator
@@ -112,6 +112,11 @@ class ExperimentSpec(Config):
     )
     expect: dict[str, Bound] = Field(
         default_factory=dict, description="Claims: metric -> {lt|le|gt|ge: value}; the exit code says if they held."
+    )
+    expect_status: Literal["ok", "diverged"] = Field(
+        "ok",
+        description="The outcome claimed: 'diverged' for an experiment showing that a divergence is detected "
+        "and reported (it then passes only if the run diverges).",
     )
 
     def refs(self) -> list[tuple[str, Ref]]:
@@ -271,10 +276,11 @@ def validate_spec(data: dict, source: str) -> ExperimentSpec:
 
 
 def reported_metrics(spec: ExperimentSpec) -> tuple[str, ...]:
-    """The metrics a run of ``spec`` reports: its method's, plus its recovery metrics when the
-    plant meets wear and tear."""
+    """The metrics a run of ``spec`` reports: its method's, those of its method settings, plus
+    its recovery metrics when the plant meets wear and tear."""
     entry = METHODS.get(spec.method.kind)
-    return entry.metrics + (entry.perturb_metrics if spec.perturb else ())
+    by_config = entry.config_metrics(spec.method) if entry.config_metrics else ()
+    return entry.metrics + by_config + (entry.perturb_metrics if spec.perturb else ())
 
 
 def semantic_problems(spec: ExperimentSpec) -> list[str]:

@@ -17,7 +17,7 @@ from nrc_cli import artifacts, runner
 from nrc_cli.methods import METHODS
 from nrc_cli.plants import PLANTS
 from nrc_cli.registry import MethodEntry, PlantEntry
-from nrc_cli.spec import ExperimentSpec, parse_yaml, validate_spec
+from nrc_cli.spec import ExperimentSpec, parse_yaml, reported_metrics, validate_spec
 
 
 def default_plant(entry: PlantEntry):
@@ -122,10 +122,12 @@ def check_determinism(method: MethodEntry, plant: str) -> None:
 
 def check_metrics(method: MethodEntry, plant: str) -> None:
     """A smoke run reports exactly the metrics the registry declares, all finite."""
-    result = runner.run(smoke_spec(method, plant), quick=True)
+    spec = smoke_spec(method, plant)
+    result = runner.run(spec, quick=True)
     assert result.status == "ok", f"{method.name}: the smoke run did not finish: {result.error}"
-    assert set(result.metrics) == set(method.metrics), (
-        f"{method.name}: reported {sorted(result.metrics)} but declares {sorted(method.metrics)}"
+    declared = reported_metrics(spec)
+    assert set(result.metrics) == set(declared), (
+        f"{method.name}: reported {sorted(result.metrics)} but declares {sorted(declared)}"
     )
     bad = [k for k, v in result.metrics.items() if not math.isfinite(v)]
     assert not bad, f"{method.name}: non-finite metrics {bad}"

@@ -105,6 +105,22 @@ class ViaPoints:
                     o[sel] = part
         return tuple(out)
 
+    def goal(self, t) -> np.ndarray:
+        """The via point each time's segment is heading for (the book's "objective point")."""
+        idx = np.clip(np.searchsorted(self.starts, _times(t), side="right") - 1, 0, len(self.segments) - 1)
+        return np.asarray(self.points, float)[idx + 1]
+
+
+def random_moves(
+    lower: Sequence[float], upper: Sequence[float], duration: float, seconds: float, rng: np.random.Generator
+) -> ViaPoints:
+    """Minimum-jerk moves of ``duration`` each between postures drawn uniformly in the joint box
+    [lower, upper], from its centre, enough to last ``seconds``."""
+    lo, hi = np.asarray(lower, float), np.asarray(upper, float)
+    n = max(1, int(np.ceil(seconds / duration)))
+    points = np.vstack([(lo + hi) / 2, rng.uniform(lo, hi, size=(n, len(lo)))])
+    return ViaPoints(points, [duration] * n)
+
 
 @dataclass
 class Sinusoids:

@@ -5,16 +5,26 @@ from __future__ import annotations
 
 from nrc_cli.methods.analytic_ik import AnalyticIK, AnalyticIKConfig
 from nrc_cli.methods.base import PERTURB_METRICS, POSITIONING_METRICS, Method
+from nrc_cli.methods.computed_torque import ComputedTorque, ComputedTorqueConfig
 from nrc_cli.methods.dls_ik import DLSIK, DLSIKConfig
 from nrc_cli.methods.eye_in_hand import EyeInHand, EyeInHandConfig
 from nrc_cli.methods.eye_in_hand_base import EYE_METRICS, EYE_PERTURB_METRICS
+from nrc_cli.methods.feedback_error import (
+    FEEDBACK_ERROR_METRICS,
+    PAYLOAD_METRICS,
+    FeedbackError,
+    FeedbackErrorConfig,
+    feedback_error_metrics,
+)
 from nrc_cli.methods.ffn_base import FFN_METRICS
 from nrc_cli.methods.ffn_general import FFNGeneral, FFNGeneralConfig
 from nrc_cli.methods.ffn_hybrid import FFNHybrid, FFNHybridConfig
 from nrc_cli.methods.ffn_indirect import FFNIndirect, FFNIndirectConfig
 from nrc_cli.methods.ffn_specialised import FFNSpecialised, FFNSpecialisedConfig
+from nrc_cli.methods.pd_feedback import PDFeedback, PDFeedbackConfig
 from nrc_cli.methods.reconstruct_ik import ReconstructIK, ReconstructIKConfig
 from nrc_cli.methods.som_jacobian import SOM_METRICS, SOMJacobian, SOMJacobianConfig
+from nrc_cli.methods.tracking_base import TRACK_METRICS, tracking_check
 from nrc_cli.methods.visual_servo import VisualServo, VisualServoConfig
 from nrc_cli.registry import MethodEntry, Registry
 
@@ -169,6 +179,44 @@ METHODS: Registry[MethodEntry] = Registry(
             quick_trials=500,
             learns=True,
             example_plant=SOM_PLANT,
+        ),
+        MethodEntry(
+            name="feedback-error",
+            config=FeedbackErrorConfig,
+            factory=FeedbackError,
+            plants=("arm3-dynamics",),
+            sensors=("direct",),
+            summary="neurons over nonlinear subsystems of theta_d, trained online by the feedback torque (delta rule)",
+            reference="ch. 8.2, figs. 8.5-8.7, table 8.1, eqs. 8.10-8.11; Kawato, Furukawa & Suzuki 1987",
+            metrics=FEEDBACK_ERROR_METRICS,
+            config_metrics=feedback_error_metrics,
+            perturb_metrics=PAYLOAD_METRICS,
+            default_trials=1200,
+            quick_trials=20,
+            learns=True,
+            check=tracking_check,
+        ),
+        MethodEntry(
+            name="pd-feedback",
+            config=PDFeedbackConfig,
+            factory=PDFeedback,
+            plants=("arm3-dynamics",),
+            sensors=("direct",),
+            summary="the PD feedback loop of fig. 8.5 alone (the book's gains), no feedforward",
+            reference="ch. 8.2, fig. 8.5; Kawato, Furukawa & Suzuki 1987",
+            metrics=TRACK_METRICS,
+            check=tracking_check,
+        ),
+        MethodEntry(
+            name="computed-torque",
+            config=ComputedTorqueConfig,
+            factory=ComputedTorque,
+            plants=("arm3-dynamics",),
+            sensors=("direct",),
+            summary="computed-torque control with the exact model or one whose parameters are off",
+            reference="ch. 8 introduction (dynamics); Craig 1989, ch. 10",
+            metrics=TRACK_METRICS,
+            check=tracking_check,
         ),
     ],
 )

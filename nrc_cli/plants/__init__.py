@@ -6,8 +6,8 @@
 from __future__ import annotations
 
 from nrc_cli.plants.arm3 import SOLUTION_NAMES, Arm3
-from nrc_cli.plants.arm3_dynamics import Arm3Dynamics, LinkInertia
-from nrc_cli.plants.configs import Arm3Config, PlanarArmConfig
+from nrc_cli.plants.arm3_dynamics import Arm3Dynamics, LinkInertia, simulate, stepper
+from nrc_cli.plants.configs import Arm3Config, Arm3DynamicsConfig, PlanarArmConfig
 from nrc_cli.plants.planar_arm import PlanarArm
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import PlantEntry, Registry
@@ -27,7 +27,23 @@ PLANTS: Registry[PlantEntry] = Registry(
             summary="elbow manipulator of fig. 8.1 without wrist (base, shoulder, elbow), 3-D positioning",
             reference="ch. 8 introduction, fig. 8.1; Ritter, Martinetz & Schulten 1989",
         ),
+        PlantEntry(
+            name="arm3-dynamics",
+            config=Arm3DynamicsConfig,
+            summary="arm3 with masses, inertias, friction, gravity and a payload, simulated at 1 ms steps",
+            reference="ch. 8 introduction (dynamics), ch. 8.2; Kawato, Furukawa & Suzuki 1987",
+        ),
     ],
 )
 
-__all__ = ["PLANTS", "SOLUTION_NAMES", "Arm3", "Arm3Dynamics", "LinkInertia", "PlanarArm", "Workcell"]
+__all__ = [
+    "PLANTS",
+    "SOLUTION_NAMES",
+    "Arm3",
+    "Arm3Dynamics",
+    "LinkInertia",
+    "PlanarArm",
+    "Workcell",
+    "simulate",
+    "stepper",
+]

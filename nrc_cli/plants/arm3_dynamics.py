@@ -147,52 +147,43 @@ def lumped(kin: Arm3, links: Sequence[LinkInertia], gravity: float = GRAVITY) ->
 def mass_entries(p: Lumped, s2, c2, s3, c3, s23, c23):
     """(M11, M12, M13, M22, M23, M33) from the sines and cosines of theta_2, theta_3 and
     theta_2 + theta_3; floats or arrays alike."""
-    a = p.l2 * (p.hx * c3 - p.hy * s3)
-    m11 = (
-        p.A
-        + p.B * s2 * s2
-        + 2 * p.C2 * s2 * c2
-        + p.D * s23 * s23
-        + 2 * p.C3 * s23 * c23
-        + 2 * p.l2 * c2 * (p.hx * c23 - p.hy * s23)
-    )
-    m13 = p.R * s23 + p.S * c23
-    return m11, p.P * s2 + p.Q * c2 + m13, m13, p.U + p.W + 2 * a, p.W + a, p.W + 0 * a
+    A, B, C2, D, C3, hx, hy, P, Q, R, S, U, W, _X, _Z, _B1, _B2, _B3, l2, _g = p  # locals: fast on floats
+    a = l2 * (hx * c3 - hy * s3)
+    m11 = A + B * s2 * s2 + 2 * C2 * s2 * c2 + D * s23 * s23 + 2 * C3 * s23 * c23 + 2 * l2 * c2 * (hx * c23 - hy * s23)
+    m13 = R * s23 + S * c23
+    return m11, P * s2 + Q * c2 + m13, m13, U + W + 2 * a, W + a, W + 0 * a
 
 
 def bias_entries(p: Lumped, s2, c2, s3, c3, s23, c23, v1, v2, v3):
     """c(q, qd) + g(q) + B qd per joint: the Euler-Lagrange equations' terms without the
     accelerations, d/dt(dT/dqd) - M qdd - dT/dq + dV/dq, worked out from :class:`Lumped`."""
+    _A, B, C2, D, C3, hx, hy, P, Q, R, S, _U, _W, X, Z, B1, B2, B3, l2, g = p
     v23 = v2 + v3
-    l2 = p.l2
     cos2_2, cos2_23 = c2 * c2 - s2 * s2, c23 * c23 - s23 * s23
     sin_2_23, cos_2_23 = s2 * c23 + c2 * s23, c2 * c23 - s2 * s23  # of 2 theta_2 + theta_3
-    tilt2 = p.B * s2 * c2 + p.C2 * cos2_2  # -dM11/dtheta_2 / 2 from link 2's own inertia
-    tilt3 = p.D * s23 * c23 + p.C3 * cos2_23  # ... from link 3's
+    tilt2 = B * s2 * c2 + C2 * cos2_2  # -dM11/dtheta_2 / 2 from link 2's own inertia
+    tilt3 = D * s23 * c23 + C3 * cos2_23  # ... from link 3's
     h1 = (
         v1 * 2 * (v2 * tilt2 + v23 * tilt3)
-        - 2 * l2 * v1 * (p.hx * (s2 * c23 * v2 + c2 * s23 * v23) + p.hy * (c2 * c23 * v23 - s2 * s23 * v2))
-        + (p.P * c2 - p.Q * s2) * v2 * v2
-        + (p.R * c23 - p.S * s23) * v23 * v23
-        + p.B1 * v1
+        - 2 * l2 * v1 * (hx * (s2 * c23 * v2 + c2 * s23 * v23) + hy * (c2 * c23 * v23 - s2 * s23 * v2))
+        + (P * c2 - Q * s2) * v2 * v2
+        + (R * c23 - S * s23) * v23 * v23
+        + B1 * v1
     )
-    grav3 = p.g * (p.hx * c23 - p.hy * s23)
+    grav3 = g * (hx * c23 - hy * s23)
     h2 = (
         -v1 * v1 * (tilt2 + tilt3)
         + l2
-        * (
-            p.hx * (v1 * v1 * sin_2_23 - s3 * v3 * (2 * v2 + v3))
-            + p.hy * (v1 * v1 * cos_2_23 - c3 * v3 * (2 * v2 + v3))
-        )
+        * (hx * (v1 * v1 * sin_2_23 - s3 * v3 * (2 * v2 + v3)) + hy * (v1 * v1 * cos_2_23 - c3 * v3 * (2 * v2 + v3)))
         + grav3
-        + p.g * (p.X * c2 - p.Z * s2)
-        + p.B2 * v2
+        + g * (X * c2 - Z * s2)
+        + B2 * v2
     )
     h3 = (
         -v1 * v1 * tilt3
-        + l2 * (p.hx * (s3 * v2 * v2 + v1 * v1 * c2 * s23) + p.hy * (c3 * v2 * v2 + v1 * v1 * c2 * c23))
+        + l2 * (hx * (s3 * v2 * v2 + v1 * v1 * c2 * s23) + hy * (c3 * v2 * v2 + v1 * v1 * c2 * c23))
         + grav3
-        + p.B3 * v3
+        + B3 * v3
     )
     return h1, h2, h3
 
@@ -210,6 +201,24 @@ def solve_symmetric3(m11, m12, m13, m22, m23, m33, b1, b2, b3):
         (a11 * b1 + a12 * b2 + a13 * b3) / det,
         (a12 * b1 + a22 * b2 + a23 * b3) / det,
         (a13 * b1 + a23 * b2 + a33 * b3) / det,
+    )
+
+
+def torques(p: Lumped, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
+    """tau = M qdd + c + g + B qd for a batch (N, 3), from grouped parameters p alone (an arm, or
+    a model of one)."""
+    s2, c2, s3, c3 = np.sin(q[:, 1]), np.cos(q[:, 1]), np.sin(q[:, 2]), np.cos(q[:, 2])
+    s23, c23 = s2 * c3 + c2 * s3, c2 * c3 - s2 * s3
+    m11, m12, m13, m22, m23, m33 = mass_entries(p, s2, c2, s3, c3, s23, c23)
+    h1, h2, h3 = bias_entries(p, s2, c2, s3, c3, s23, c23, qd[:, 0], qd[:, 1], qd[:, 2])
+    a1, a2, a3 = qdd.T
+    return np.stack(
+        [
+            m11 * a1 + m12 * a2 + m13 * a3 + h1,
+            m12 * a1 + m22 * a2 + m23 * a3 + h2,
+            m13 * a1 + m23 * a2 + m33 * a3 + h3,
+        ],
+        axis=1,
     )
 
 
@@ -374,7 +383,7 @@ class Arm3Dynamics:
     def inverse_dynamics(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
         """tau = M qdd + c + g + B qd: (N, 3) or (3,)."""
         (q, single), (qd, _), (qdd, _) = as_batch(q, 3, "q"), as_batch(qd, 3, "qd"), as_batch(qdd, 3, "qdd")
-        return unbatch(np.einsum("nij,nj->ni", self._M(q), qdd) + self._h(q, qd), single)
+        return unbatch(torques(self.p, q, qd, qdd), single)
 
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
         """M(q): (N, 3, 3) or (3, 3)."""

@@ -11,8 +11,9 @@ import numpy as np
 from pydantic import Field, PositiveFloat, model_validator
 
 from nrc_cli.plants.arm3 import Arm3
+from nrc_cli.plants.arm3_dynamics import GRAVITY, Arm3Dynamics, LinkInertia, default_links
 from nrc_cli.plants.planar_arm import PlanarArm
-from nrc_cli.plants.workcell import CartesianBox, JointBox, Ring, Workcell
+from nrc_cli.plants.workcell import CartesianBox, DynamicWorkcell, JointBox, Ring, Workcell
 from nrc_cli.registry import Config
 from nrc_cli.sensors.camera import DirectSensor, PinholeCamera, StereoPair
 from nrc_cli.sensors.hand_camera import HandCamera
@@ -230,9 +231,82 @@ class Arm3Config(Config):
         return Workcell(arm, self.sensor.build(3), self.workspace.build(arm), pending=list(perturb))
 
 
+class LinkConfig(Config):
+    """One link's inertial parameters in its standard-DH frame (as Corke's Robotics Toolbox for
+    Python takes them): frame i sits at the far end of link i."""
+
+    m: PositiveFloat = Field(description="Mass, kg.")
+    r: Vec3 = Field(description="Centre of mass in link frame i, m.")
+    I: tuple[float, float, float] | tuple[float, float, float, float, float, float] = Field(
+        description="Inertia about the centre of mass in frame i, kg m^2: (Ixx, Iyy, Izz) or "
+        "(Ixx, Iyy, Izz, Ixy, Iyz, Ixz) as the Toolbox orders them."
+    )
+    B: float = Field(0.0, ge=0, description="Viscous friction of the joint that moves this link, N m s/rad.")
+
+    def tensor(self) -> np.ndarray:
+        xx, yy, zz, xy, yz, xz = (*self.I, 0.0, 0.0, 0.0)[:6]
+        return np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+
+    @model_validator(mode="after")
+    def _physical(self) -> LinkConfig:
+        eig = np.linalg.eigvalsh(self.tensor())
+        if eig.min() < -1e-12:
+            raise ValueError(f"the inertia tensor must be positive semi-definite, eigenvalues {eig.round(6).tolist()}")
+        if eig.sum() - 2 * eig.max() < -1e-9:
+            raise ValueError("the inertia tensor breaks the triangle inequality (no rigid body has it)")
+        return self
+
+    def build(self) -> LinkInertia:
+        return LinkInertia(self.m, np.array(self.r, float), self.tensor(), self.B)
+
+
+class Arm3DynamicsConfig(Config):
+    """arm3 as a dynamical system: links with mass and inertia, joint friction, gravity along
+    -z, an optional payload in the hand; simulated at fixed steps (Kawato et al.'s arm)."""
+
+    kind: Literal["arm3-dynamics"]
+    l1: float = Field(0.5, ge=0, description="Shoulder height above the base, m.")
+    l2: PositiveFloat = Field(0.5, description="Upper-arm length, m.")
+    l3: PositiveFloat = Field(0.5, description="Forearm length, m.")
+    links: list[LinkConfig] | None = Field(
+        None,
+        min_length=3,
+        max_length=3,
+        description="Inertial parameters of the column, upper arm and forearm; default uniform rods of "
+        "5, 3 and 2 kg with 0.1 N m s/rad of friction at each joint.",
+    )
+    payload: float = Field(0.0, ge=0, description="Mass held at the hand (a point at frame 3's origin), kg.")
+    gravity: float = Field(GRAVITY, ge=0, description="Gravitational acceleration along -z, m/s^2.")
+    dt: float = Field(1e-3, gt=0, le=0.02, description="Simulation step, s.")
+    integrator: Literal["semi-implicit", "rk4"] = Field(
+        "semi-implicit",
+        description="semi-implicit (symplectic) Euler: one evaluation a step; rk4: four, more accurate.",
+    )
+
+    def build(self, perturb: Sequence[PerturbConfig] = ()) -> DynamicWorkcell:
+        arm = Arm3(self.l1, self.l2, self.l3)
+        links = default_links(self.l1, self.l2, self.l3) if self.links is None else [k.build() for k in self.links]
+        dyn = Arm3Dynamics(arm, links, payload=self.payload, gravity_accel=self.gravity)
+        return DynamicWorkcell(
+            arm,
+            DirectSensorConfig(kind="direct").build(3),
+            JOINT_BOX.build(arm),
+            pending=list(perturb),
+            dyn=dyn,
+            dt=self.dt,
+            integrator=self.integrator,
+        )
+
+
 # -- wear and tear ---------------------------------------------------------------------------------
 def _joints(plant: Config) -> int:
     return len(plant.lengths) if isinstance(plant, PlanarArmConfig) else 3
+
+
+def _kinematic(plant: Config, what: str) -> str | None:
+    if isinstance(plant, Arm3DynamicsConfig):
+        return f"a {what} perturbation is not modelled on arm3-dynamics (its wear and tear is a payload)"
+    return None
 
 
 class LinkLengthChange(Config):
@@ -248,7 +322,9 @@ class LinkLengthChange(Config):
 
     def problem(self, plant: Config) -> str | None:
         n = _joints(plant)
-        return None if self.link <= n else f"link must be 1..{n} for this arm, got {self.link}"
+        return _kinematic(plant, "link-length") or (
+            None if self.link <= n else f"link must be 1..{n} for this arm, got {self.link}"
+        )
 
 
 class JointOffset(Config):
@@ -265,7 +341,9 @@ class JointOffset(Config):
 
     def problem(self, plant: Config) -> str | None:
         n = _joints(plant)
-        return None if self.joint <= n else f"joint must be 1..{n} for this arm, got {self.joint}"
+        return _kinematic(plant, "joint-offset") or (
+            None if self.joint <= n else f"joint must be 1..{n} for this arm, got {self.joint}"
+        )
 
 
 class CameraMove(Config):
@@ -308,4 +386,36 @@ class HandCameraChange(Config):
         return None if ok else "a hand-camera perturbation needs the plant's sensor to be the hand camera"
 
 
-PerturbConfig = Annotated[LinkLengthChange | JointOffset | CameraMove | HandCameraChange, Field(discriminator="kind")]
+class PayloadChange(Config):
+    """The hand grabs (or lets go of) an object: the dynamics change, the kinematics do not."""
+
+    kind: Literal["payload"]
+    at: int = Field(0, ge=0, description="After this many simulated seconds.")
+    mass: float | None = Field(None, description="Mass added to the hand, kg (negative: let go).")
+    forearm_fraction: float | None = Field(
+        None, description="The same, as a fraction of the forearm's mass (0.2: a fifth of it)."
+    )
+
+    @model_validator(mode="after")
+    def _one(self) -> PayloadChange:
+        if (self.mass is None) == (self.forearm_fraction is None):
+            raise ValueError("give exactly one of mass (kg) and forearm_fraction")
+        return self
+
+    def apply(self, cell: Workcell) -> None:
+        kg = self.mass if self.mass is not None else self.forearm_fraction * cell.dyn.links[2].m
+        if cell.dyn.payload + kg < 0:
+            raise ValueError(f"the payload cannot become negative ({cell.dyn.payload:g} + {kg:g} kg)")
+        cell.dyn = cell.dyn.with_payload(cell.dyn.payload + kg)
+
+    def problem(self, plant: Config) -> str | None:
+        if not isinstance(plant, Arm3DynamicsConfig):
+            return "a payload perturbation needs a plant with dynamics (arm3-dynamics)"
+        if self.mass is not None and plant.payload + self.mass < 0:
+            return f"mass {self.mass:g} kg would make the payload negative (it starts at {plant.payload:g} kg)"
+        return None
+
+
+PerturbConfig = Annotated[
+    LinkLengthChange | JointOffset | CameraMove | HandCameraChange | PayloadChange, Field(discriminator="kind")
+]

@@ -13,6 +13,7 @@ from typing import Protocol
 import numpy as np
 
 from nrc_cli.plants.arm3 import Arm3
+from nrc_cli.plants.arm3_dynamics import Arm3Dynamics
 from nrc_cli.plants.planar_arm import PlanarArm
 
 
@@ -132,3 +133,17 @@ class Workcell:
             self.happened.append((clock, event))
             done.append(event)
         return done
+
+
+@dataclass
+class DynamicWorkcell(Workcell):
+    """arm3 as a dynamical system: the real arm's dynamics (which a payload changes), the
+    simulation's fixed step and integrator. The clock of its wear and tear is simulated seconds."""
+
+    dyn: Arm3Dynamics | None = None
+    dt: float = 1e-3
+    integrator: str = "semi-implicit"
+
+    @property
+    def kind(self) -> str:
+        return "arm3-dynamics"

@@ -1,0 +1,36 @@
+"""The feedback loop alone (figure 8.5 without the neurons): T = T_f = K_p e + K_v e_dot.
+
+The baseline every dynamic controller is measured against: with the book's gains the arm
+follows, but lags, sags under gravity and overshoots, because the loop only pushes once an
+error exists."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+
+from nrc_cli.methods.base import Method
+from nrc_cli.methods.tracking_base import Controller, PDOnly, TrackingConfig, frozen_tests, track
+from nrc_cli.plants.workcell import DynamicWorkcell
+
+
+class PDFeedbackConfig(TrackingConfig):
+    """PD feedback alone, with the book's gains by default."""
+
+    kind: Literal["pd-feedback"]
+
+
+def steady_and_tests(plant: DynamicWorkcell, controller: Controller, config: TrackingConfig) -> dict[str, float]:
+    """A controller that does not learn: its 'online' metrics are over ``window_s`` seconds of
+    the training trajectory after a first second, then the frozen tests."""
+    run = track(plant, config.trajectory.build(config.window_s + 1), config.window_s + 1, controller, config)
+    return run.window(1, config.window_s + 1) | frozen_tests(plant, controller, config)
+
+
+class PDFeedback(Method):
+    def fit(self, plant: DynamicWorkcell, rng: np.random.Generator, trials: int, progress=None) -> PDFeedback:
+        return self
+
+    def evaluate(self, plant: DynamicWorkcell, rng: np.random.Generator, n: int) -> dict[str, float]:
+        return steady_and_tests(plant, PDOnly(), self.config)

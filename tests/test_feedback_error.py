@@ -1,0 +1,205 @@
+"""Feedback-error learning and its baselines: the basis, the loop, learning, wear, divergence."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from nrc_cli import runner
+from nrc_cli.errors import SpecError
+from nrc_cli.methods.feedback_error import F_BOOK, G_BOOK, GENERAL_ONLY, FeedbackError, TableBasis
+from nrc_cli.plants import Arm3, Arm3Dynamics, LinkInertia
+from nrc_cli.plants.arm3_dynamics import default_links, stepper
+from nrc_cli.spec import validate_spec
+
+PE = {
+    "kind": "sinusoids",
+    "amplitude": [[0.5, 0.3], [0.25, 0.15], [0.3, 0.2]],
+    "omega": [[1.3, 2.9], [1.7, 3.4], [2.3, 3.9]],
+    "phase": [[0.0, 0.7], [1.1, 0.2], [0.4, 1.9]],
+}
+
+
+def spec(method: dict, seconds: int, plant: dict | None = None, **extra):
+    return validate_spec(
+        {
+            "name": "t",
+            "seed": 1,
+            "plant": {"kind": "arm3-dynamics", **(plant or {})},
+            "method": method,
+            "budget": {"trials": seconds},
+            **extra,
+        },
+        "<t>",
+    )
+
+
+def general_arm(seed: int = 3) -> Arm3Dynamics:
+    rng = np.random.default_rng(seed)
+    links = []
+    for m in (4.0, 3.0, 2.0):
+        A = rng.normal(scale=0.1, size=(3, 3))
+        links.append(LinkInertia(m, rng.uniform(-0.2, 0.2, 3), A @ A.T + 0.01 * np.eye(3), 0.2))
+    return Arm3Dynamics(Arm3(0.4, 0.5, 0.4), links, payload=0.3)
+
+
+def states(n: int, seed: int):
+    rng = np.random.default_rng(seed)
+    return rng.uniform(-np.pi, np.pi, (n, 3)), rng.normal(size=(n, 3)), rng.normal(size=(n, 3))
+
+
+# -- the basis ---------------------------------------------------------------------------------------
+def test_the_book_basis_times_the_true_weights_is_the_inverse_dynamics():
+    """Table 8.1 (corrected) is exact for links with centres on their axes, payload included;
+    checked against Newton-Euler, the independent derivation."""
+    d = Arm3Dynamics(Arm3(0.4, 0.6, 0.45), default_links(0.4, 0.6, 0.45), payload=0.4)
+    q, qd, qdd = states(500, 0)
+    basis = TableBasis(general=False)
+    tau = np.einsum("nkl,kl->nk", basis.features(q, qd, qdd), basis.true_weights(d.p))
+    assert np.abs(tau - d.rne_inverse_dynamics(q, qd, qdd)).max() < 1e-9
+    assert [len(r) for r in basis.rows] == [len(F_BOOK), len(G_BOOK), len(G_BOOK)] == [11, 15, 15]
+
+
+def test_a_general_mass_distribution_needs_the_general_basis():
+    d = general_arm()
+    q, qd, qdd = states(500, 1)
+    tau = d.rne_inverse_dynamics(q, qd, qdd)
+    book, general = TableBasis(general=False), TableBasis(general=True)
+    exact = np.einsum("nkl,kl->nk", general.features(q, qd, qdd), general.true_weights(d.p))
+    short = np.einsum("nkl,kl->nk", book.features(q, qd, qdd), book.true_weights(d.p))
+    assert np.abs(exact - tau).max() < 1e-9
+    assert np.abs(short - tau).max() > 1e-2  # the book's terms miss the off-axis and product terms
+    assert all(abs(getattr(d.p, name)) > 0 for name in GENERAL_ONLY)
+
+
+def test_auto_picks_the_basis_the_arm_needs():
+    sample = (np.zeros((4, 3)), np.zeros((4, 3)), np.zeros((4, 3)))
+    m = FeedbackError(spec({"kind": "feedback-error"}, 1).method)
+    plain = spec({"kind": "feedback-error"}, 1).plant.build()
+    assert len(m._basis(plain, sample, np.random.default_rng(0)).rows[0]) == 11
+    links = [
+        {"m": 5, "r": [0, -0.25, 0], "I": [0.1, 0.01, 0.1]},
+        {"m": 3, "r": [-0.25, 0.02, 0], "I": [0.001, 0.06, 0.06]},  # centre of mass off the x axis
+        {"m": 2, "r": [-0.25, 0, 0], "I": [0.001, 0.04, 0.04]},
+    ]
+    offset = {"links": links}
+    assert len(m._basis(spec({"kind": "feedback-error"}, 1, offset).plant.build(), sample, None).rows[0]) > 11
+
+
+# -- the plant in the loop ----------------------------------------------------------------------------
+def test_the_float_and_the_batched_steppers_agree():
+    d = general_arm()
+    x = (0.1, 0.5, -1.0, 0.3, -0.2, 0.4)
+    tau = (1.0, 15.0, 3.0)
+    for integrator in ("semi-implicit", "rk4"):
+        one = stepper(d.p, 1e-3, integrator)(*x, *tau)
+        many = stepper(d.p, 1e-3, integrator, np.sin, np.cos)(
+            *(np.full(5, v) for v in x), *(np.full(5, t) for t in tau)
+        )
+        assert np.allclose(np.array(many)[:, 3], one, rtol=0, atol=1e-14)
+
+
+@pytest.mark.parametrize(("integrator", "order"), [("semi-implicit", 1), ("rk4", 4)])
+def test_the_integrators_converge_at_their_order(integrator, order):
+    """Halving dt divides the error after 1 s of free swing (against RK4 at a tenth of the
+    step) by about 2^order."""
+    d = general_arm()
+    x0 = (0.3, 0.4, -1.0, 0.5, -0.3, 0.8)
+
+    def after_1s(integrator: str, dt: float) -> np.ndarray:
+        step, x = stepper(d.p, dt, integrator), x0
+        for _ in range(round(1.0 / dt)):
+            x = step(*x, 0.0, 5.0, 1.0)
+        return np.array(x)
+
+    truth = after_1s("rk4", 1e-4)
+    coarse, fine = (np.abs(after_1s(integrator, dt) - truth).max() for dt in (4e-3, 2e-3))
+    assert 0.7 * 2**order < coarse / fine < 1.4 * 2**order
+
+
+def test_computed_torque_with_the_exact_model_beats_pd_by_far():
+    pd = runner.run(spec({"kind": "pd-feedback", "window_s": 5, "test_s": 3}, 0))
+    ct = runner.run(spec({"kind": "computed-torque", "window_s": 5, "test_s": 3}, 0))
+    off = runner.run(spec({"kind": "computed-torque", "window_s": 5, "test_s": 3, "model_error": 0.2}, 0))
+    for k in (1, 2, 3):
+        assert ct.metrics[f"rms_err_j{k}_mrad"] < 0.05 * pd.metrics[f"rms_err_j{k}_mrad"]
+        assert off.metrics[f"rms_err_j{k}_mrad"] > 3 * ct.metrics[f"rms_err_j{k}_mrad"]
+    assert pd.metrics["share_max"] == 1.0
+
+
+# -- learning --------------------------------------------------------------------------------------
+def test_learning_takes_the_work_from_the_feedback_loop():
+    result = runner.run(spec({"kind": "feedback-error", "window_s": 5, "test_s": 3}, 40))
+    assert result.status == "ok", result.error
+    h = result.history
+    assert h["share_j2"][-5:].mean() < 0.3 * h["share_j2"][:5].mean()
+    assert result.metrics["share_max"] < 0.1
+
+
+def test_whitened_learning_on_an_exciting_pattern_finds_the_true_weights():
+    """A short, honest version of the suite's claim: two sinusoids per joint, decorrelated
+    subsystems, 120 simulated s: the weights that matter come out near the true ones."""
+    method = {"kind": "feedback-error", "trajectory": PE, "scale": "whiten", "window_s": 10, "test_s": 5}
+    result = runner.run(spec(method, 120))
+    assert result.status == "ok", result.error
+    assert result.metrics["weight_err_median_pct"] < 5
+    assert result.metrics["fast_share_max"] < 0.05
+
+
+def test_a_payload_is_grabbed_when_its_second_comes():
+    extra = {"perturb": [{"kind": "payload", "at": 20, "forearm_fraction": 0.2}]}
+    result = runner.run(spec({"kind": "feedback-error", "window_s": 5, "test_s": 3}, 40, **extra))
+    assert result.status == "ok", result.error
+    assert {"payload_share_peak", "payload_recover_s", "payload_recovered"} <= set(result.metrics)
+    h = result.history
+    assert h["share_j2"][20:23].mean() > h["share_j2"][17:20].mean()  # the grab shows in the share
+
+
+def test_too_large_a_rate_is_reported_as_diverged_with_the_rate():
+    result = runner.run(spec({"kind": "feedback-error", "lr": 50.0, "window_s": 5, "test_s": 3}, 20))
+    assert result.status == "diverged"
+    assert "lr = 50" in result.error and result.metrics == {}
+    expected = runner.run(spec({"kind": "feedback-error", "lr": 50.0, "window_s": 5}, 20, expect_status="diverged"))
+    assert expected.passed
+
+
+def test_the_same_seed_gives_the_same_weights():
+    method = {"kind": "feedback-error", "basis": "random-features", "features": 40, "lr": 0.02, "window_s": 2}
+    s = spec({**method, "test_s": 2}, 4)
+    a, b = runner.run(s), runner.run(s)
+    assert a.metrics == b.metrics and np.array_equal(a.history["share_j1"], b.history["share_j1"])
+
+
+# -- bad input -------------------------------------------------------------------------------------
+@pytest.mark.parametrize(
+    ("data", "message"),
+    [
+        ({"method": {"kind": "feedback-error", "kv_rule": True}}, "K_v rule needs point-to-point"),
+        ({"method": {"kind": "feedback-error"}, "plant": {"kind": "arm3"}}, "does not work on plant"),
+        (
+            {
+                "perturb": [{"kind": "payload", "at": 1, "mass": 0.1}],
+                "plant": {"kind": "arm3"},
+                "method": {"kind": "analytic-ik"},
+            },
+            "needs a plant with dynamics",
+        ),
+        ({"perturb": [{"kind": "payload", "at": 1}]}, "exactly one of mass"),
+        ({"perturb": [{"kind": "link-length", "at": 1}]}, "not modelled on arm3-dynamics"),
+        ({"plant": {"kind": "arm3-dynamics", "links": [{"m": 1, "r": [0, 0, 0], "I": [1, 0.1, 0.1]}] * 3}}, "triangle"),
+        (
+            {
+                "method": {
+                    "kind": "feedback-error",
+                    "trajectory": {"kind": "sinusoids", "amplitude": [[1]], "omega": [[1]]},
+                }
+            },
+            "three rows",
+        ),
+    ],
+)
+def test_bad_specs_are_refused_in_one_sentence(data, message):
+    base = {"name": "t", "plant": {"kind": "arm3-dynamics"}, "method": {"kind": "feedback-error"}}
+    with pytest.raises(SpecError) as err:
+        validate_spec({**base, **data}, "<t>")
+    assert message in str(err.value)
