@@ -267,3 +267,73 @@ experiments:
   - config: configs/som-jacobian.yaml
     name: ffn-specialised-som-workspace
     set: {method: {kind: ffn-specialised}, budget.trials: 60000, expect: {}}
+  # == section 8.2: feedback-error learning of inverse dynamics (Kawato, Furukawa & Suzuki 1987)
+  # -- the baseline: the PD loop of figure 8.5 alone, the book's gains
+  - config: configs/pd-feedback.yaml
+  # -- the book's claim: on the 1 : sqrt 2 : sqrt 3 pattern the feedback torque is nearly gone
+  #    within 20 simulated minutes (share <= 5% on every joint) and the tracking error <= 10%
+  #    of PD alone's. Then what the book does not say: the neurons, frozen, on a different,
+  #    faster pattern and on point-to-point moves (shares > 2%), and their weights against the
+  #    true ones (> 2% off)
+  - config: configs/feedback-error.yaml
+    set:
+      expect:
+        share_j1: {le: 0.05}
+        share_j2: {le: 0.05}
+        share_j3: {le: 0.05}
+        rms_err_j1_mrad: {le: {of: pd-feedback, times: 0.1}}
+        rms_err_j2_mrad: {le: {of: pd-feedback, times: 0.1}}
+        rms_err_j3_mrad: {le: {of: pd-feedback, times: 0.1}}
+        fast_share_max: {gt: 0.02}
+        moves_share_max: {gt: 0.02}
+        weight_err_max_pct: {gt: 2.0}
+  # -- the fix the issue proposes: a persistently exciting pattern (two incommensurate sinusoids
+  #    per joint); frozen shares <= 2% on the novel trajectories, weights within 2%. With the
+  #    book's delta rule (each subsystem scaled to RMS 1) ...
+  - config: configs/feedback-error-exciting.yaml
+  #    ... and with the subsystems decorrelated as well (scale: whiten), same claims
+  - config: configs/feedback-error-exciting.yaml
+    name: feedback-error-exciting-whiten
+    set: {method.scale: whiten}
+  # -- decorrelated subsystems on the book's own pattern: does it transfer after all?
+  - config: configs/feedback-error.yaml
+    name: feedback-error-whiten
+    set:
+      method.scale: whiten
+      expect:
+        share_max: {le: 0.05}
+        fast_share_max: {le: 0.02}
+        moves_share_max: {le: 0.02}
+        weight_err_max_pct: {le: 2.0}
+  # -- a payload of 20% of the forearm's mass grabbed after 10 minutes: the online share is back
+  #    below 5% on every joint within 60 simulated seconds
+  - config: configs/feedback-error.yaml
+    name: feedback-error-payload
+    set:
+      budget.trials: 900
+      perturb: [{kind: payload, at: 600, forearm_fraction: 0.2}]
+      expect: {payload_recover_s: {le: 60}, payload_recovered: {ge: 1}}
+  # -- a rate too large for the excitation: detected and reported as diverged, with the rate
+  - config: configs/feedback-error.yaml
+    name: feedback-error-diverge
+    set: {method.lr: 30.0, budget.trials: 60, expect: {}, expect_status: diverged}
+  # -- how much the chosen basis matters: random cosine features of the desired state in place
+  #    of table 8.1, on the exciting pattern; their frozen model error on the fast pattern is
+  #    claimed at least 10x the table's
+  - config: configs/feedback-error-exciting.yaml
+    name: feedback-error-random-features
+    set:
+      method.basis: random-features
+      method.features: 100
+      method.lr: 0.1
+      expect:
+        fast_model_err_pct: {ge: {of: feedback-error-exciting-whiten, times: 10}}
+  # -- the classical baselines on the same arm and pattern: computed-torque control with the
+  #    exact model, with every parameter 20% off, and the model's feedforward with the PD loop
+  - config: configs/computed-torque.yaml
+  - config: configs/computed-torque.yaml
+    name: computed-torque-20pct-off
+    set: {method.model_error: 0.2}
+  - config: configs/computed-torque.yaml
+    name: computed-torque-feedforward-20pct-off
+    set: {method.model_error: 0.2, method.form: feedforward}

@@ -123,3 +123,22 @@ def test_one_state_and_a_batch_agree():
     assert d.inverse_dynamics(q[2], qd[2], qdd[2]).shape == (3,)
     assert np.allclose(d.inverse_dynamics(q, qd, qdd)[2], d.inverse_dynamics(q[2], qd[2], qdd[2]))
     assert d.mass_matrix(q[0]).shape == (3, 3) and d.forward_dynamics(q, qd, qdd).shape == (4, 3)
+
+
+def test_inverse_dynamics_agrees_with_the_robotics_toolbox():
+    """The peer: Corke's Robotics Toolbox for Python (a dev dependency), given the same standard-DH
+    table and the same inertial parameters in its convention (m, r and I about the centre of
+    mass in link frame i, I as (Ixx, Iyy, Izz, Ixy, Iyz, Ixz)), gravity along -z."""
+    import roboticstoolbox as rtb
+
+    d = general(payload=0.0)
+    table = [(d.kin.l1, 0.0, np.pi / 2), (0.0, d.kin.l2, 0.0), (0.0, d.kin.l3, 0.0)]
+    links = []
+    for (dd, a, alpha), k in zip(table, d.links, strict=True):
+        I = [k.I[0, 0], k.I[1, 1], k.I[2, 2], k.I[0, 1], k.I[1, 2], k.I[0, 2]]
+        links.append(rtb.RevoluteDH(d=dd, a=a, alpha=alpha, m=k.m, r=list(k.r), I=I, G=1.0, Jm=0.0, B=k.B, Tc=[0, 0]))
+    robot = rtb.DHRobot(links, name="arm3")
+    q, qd, qdd = sample(100, 9)
+    assert np.abs(robot.rne(q, qd, qdd) - d.inverse_dynamics(q, qd, qdd)).max() < 1e-9
+    assert np.abs(robot.inertia(q) - d.mass_matrix(q)).max() < 1e-9
+    assert np.abs(robot.gravload(q) - d.gravity(q)).max() < 1e-9

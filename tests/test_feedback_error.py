@@ -203,3 +203,12 @@ def test_bad_specs_are_refused_in_one_sentence(data, message):
     with pytest.raises(SpecError) as err:
         validate_spec({**base, **data}, "<t>")
     assert message in str(err.value)
+
+
+def test_arms_in_lockstep_learn_as_they_would_alone():
+    specs = [spec({"kind": "feedback-error", "window_s": 5}, 8, {"payload": kg}) for kg in (0.0, 0.8)]
+    together = FeedbackError(specs[0].method).fit_lockstep([s.plant.build() for s in specs], 8)
+    for s, res in zip(specs, together, strict=True):
+        alone = FeedbackError(s.method).fit(s.plant.build(), np.random.default_rng(0), 8).online_
+        assert res["diverged"] == 0.0
+        assert all(abs(res[k] - alone[k]) <= 1e-9 * abs(alone[k]) for k in alone)

@@ -86,6 +86,9 @@ EYE = {
     "quick_trials": 8,
 }
 
+#: ... and the dynamic controllers: arm3 with dynamics, trials counted in simulated seconds.
+TRACK = {"plants": ("arm3-dynamics",), "sensors": ("direct",), "check": tracking_check}
+
 METHODS: Registry[MethodEntry] = Registry(
     "method",
     [
@@ -184,8 +187,6 @@ METHODS: Registry[MethodEntry] = Registry(
             name="feedback-error",
             config=FeedbackErrorConfig,
             factory=FeedbackError,
-            plants=("arm3-dynamics",),
-            sensors=("direct",),
             summary="neurons over nonlinear subsystems of theta_d, trained online by the feedback torque (delta rule)",
             reference="ch. 8.2, figs. 8.5-8.7, table 8.1, eqs. 8.10-8.11; Kawato, Furukawa & Suzuki 1987",
             metrics=FEEDBACK_ERROR_METRICS,
@@ -194,29 +195,25 @@ METHODS: Registry[MethodEntry] = Registry(
             default_trials=1200,
             quick_trials=20,
             learns=True,
-            check=tracking_check,
+            **TRACK,
         ),
         MethodEntry(
             name="pd-feedback",
             config=PDFeedbackConfig,
             factory=PDFeedback,
-            plants=("arm3-dynamics",),
-            sensors=("direct",),
             summary="the PD feedback loop of fig. 8.5 alone (the book's gains), no feedforward",
             reference="ch. 8.2, fig. 8.5; Kawato, Furukawa & Suzuki 1987",
             metrics=TRACK_METRICS,
-            check=tracking_check,
+            **TRACK,
         ),
         MethodEntry(
             name="computed-torque",
             config=ComputedTorqueConfig,
             factory=ComputedTorque,
-            plants=("arm3-dynamics",),
-            sensors=("direct",),
             summary="computed-torque control with the exact model or one whose parameters are off",
             reference="ch. 8 introduction (dynamics); Craig 1989, ch. 10",
             metrics=TRACK_METRICS,
-            check=tracking_check,
+            **TRACK,
         ),
     ],
 )

@@ -37,12 +37,13 @@ from nrc_cli.methods.tracking_base import (
     TRACK_METRICS,
     Controller,
     Step,
+    Tracking,
     TrackingConfig,
     frozen_tests,
     history,
     track,
 )
-from nrc_cli.plants.arm3_dynamics import Lumped
+from nrc_cli.plants.arm3_dynamics import Lumped, stepper
 from nrc_cli.plants.workcell import DynamicWorkcell
 
 
@@ -367,6 +368,49 @@ class FeedbackError(Method, Controller):
             "payload_recover_s": back,
             "payload_recovered": float(ok.size > 0),
         }
+
+    def fit_lockstep(self, plants: list[DynamicWorkcell], trials: int) -> list[dict[str, float]]:
+        """Learn on many arms at once, for sweeps: the same trajectory and settings, each arm its
+        own dynamics (masses, payload) and its own neurons, the whole batch advanced together
+        in numpy (no wear and tear, no kv_rule). Returns each arm's online metrics (the last
+        window); an arm whose tracking error passes ``diverge_rad`` is frozen where it was and
+        reported with ``diverged`` 1."""
+        cfg = self.config
+        if cfg.kv_rule or len({(pl.dt, pl.integrator) for pl in plants}) != 1:
+            raise ValueError("fit_lockstep needs the same dt and integrator for every arm, and no kv_rule")
+        seconds, dt, b = max(int(trials), 1), plants[0].dt, len(plants)
+        traj = cfg.trajectory.build(seconds)
+        sample = traj(np.arange(0.0, min(seconds, 120), 0.005))
+        self.basis_ = self._basis(plants[0], sample, np.random.default_rng(0))
+        self.transform_, self.rms_ = self._transform(self.basis_.features(*sample))
+        p = Lumped(*(np.array([getattr(pl.dyn.p, name) for pl in plants]) for name in Lumped._fields))
+        step = stepper(p, dt, plants[0].integrator, np.sin, np.cos)
+        W = np.zeros((b, 3, self.basis_.size))
+        eta = cfg.lr * dt
+        kp, kv = np.array(cfg.kp), np.array(cfg.kv)
+        q0, v0, _ = traj(0.0)
+        x = [np.full(b, v) for v in (*q0[0], *v0[0])]
+        alive = np.ones(b, bool)
+        n = round(1.0 / dt)
+        sums = np.zeros((seconds, 9, b))
+        for s in range(seconds):
+            Qd, Vd, Ad = traj((s * n + np.arange(n)) * dt)
+            X = self.features(Qd, Vd, Ad)
+            for i in range(n):
+                q, v = np.stack(x[:3], axis=1), np.stack(x[3:], axis=1)
+                e = Qd[i] - q
+                alive &= np.sum(e * e, axis=1) < cfg.diverge_rad**2
+                f = np.where(alive[:, None], kp * e + kv * (Vd[i] - v), 0.0)
+                tau = np.einsum("bkl,kl->bk", W, X[i]) + f  # eq. 8.10 plus the feedback torque
+                W += (eta * f)[:, :, None] * X[i]  # eq. 8.11
+                sums[s] += np.concatenate([(e * e).T, (f * f).T, (tau * tau).T])
+                new = step(*x, *tau.T)
+                x = [np.where(alive, a, old) for a, old in zip(new, x, strict=True)]
+        out = []
+        for k in range(b):
+            run = Tracking(sums[:, 0:3, k], sums[:, 3:6, k], sums[:, 6:9, k], n)
+            out.append(run.window(max(0, seconds - cfg.window_s), seconds) | {"diverged": float(not alive[k])})
+        return out
 
     def evaluate(self, plant: DynamicWorkcell, rng: np.random.Generator, n: int) -> dict[str, float]:
         cfg = self.config

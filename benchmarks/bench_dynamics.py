@@ -1,0 +1,107 @@
+"""Speed of arm3's dynamics and of feedback-error learning at 1 ms steps.
+
+    pip install -e ".[bench]" && python benchmarks/bench_dynamics.py [--minutes 20] [--arms 1000]
+
+Targets (one core): the learning loop of one arm at >= 20x real time (20 simulated minutes in
+under 60 s) with the default integrator; many arms in lock-step (``fit_lockstep``, for sweeps)
+at >= 500 arm-seconds per second; and batched inverse-dynamics evaluations per second against
+Robotics Toolbox for Python's ``rne`` on the same arm, printed as the ratio from one run
+(> 1: nrc faster).
+"""
+
+from __future__ import annotations
+
+import os
+
+for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(var, "1")  # one core, before numpy is imported
+
+import argparse  # noqa: E402
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+from rich.console import Console  # noqa: E402
+from rich.table import Table  # noqa: E402
+
+from nrc_cli.methods.feedback_error import FeedbackError, FeedbackErrorConfig  # noqa: E402
+from nrc_cli.plants.configs import Arm3DynamicsConfig  # noqa: E402
+
+
+def learning_loop(seconds: int, integrator: str) -> float:
+    """Wall seconds of ``seconds`` simulated seconds of online learning, one arm."""
+    cell = Arm3DynamicsConfig(kind="arm3-dynamics", integrator=integrator).build()
+    method = FeedbackError(FeedbackErrorConfig(kind="feedback-error"))
+    start = time.perf_counter()
+    method.fit(cell, np.random.default_rng(0), seconds)
+    return time.perf_counter() - start
+
+
+def lockstep(arms: int, seconds: int) -> float:
+    """Wall seconds of ``seconds`` simulated seconds of learning on ``arms`` arms at once, their
+    payloads spread over 0-1 kg."""
+    cells = [Arm3DynamicsConfig(kind="arm3-dynamics", payload=kg).build() for kg in np.linspace(0, 1, arms)]
+    start = time.perf_counter()
+    FeedbackError(FeedbackErrorConfig(kind="feedback-error")).fit_lockstep(cells, seconds)
+    return time.perf_counter() - start
+
+
+def inverse_dynamics_rates(n: int) -> tuple[float, float | None]:
+    """Batched evaluations per second: nrc's closed form, and the Toolbox's rne (None if absent)."""
+    dyn = Arm3DynamicsConfig(kind="arm3-dynamics").build().dyn
+    rng = np.random.default_rng(0)
+    q, qd, qdd = rng.uniform(-np.pi, np.pi, (n, 3)), rng.normal(size=(n, 3)), rng.normal(size=(n, 3))
+    start = time.perf_counter()
+    dyn.inverse_dynamics(q, qd, qdd)
+    ours = n / (time.perf_counter() - start)
+    try:
+        import roboticstoolbox as rtb
+    except ImportError:
+        return ours, None
+    table = [(dyn.kin.l1, 0.0, np.pi / 2), (0.0, dyn.kin.l2, 0.0), (0.0, dyn.kin.l3, 0.0)]
+    links = [
+        rtb.RevoluteDH(d=d, a=a, alpha=al, m=k.m, r=list(k.r), I=list(np.diag(k.I)), G=1.0, Jm=0.0, B=k.B, Tc=[0, 0])
+        for (d, a, al), k in zip(table, dyn.links, strict=True)
+    ]
+    robot = rtb.DHRobot(links)
+    assert (
+        np.abs(robot.rne(q[:100], qd[:100], qdd[:100]) - dyn.inverse_dynamics(q[:100], qd[:100], qdd[:100])).max()
+        < 1e-9
+    )
+    start = time.perf_counter()
+    robot.rne(q, qd, qdd)
+    return ours, n / (time.perf_counter() - start)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--minutes", type=float, default=20.0, help="simulated minutes of the single-arm loop")
+    ap.add_argument("--arms", type=int, default=1000, help="arms in lock-step")
+    ap.add_argument("--n", type=int, default=1_000_000, help="batch of inverse-dynamics evaluations")
+    args = ap.parse_args()
+    seconds = round(60 * args.minutes)
+    table = Table(title="arm3 dynamics and feedback-error learning, one core, dt = 1 ms")
+    for col in ("what", "measured", "target"):
+        table.add_column(col)
+    wall = learning_loop(seconds, "semi-implicit")
+    table.add_row(
+        f"learning loop, semi-implicit (default), {args.minutes:g} min",
+        f"{wall:.1f} s wall = {seconds / wall:.1f}x real time",
+        ">= 20x (20 min in < 60 s)",
+    )
+    wall = learning_loop(60, "rk4")
+    table.add_row("learning loop, rk4, 60 s", f"{60 / wall:.1f}x real time", "")
+    wall = lockstep(args.arms, 5)
+    table.add_row(f"{args.arms} arms in lock-step, 5 s", f"{args.arms * 5 / wall:,.0f} arm-s per s", ">= 500")
+    ours, peer = inverse_dynamics_rates(args.n)
+    table.add_row(f"inverse dynamics, batch of {args.n:,}", f"{ours / 1e6:.2f} M evals/s", "")
+    if peer is None:
+        table.add_row("Robotics Toolbox rne", "not installed (pip install -e '.[bench]')", "")
+    else:
+        table.add_row(
+            "Robotics Toolbox rne, same batch", f"{peer / 1e6:.2f} M evals/s; nrc/peer = {ours / peer:.1f}", ""
+        )
+    Console().print(table)
+
+
+if __name__ == "__main__":
+    main()
