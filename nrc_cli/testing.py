@@ -83,11 +83,27 @@ def check_batch_shapes(entry: PlantEntry) -> None:
     assert np.allclose(arm.fk(q)[1], arm.fk(q[1]))
 
 
+def check_dynamics(entry: PlantEntry, n: int = 200, seed: int = 4) -> None:
+    """A plant with dynamics: forward dynamics inverts inverse dynamics, and the mass matrix is
+    symmetric positive definite (plants without dynamics pass)."""
+    dyn = getattr(default_plant(entry), "dyn", None)
+    if dyn is None:
+        return
+    rng = np.random.default_rng(seed)
+    q, qd, qdd = rng.uniform(-np.pi, np.pi, (n, 3)), rng.normal(size=(n, 3)), rng.normal(size=(n, 3))
+    worst = np.abs(dyn.forward_dynamics(q, qd, dyn.inverse_dynamics(q, qd, qdd)) - qdd).max()
+    assert worst < 1e-9, f"{entry.name}: forward_dynamics(inverse_dynamics(qdd)) misses qdd by {worst:.3g}"
+    M = dyn.mass_matrix(q)
+    assert np.allclose(M, np.swapaxes(M, 1, 2), atol=1e-12), f"{entry.name}: the mass matrix is not symmetric"
+    assert np.linalg.eigvalsh(M).min() > 0, f"{entry.name}: the mass matrix is not positive definite"
+
+
 PLANT_CHECKS: dict[str, Callable[[PlantEntry], None]] = {
     "jacobian": check_jacobian,
     "ik-roundtrip": check_ik_roundtrip,
     "posture-in-own-ik": check_posture_in_own_ik,
     "batch-shapes": check_batch_shapes,
+    "dynamics": check_dynamics,
 }
 
 
