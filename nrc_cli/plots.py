@@ -28,12 +28,13 @@ def figures(result: RunResult) -> dict[str, Figure]:
 
 def joint_patterns_figure(result: RunResult, seconds: float = 10.0) -> Figure:
     """Figure 8.7 of the book, before and after: the desired and the actual pattern of each joint
-    over the first and the last ``seconds`` of learning."""
+    over the first and the last ``seconds`` of learning, and the tracking errors (they are mrad,
+    invisible on the patterns' scale)."""
     rec = result.arrays["record_t_qd_q"]
     t = rec[:, 0]
     spans = [t < t[0] + seconds, t > t[-1] - seconds]
-    fig = Figure(figsize=(11, 7), layout="constrained")
-    axes = fig.subplots(3, 2, sharex="col", squeeze=False)
+    fig = Figure(figsize=(11, 9), layout="constrained")
+    axes = fig.subplots(4, 2, sharex="col", squeeze=False)
     for col, (span, when) in enumerate(zip(spans, ("first", "last"), strict=True)):
         for k in range(3):
             ax = axes[k, col]
@@ -43,7 +44,11 @@ def joint_patterns_figure(result: RunResult, seconds: float = 10.0) -> Figure:
             ax.grid(alpha=0.3)
             if k == 0:
                 ax.set_title(f"the {when} {seconds:g} s")
-        axes[2, col].set_xlabel("simulated time (s)")
+            axes[3, col].plot(t[span], 1000 * (rec[span, 1 + k] - rec[span, 4 + k]), lw=1.0, label=f"joint {k + 1}")
+        axes[3, col].set_ylabel("theta_d - theta (mrad)")
+        axes[3, col].grid(alpha=0.3)
+        axes[3, col].set_xlabel("simulated time (s)")
+    axes[3, 0].legend(loc="upper right", fontsize=7)
     axes[0, 0].legend(loc="upper right", fontsize=7)
     fig.suptitle(_title(result), fontsize=10)
     return fig
