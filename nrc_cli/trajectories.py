@@ -76,6 +76,10 @@ class Trapezoid:
         scale = (np.asarray(self.q1, float) - np.asarray(self.q0, float)) / (self.distance or 1.0)
         return np.asarray(self.q0, float) + s[:, None] * scale, sd[:, None] * scale, sdd[:, None] * scale
 
+    def goal(self, t) -> np.ndarray:
+        """The objective point: the end of the move, at every time."""
+        return np.tile(np.asarray(self.q1, float), (len(_times(t)), 1))
+
 
 @dataclass
 class ViaPoints:

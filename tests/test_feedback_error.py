@@ -212,3 +212,22 @@ def test_arms_in_lockstep_learn_as_they_would_alone():
         alone = FeedbackError(s.method).fit(s.plant.build(), np.random.default_rng(0), 8).online_
         assert res["diverged"] == 0.0
         assert all(abs(res[k] - alone[k]) <= 1e-9 * abs(alone[k]) for k in alone)
+
+
+def test_the_kv_rule_on_point_to_point_trajectories():
+    """The book's rule (K_v only near the objective point) on via points and a trapezoid: the
+    arm still arrives; without damping on the way, joint 1 (no gravity, so the damping is what
+    its loop has) follows worse than with K_v throughout."""
+    via = {
+        "kind": "via-points",
+        "points": [[0, 0.6, -1.2], [0.8, 0.9, -0.9], [-0.5, 0.4, -1.5]],
+        "durations": [1.5, 1.5],
+    }
+    trap = {"kind": "trapezoid"}
+    common = {"kind": "pd-feedback", "trajectory": via, "fast": trap, "moves": via, "window_s": 4, "test_s": 4}
+    rule = runner.run(spec({**common, "kv_rule": True}, 0))
+    always = runner.run(spec(common, 0))
+    assert rule.status == always.status == "ok", rule.error
+    assert rule.metrics["rms_err_j1_mrad"] > always.metrics["rms_err_j1_mrad"]
+    assert rule.metrics["fast_rms_err_j1_mrad"] > 1.5 * always.metrics["fast_rms_err_j1_mrad"]
+    assert rule.metrics["fast_rms_err_j1_mrad"] < 100  # it arrives (errors in mrad, not rad)

@@ -30,7 +30,7 @@ from nrc_cli.errors import Diverged
 from nrc_cli.plants.arm3_dynamics import stepper
 from nrc_cli.plants.workcell import DynamicWorkcell
 from nrc_cli.registry import Config
-from nrc_cli.trajectories import Sinusoids, kawato_pattern, random_moves
+from nrc_cli.trajectories import Sinusoids, Trapezoid, ViaPoints, kawato_pattern, random_moves
 
 Vec3 = tuple[float, float, float]
 JOINTS = (1, 2, 3)
@@ -112,7 +112,43 @@ class MovesConfig(Config):
         return random_moves(self.lower, self.upper, self.duration, seconds, np.random.default_rng(self.seed))
 
 
-TrajectoryConfig = Annotated[KawatoPatternConfig | SinusoidsConfig | MovesConfig, Field(discriminator="kind")]
+class ViaPointsConfig(Config):
+    """Minimum-jerk moves through the given postures, stopping at each; at rest after the last."""
+
+    kind: Literal["via-points"]
+    points: list[Vec3] = Field(min_length=2, description="Postures to pass through, rad, the first the start.")
+    durations: list[PositiveFloat] = Field(description="Duration of each move, s (one fewer than points).")
+
+    @model_validator(mode="after")
+    def _one_per_move(self) -> ViaPointsConfig:
+        if len(self.durations) != len(self.points) - 1:
+            raise ValueError(f"needs one duration per move: {len(self.points) - 1}, got {len(self.durations)}")
+        return self
+
+    def build(self, seconds: float) -> ViaPoints:
+        return ViaPoints(self.points, self.durations)
+
+
+class TrapezoidConfig(Config):
+    """The book's example: accelerate from rest, glide at constant speed, decelerate to a stop
+    (all joints together); at rest after."""
+
+    kind: Literal["trapezoid"]
+    start: Vec3 = Field((0.0, 0.6, -1.2), description="Starting posture, rad.")
+    end: Vec3 = Field((1.0, 0.9, -0.8), description="Final posture, rad.")
+    speed: PositiveFloat = Field(1.0, description="Glide speed of the joint that moves farthest, rad/s.")
+    accel: PositiveFloat = Field(2.0, description="Acceleration and deceleration, rad/s^2.")
+
+    def build(self, seconds: float) -> Trapezoid:
+        return Trapezoid(np.array(self.start), np.array(self.end), self.speed, self.accel)
+
+
+TrajectoryConfig = Annotated[
+    KawatoPatternConfig | SinusoidsConfig | MovesConfig | ViaPointsConfig | TrapezoidConfig,
+    Field(discriminator="kind"),
+]
+#: The trajectories with objective points (the ends of their moves), which the K_v rule needs.
+POINT_TO_POINT = ("moves", "via-points", "trapezoid")
 
 #: A different, faster pattern than the default training one: two sinusoids per joint, peak
 #: speeds about twice and accelerations about four times the training pattern's.
@@ -151,11 +187,14 @@ class TrackingConfig(Config):
 
 
 def tracking_check(plant_config, method_config) -> str | None:
-    """The book's K_v rule needs objective points: point-to-point moves."""
+    """The book's K_v rule needs objective points: point-to-point trajectories."""
     if method_config.kv_rule:
         for name in ("trajectory", "fast", "moves"):
-            if getattr(method_config, name).kind != "moves":
-                return f"method.kv_rule: the K_v rule needs point-to-point trajectories; method.{name} is not 'moves'"
+            if getattr(method_config, name).kind not in POINT_TO_POINT:
+                return (
+                    f"method.kv_rule: the K_v rule needs point-to-point trajectories ({', '.join(POINT_TO_POINT)}); "
+                    f"method.{name} is {getattr(method_config, name).kind!r}"
+                )
     return None
 
 
