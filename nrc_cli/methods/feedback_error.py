@@ -228,7 +228,11 @@ class FeedbackErrorConfig(TrackingConfig):
         "off the link axes and products of inertia), 'auto' (book when the arm's links need no more, else "
         "general), or 'random-features' (a generic basis).",
     )
-    lr: PositiveFloat = Field(0.3, description="1/gamma of eq. 8.11, per second, for subsystems scaled to RMS 1.")
+    lr: PositiveFloat = Field(
+        0.3,
+        description="1/gamma of eq. 8.11, per second, for subsystems scaled to RMS 1 (the step grows with their "
+        "number: with L random features, about 0.3 x 13 / L).",
+    )
     scale: Literal["rms", "whiten", "none"] = Field(
         "rms",
         description="What the subsystems go through first: 'rms' divides each by its RMS over the training "
@@ -325,7 +329,10 @@ class FeedbackError(Method, Controller):
 
     def features(self, Q: np.ndarray, V: np.ndarray, A: np.ndarray) -> np.ndarray:
         """What the neurons see: the subsystems through the transform, (n, 3, L)."""
-        return np.einsum("kij,nkj->nki", self.transform_, self.basis_.features(Q, V, A))
+        raw = self.basis_.features(Q, V, A)
+        if self.config.scale != "whiten":  # a diagonal transform: scale, do not multiply matrices
+            return raw * np.diagonal(self.transform_, axis1=1, axis2=2)
+        return np.einsum("kij,nkj->nki", self.transform_, raw)
 
     def chunk(self, Qd: np.ndarray, Vd: np.ndarray, Ad: np.ndarray) -> Step:
         X = self.features(Qd, Vd, Ad)
