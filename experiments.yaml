@@ -324,8 +324,8 @@ experiments:
     name: feedback-error-random-features
     set:
       method.basis: random-features
-      method.features: 100
-      method.lr: 0.1
+      method.features: 300
+      method.lr: 0.03
       expect:
         fast_model_err_pct: {ge: {of: feedback-error-exciting-whiten, times: 10}}
   # -- the classical baselines on the same arm and pattern: computed-torque control with the
