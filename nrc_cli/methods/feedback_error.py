@@ -25,6 +25,7 @@ rate 1/gamma suits them all; the weights are reported in the unscaled units of t
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from typing import Literal
 
@@ -279,6 +280,7 @@ class FeedbackError(Method, Controller):
         self.transform_, self.rms_ = self._transform(self.basis_.features(*sample))
         self.W_ = np.zeros((3, self.basis_.size))
         self.learning_, self.dt_ = True, plant.dt
+        start = time.perf_counter()
         try:
             run = track(plant, traj, seconds, self, cfg, wear=True)
         except Diverged as exc:
@@ -286,6 +288,7 @@ class FeedbackError(Method, Controller):
                 f"feedback-error learning diverged with lr = {cfg.lr:g} (1/gamma): {exc}; "
                 "the rate is too large for this excitation, lower method.lr"
             ) from None
+        self.timings_ = {"learning_real_time_factor": seconds / (time.perf_counter() - start)}
         self.online_ = run.window(max(0, seconds - cfg.window_s), seconds)
         self.history_ = history(run)
         rec = run.record  # theta_d and theta every 20 ms: keep the first and the last 10 s for the plot
