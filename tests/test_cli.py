@@ -177,7 +177,9 @@ def test_every_suite_entry_runs_quick(tmp_path):
     r = nrc("run", SUITE, "--quick", "--out", tmp_path, "--format", "json")
     assert r.exit_code in (0, 1), r.stderr
     runs = json.loads(r.stdout)
-    assert len(runs) == len(load(SUITE)) and all(x["status"] == "ok" for x in runs)
+    expected = {spec.name: spec.expect_status for _, spec in load(SUITE)}
+    assert len(runs) == len(expected) and all(x["status"] == expected[x["name"]] for x in runs)
+    assert "diverged" in expected.values()  # the suite shows a divergence being caught
     assert all(Path(x["run_dir"]).is_dir() for x in runs)
 
 
