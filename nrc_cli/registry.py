@@ -42,7 +42,8 @@ class MethodEntry:
     added when the spec perturbs the plant; ``sensors`` are the plant sensor kinds it can use;
     ``example_plant`` is what its smoke runs add to a default plant config; ``check(plant, method)`` may
     refuse a pair of configs it cannot work with, in a sentence; ``config_metrics(method)`` names
-    the metrics only some of its settings report.
+    the metrics only some of its settings report; ``quick_caps`` are method settings a
+    ``--quick`` run caps (such as the length of a test run), as the budget is capped.
     """
 
     name: str
@@ -60,6 +61,7 @@ class MethodEntry:
     learns: bool = False
     example_plant: dict[str, Any] | None = None
     config_metrics: Callable[[Any], tuple[str, ...]] | None = None
+    quick_caps: dict[str, int] | None = None
 
 
 E = TypeVar("E", PlantEntry, MethodEntry)

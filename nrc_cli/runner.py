@@ -24,14 +24,19 @@ from nrc_cli.spec import ExperimentSpec
 
 def resolve(spec: ExperimentSpec, *, quick: bool = False) -> ExperimentSpec:
     """The spec as it will run: seed drawn if absent, budget filled in from the method (its
-    quick budget with ``quick``, never more than the spec asked for). Saving this resolved
-    spec and running it again reproduces the run."""
+    quick budget with ``quick``, never more than the spec asked for, and its ``quick_caps``
+    on the method's settings). Saving this resolved spec and running it again reproduces the
+    run."""
     entry = METHODS.get(spec.method.kind)
     trials = entry.default_trials if spec.budget.trials is None else spec.budget.trials
+    method = spec.method
     if quick:
         trials = min(trials, entry.quick_trials)
+        caps = {k: min(getattr(method, k), v) for k, v in (entry.quick_caps or {}).items()}
+        method = method.model_copy(update=caps)
     seed = draw_seed() if spec.seed is None else spec.seed
-    return spec.model_copy(update={"seed": seed, "budget": spec.budget.model_copy(update={"trials": trials})})
+    budget = spec.budget.model_copy(update={"trials": trials})
+    return spec.model_copy(update={"seed": seed, "budget": budget, "method": method})
 
 
 def run(spec: ExperimentSpec, *, quick: bool = False, progress: Progress | None = None) -> RunResult:

@@ -157,6 +157,8 @@ def check_quick_budget(method: MethodEntry, plant: str) -> None:
     assert method.quick_trials <= method.default_trials
     if method.learns:
         assert 0 < method.quick_trials < method.default_trials, f"{method.name}: quick budget is not smaller"
+    for name, cap in (method.quick_caps or {}).items():
+        assert getattr(spec.method, name) <= cap, f"{method.name}: --quick did not cap method.{name} at {cap}"
 
 
 METHOD_CHECKS: dict[str, Callable[[MethodEntry, str], None]] = {

@@ -87,7 +87,12 @@ EYE = {
 }
 
 #: ... and the dynamic controllers: arm3 with dynamics, trials counted in simulated seconds.
-TRACK = {"plants": ("arm3-dynamics",), "sensors": ("direct",), "check": tracking_check}
+TRACK = {
+    "plants": ("arm3-dynamics",),
+    "sensors": ("direct",),
+    "check": tracking_check,
+    "quick_caps": {"window_s": 5, "test_s": 5},
+}
 
 METHODS: Registry[MethodEntry] = Registry(
     "method",
