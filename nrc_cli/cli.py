@@ -79,12 +79,15 @@ def _emit(text_or_table, fmt: Format) -> None:
         sys.stdout.flush()
 
 
-def _load_all(paths: list[Path], sets: list[str], seed: int | None) -> list[tuple[str, ExperimentSpec]]:
-    """Every experiment of every file; every problem in every file is reported before exiting."""
+def _load_all(
+    paths: list[Path], sets: list[str], seed: int | None, only: list[str] | None = None
+) -> list[tuple[str, ExperimentSpec]]:
+    """Every experiment of every file (``sets`` applied to those named in ``only``, if given);
+    every problem in every file is reported before exiting."""
     specs, problems = [], []
     for path in paths:
         try:
-            specs.extend(load(path, sets, seed))
+            specs.extend(load(path, sets, seed, only or None))
         except NrcError as exc:
             problems.extend(str(exc).splitlines())
     if problems:
@@ -99,7 +102,11 @@ def run(
         list[str] | None, typer.Option("--only", help="Run only the experiments of this name (repeatable).")
     ] = None,
     set_: Annotated[
-        list[str] | None, typer.Option("--set", help="Override a spec value: a.b.c=value (YAML); repeatable.")
+        list[str] | None,
+        typer.Option(
+            "--set",
+            help="Override a spec value: a.b.c=value (YAML); repeatable. With --only, only in the experiments named.",
+        ),
     ] = None,
     seed: Annotated[
         int | None, typer.Option("--seed", help="Seed for every experiment (overrides the spec's).", min=0)
@@ -114,7 +121,7 @@ def run(
 ) -> None:
     """Run experiments and check their claims (exit 0: all held; 1: a claim failed or a run diverged)."""
     try:
-        specs = _load_all(paths, set_ or [], seed)
+        specs = _load_all(paths, set_ or [], seed, only)
         specs = _select(specs, only or [])
         if problems := reference_problems(specs):
             raise SpecError(problems)

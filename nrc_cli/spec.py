@@ -335,26 +335,36 @@ def reference_problems(specs: list[tuple[str, ExperimentSpec]]) -> list[str]:
     return problems
 
 
-def load(path: Path, sets: Iterable[str] = (), seed: int | None = None) -> list[tuple[str, ExperimentSpec]]:
+def load(
+    path: Path, sets: Iterable[str] = (), seed: int | None = None, only: Iterable[str] | None = None
+) -> list[tuple[str, ExperimentSpec]]:
     """Load a spec file or a suite file into (source, spec) pairs, with the command line's
-    ``--set`` and ``--seed`` applied to every experiment. Raises SpecError listing every
-    problem found in every entry."""
+    ``--set`` and ``--seed`` applied to every experiment, or with ``only`` the ``--set``s only to
+    the experiments of those names (the ones ``--only`` picks; what their claims refer to runs as
+    written). Raises SpecError listing every problem found in every entry."""
     overrides = [parse_set(s) for s in sets]
     if seed is not None:
         overrides.append(("seed", seed))
+    picked = None if only is None else set(only)
     data = read_yaml(path)
     if "experiments" not in data:
-        return [(str(path), _one(data, path.stem, overrides, str(path)))]
-    return _suite(data, path, overrides)
+        return [(str(path), _one(data, path.stem, overrides, str(path), picked))]
+    return _suite(data, path, overrides, picked)
 
 
-def _one(data: dict, default_name: str, overrides: list[tuple[str, Any]], source: str) -> ExperimentSpec:
+def _one(
+    data: dict, default_name: str, overrides: list[tuple[str, Any]], source: str, picked: set[str] | None = None
+) -> ExperimentSpec:
+    if picked is not None and data.get("name", default_name) not in picked:
+        overrides = [(k, v) for k, v in overrides if k == "seed"]
     data = apply_sets(data, overrides, source)
     data.setdefault("name", default_name)
     return validate_spec(data, source)
 
 
-def _suite(data: dict, path: Path, overrides: list[tuple[str, Any]]) -> list[tuple[str, ExperimentSpec]]:
+def _suite(
+    data: dict, path: Path, overrides: list[tuple[str, Any]], picked: set[str] | None = None
+) -> list[tuple[str, ExperimentSpec]]:
     source = str(path)
     unknown = [k for k in data if k not in Suite.model_fields]
     problems = [f"{source}: unknown key {k!r}{did_you_mean(str(k), Suite.model_fields)}" for k in unknown]
@@ -369,9 +379,9 @@ def _suite(data: dict, path: Path, overrides: list[tuple[str, Any]]) -> list[tup
             if not isinstance(entry, dict):
                 raise SpecError([f"{where}: expected a mapping (an experiment, or config: PATH), got a {_kind(entry)}"])
             if "config" in entry:
-                out.append(_suite_ref(entry, path, overrides, where))
+                out.append(_suite_ref(entry, path, overrides, where, picked))
             else:
-                out.append((where, _one(entry, f"{path.stem}-{i}", overrides, where)))
+                out.append((where, _one(entry, f"{path.stem}-{i}", overrides, where, picked)))
         except SpecError as exc:
             problems.extend(exc.problems)
     names = [spec.name for _, spec in out]
@@ -382,7 +392,9 @@ def _suite(data: dict, path: Path, overrides: list[tuple[str, Any]]) -> list[tup
     return out
 
 
-def _suite_ref(entry: dict, suite_path: Path, overrides: list, where: str) -> tuple[str, ExperimentSpec]:
+def _suite_ref(
+    entry: dict, suite_path: Path, overrides: list, where: str, picked: set[str] | None = None
+) -> tuple[str, ExperimentSpec]:
     try:
         ref = SuiteRef.model_validate(entry)
     except ValidationError as exc:
@@ -399,7 +411,7 @@ def _suite_ref(entry: dict, suite_path: Path, overrides: list, where: str) -> tu
     if ref.name is not None:
         entry_sets.append(("name", ref.name))
     data = apply_sets(data, entry_sets, str(shown))
-    return str(shown), _one(data, path.stem, overrides, str(shown))
+    return str(shown), _one(data, path.stem, overrides, str(shown), picked)
 
 
 # -- error sentences -------------------------------------------------------------------------------

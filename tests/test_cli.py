@@ -141,6 +141,16 @@ def test_only_picks_suite_entries():
     assert [x["name"] for x in json.loads(r.stdout)] == ["dls-ik-planar3"]
 
 
+def test_set_with_only_changes_only_the_experiments_named(tmp_path):
+    """feedback-error's claims refer to pd-feedback, which has no lr: the --set must reach the
+    one and leave the other as written."""
+    r = nrc("run", SUITE, "--only", "feedback-error", "--set", "method.lr=0.5", "--quick", "--out", tmp_path)
+    assert r.exit_code in (0, 1), r.stderr
+    spec = {p.parent.parent.name: yaml.safe_load(p.read_text()) for p in tmp_path.glob("*/*/spec.yaml")}
+    assert set(spec) == {"feedback-error", "pd-feedback"}
+    assert spec["feedback-error"]["method"]["lr"] == 0.5 and "lr" not in spec["pd-feedback"]["method"]
+
+
 def test_validate_lists_every_suite_entry():
     r = nrc("validate", SUITE, "--format", "json")
     assert r.exit_code == 0, r.stderr
