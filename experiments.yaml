@@ -305,6 +305,21 @@ experiments:
         fast_share_max: {le: 0.02}
         moves_share_max: {le: 0.02}
         weight_err_max_pct: {le: 2.0}
+  # -- an arm whose links have their centres of mass off their axes and products of inertia:
+  #    table 8.1's terms no longer suffice, and basis: auto picks the general table (34 terms
+  #    for joint 1, 30 for joints 2-3); decorrelated subsystems on the exciting pattern, frozen
+  #    shares on the novel trajectories against the same 2% bar
+  - config: configs/feedback-error-exciting.yaml
+    name: feedback-error-general-arm
+    set:
+      method.scale: whiten
+      plant.links:
+        - {m: 5.0, r: [0.02, -0.25, 0.01], I: [0.11, 0.012, 0.105, 0.002, 0.001, -0.003], B: 0.1}
+        - {m: 3.0, r: [-0.25, 0.03, 0.02], I: [0.004, 0.065, 0.066, 0.003, 0.001, 0.002], B: 0.1}
+        - {m: 2.0, r: [-0.22, -0.02, 0.015], I: [0.003, 0.043, 0.044, -0.002, 0.001, 0.001], B: 0.1}
+      expect:
+        fast_share_max: {le: 0.02}
+        moves_share_max: {le: 0.02}
   # -- a payload of 20% of the forearm's mass grabbed after 10 minutes: the online share is back
   #    below 5% on every joint within 60 simulated seconds
   - config: configs/feedback-error.yaml
