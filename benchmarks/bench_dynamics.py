@@ -54,15 +54,9 @@ def inverse_dynamics_rates(n: int) -> tuple[float, float | None]:
     dyn.inverse_dynamics(q, qd, qdd)
     ours = n / (time.perf_counter() - start)
     try:
-        import roboticstoolbox as rtb
+        robot = dyn.toolbox_model()
     except ImportError:
         return ours, None
-    table = [(dyn.kin.l1, 0.0, np.pi / 2), (0.0, dyn.kin.l2, 0.0), (0.0, dyn.kin.l3, 0.0)]
-    links = [
-        rtb.RevoluteDH(d=d, a=a, alpha=al, m=k.m, r=list(k.r), I=list(np.diag(k.I)), G=1.0, Jm=0.0, B=k.B, Tc=[0, 0])
-        for (d, a, al), k in zip(table, dyn.links, strict=True)
-    ]
-    robot = rtb.DHRobot(links)
     assert (
         np.abs(robot.rne(q[:100], qd[:100], qdd[:100]) - dyn.inverse_dynamics(q[:100], qd[:100], qdd[:100])).max()
         < 1e-9

@@ -101,14 +101,6 @@ def test_a_payload_changes_the_dynamics_not_the_kinematics():
     assert np.allclose(heavy.frames(q)[2][1], heavy.kin.fk(q))
 
 
-def test_the_regressor_times_the_parameters_is_the_inverse_dynamics():
-    d = dyn(payload=0.4)
-    q, qd, qdd = sample(30, 6)
-    Y = d.regressor(q, qd, qdd)
-    assert Y.shape == (30, 3, 33)
-    assert np.abs(Y @ d.parameters() - d.inverse_dynamics(q, qd, qdd)).max() < 1e-9
-
-
 def test_the_closed_form_equals_newton_euler_for_a_general_mass_distribution():
     """Two derivations: the Lagrangian's closed form (Lumped) against recursive Newton-Euler."""
     for d in (general(), general(payload=0.7, seed=12), dyn(payload=0.3)):
@@ -129,15 +121,8 @@ def test_inverse_dynamics_agrees_with_the_robotics_toolbox():
     """The peer: Corke's Robotics Toolbox for Python (a dev dependency), given the same standard-DH
     table and the same inertial parameters in its convention (m, r and I about the centre of
     mass in link frame i, I as (Ixx, Iyy, Izz, Ixy, Iyz, Ixz)), gravity along -z."""
-    import roboticstoolbox as rtb
-
-    d = general(payload=0.0)
-    table = [(d.kin.l1, 0.0, np.pi / 2), (0.0, d.kin.l2, 0.0), (0.0, d.kin.l3, 0.0)]
-    links = []
-    for (dd, a, alpha), k in zip(table, d.links, strict=True):
-        I = [k.I[0, 0], k.I[1, 1], k.I[2, 2], k.I[0, 1], k.I[1, 2], k.I[0, 2]]
-        links.append(rtb.RevoluteDH(d=dd, a=a, alpha=alpha, m=k.m, r=list(k.r), I=I, G=1.0, Jm=0.0, B=k.B, Tc=[0, 0]))
-    robot = rtb.DHRobot(links, name="arm3")
+    d = general(payload=0.6)
+    robot = d.toolbox_model()
     q, qd, qdd = sample(100, 9)
     assert np.abs(robot.rne(q, qd, qdd) - d.inverse_dynamics(q, qd, qdd)).max() < 1e-9
     assert np.abs(robot.inertia(q) - d.mass_matrix(q)).max() < 1e-9

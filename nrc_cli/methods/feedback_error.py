@@ -42,6 +42,7 @@ from nrc_cli.methods.tracking_base import (
     TrackingConfig,
     frozen_tests,
     history,
+    test_trajectories,
     track,
 )
 from nrc_cli.plants.arm3_dynamics import Lumped, stepper
@@ -271,13 +272,19 @@ class FeedbackError(Method, Controller):
     """fit: learn online along the training trajectory for ``trials`` simulated seconds;
     evaluate: frozen runs on the three test trajectories and the learned weights."""
 
+    def _prepare(self, plant: DynamicWorkcell, seconds: int, rng: np.random.Generator):
+        """The training trajectory, and from up to its first 120 s (at 5 ms) the basis and the
+        subsystems' transform; returns the trajectory."""
+        traj = self.config.trajectory.build(seconds)
+        self.sample_ = traj(np.arange(0.0, min(seconds, 120), 0.005))
+        self.basis_ = self._basis(plant, self.sample_, rng)
+        self.transform_, self.rms_ = self._transform(self.basis_.features(*self.sample_))
+        return traj
+
     def fit(self, plant: DynamicWorkcell, rng: np.random.Generator, trials: int, progress=None) -> FeedbackError:
         cfg = self.config
         seconds = max(int(trials), 1)
-        traj = cfg.trajectory.build(seconds)
-        sample = traj(np.arange(0.0, min(seconds, 120), 0.005))
-        self.basis_ = self._basis(plant, sample, rng)
-        self.transform_, self.rms_ = self._transform(self.basis_.features(*sample))
+        traj = self._prepare(plant, seconds, rng)
         self.W_ = np.zeros((3, self.basis_.size))
         self.learning_, self.dt_ = True, plant.dt
         start = time.perf_counter()
@@ -389,10 +396,7 @@ class FeedbackError(Method, Controller):
         if cfg.kv_rule or len({(pl.dt, pl.integrator) for pl in plants}) != 1:
             raise ValueError("fit_lockstep needs the same dt and integrator for every arm, and no kv_rule")
         seconds, dt, b = max(int(trials), 1), plants[0].dt, len(plants)
-        traj = cfg.trajectory.build(seconds)
-        sample = traj(np.arange(0.0, min(seconds, 120), 0.005))
-        self.basis_ = self._basis(plants[0], sample, np.random.default_rng(0))
-        self.transform_, self.rms_ = self._transform(self.basis_.features(*sample))
+        traj = self._prepare(plants[0], seconds, np.random.default_rng(0))
         p = Lumped(*(np.array([getattr(pl.dyn.p, name) for pl in plants]) for name in Lumped._fields))
         step = stepper(p, dt, plants[0].integrator, np.sin, np.cos)
         W = np.zeros((b, 3, self.basis_.size))
@@ -442,11 +446,7 @@ class FeedbackError(Method, Controller):
         """How far the frozen neurons' torque on each test trajectory (at 5 ms samples) is from the
         arm's inverse dynamics along it: RMS difference / RMS torque, worst joint, %."""
         out = {}
-        for name, traj_config in (
-            ("train", self.config.trajectory),
-            ("fast", self.config.fast),
-            ("moves", self.config.moves),
-        ):
+        for name, traj_config in test_trajectories(self.config):
             Q, V, A = traj_config.build(self.config.test_s)(np.arange(1.0, self.config.test_s, 0.005))
             tau = plant.dyn.inverse_dynamics(Q, V, A)
             net = np.einsum("nkl,kl->nk", self.features(Q, V, A), self.W_)
@@ -457,12 +457,11 @@ class FeedbackError(Method, Controller):
     def _weights(self, plant: DynamicWorkcell) -> dict[str, float]:
         """Learned against true weights (of the arm as it ends, payload included). A weight is
         compared if it is non-zero and its term contributes at least EXCITED of its joint's RMS
-        torque on the training trajectory; a term whose true weight is zero is scored by the
-        torque its learned weight adds (spurious)."""
+        torque on the training trajectory (the stretch the subsystems were scaled on); a term
+        whose true weight is zero is scored by the torque its learned weight adds (spurious)."""
         true = self.basis_.true_weights(plant.dyn.p)
         learned = self.learned_weights()
-        Q, V, A = self.config.trajectory.build(120)(np.arange(0.0, 120.0, 0.005))
-        tau_rms = np.sqrt(np.mean(plant.dyn.inverse_dynamics(Q, V, A) ** 2, axis=0))[:, None]
+        tau_rms = np.sqrt(np.mean(plant.dyn.inverse_dynamics(*self.sample_) ** 2, axis=0))[:, None]
         contribution = np.abs(true) * self.rms_ / tau_rms
         nonzero = self.basis_.mask & (np.abs(true) > 1e-12)
         compared = nonzero & (contribution >= EXCITED)

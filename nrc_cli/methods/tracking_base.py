@@ -186,6 +186,11 @@ class TrackingConfig(Config):
     )
 
 
+def test_trajectories(config: TrackingConfig) -> list[tuple[str, TrajectoryConfig]]:
+    """The frozen tests' names and trajectories: the training one, the fast one, the moves."""
+    return list(zip(TESTS, (config.trajectory, config.fast, config.moves), strict=True))
+
+
 def tracking_check(plant_config, method_config) -> str | None:
     """The book's K_v rule needs objective points: point-to-point trajectories."""
     if method_config.kv_rule:
@@ -270,7 +275,7 @@ def track(
     step = stepper(cell.dyn.p, dt, cell.integrator)
     kp1, kp2, kp3 = config.kp
     kv1, kv2, kv3 = config.kv
-    eps = config.kv_epsilon
+    eps, kv_rule = config.kv_epsilon, config.kv_rule
     limit = config.diverge_rad**2
     q0, v0, _ = traj(0.0)
     x = (*q0[0].tolist(), *v0[0].tolist())
@@ -283,7 +288,7 @@ def track(
         Qd, Vd, Ad = traj(t)
         ctrl = controller.chunk(Qd, Vd, Ad)
         (Q1, Q2, Q3), (V1, V2, V3) = Qd.T.tolist(), Vd.T.tolist()
-        if config.kv_rule:
+        if kv_rule:
             G1, G2, G3 = traj.goal(t).T.tolist()
         se1 = se2 = se3 = sf1 = sf2 = sf3 = st1 = st2 = st3 = 0.0
         for i in range(n):
@@ -292,7 +297,7 @@ def track(
             if not e1 * e1 + e2 * e2 + e3 * e3 < limit:
                 err = math.sqrt(e1 * e1 + e2 * e2 + e3 * e3)
                 raise Diverged(f"the tracking error reached {err:.3g} rad at t = {t[i]:.3f} s")
-            if config.kv_rule:
+            if kv_rule:
                 k1 = kv1 if abs(q1 - G1[i]) < eps else 0.0
                 k2 = kv2 if abs(q2 - G2[i]) < eps else 0.0
                 k3 = kv3 if abs(q3 - G3[i]) < eps else 0.0
@@ -323,7 +328,7 @@ def frozen_tests(cell: DynamicWorkcell, controller: Controller, config: Tracking
     the training, the fast and the point-to-point trajectories; the first second (the start-up
     transient) is not scored."""
     out = {}
-    for name, traj_config in zip(TESTS, (config.trajectory, config.fast, config.moves), strict=True):
+    for name, traj_config in test_trajectories(config):
         run = track(cell, traj_config.build(config.test_s), config.test_s, controller, config)
         out |= run.window(1, config.test_s, name)
     return out
@@ -332,7 +337,7 @@ def frozen_tests(cell: DynamicWorkcell, controller: Controller, config: Tracking
 def history(run: Tracking) -> dict[str, np.ndarray]:
     """history.csv: per simulated second, the share (over that second) and RMS error per joint."""
     seconds = np.arange(1, len(run.e2) + 1, dtype=float)
-    share = np.sqrt(run.fb2 / np.maximum(run.tau2, 1e-300))
+    share = run.rolling_share(1)
     err = 1000 * np.sqrt(run.e2 / run.steps)
     out = {"t_s": seconds}
     out |= {f"share_j{k}": share[:, k - 1] for k in JOINTS}

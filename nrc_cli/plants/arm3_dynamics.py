@@ -151,7 +151,7 @@ def mass_entries(p: Lumped, s2, c2, s3, c3, s23, c23):
     a = l2 * (hx * c3 - hy * s3)
     m11 = A + B * s2 * s2 + 2 * C2 * s2 * c2 + D * s23 * s23 + 2 * C3 * s23 * c23 + 2 * l2 * c2 * (hx * c23 - hy * s23)
     m13 = R * s23 + S * c23
-    return m11, P * s2 + Q * c2 + m13, m13, U + W + 2 * a, W + a, W + 0 * a
+    return m11, P * s2 + Q * c2 + m13, m13, U + W + 2 * a, W + a, W + 0 * a  # (0 * a: an array for arrays)
 
 
 def bias_entries(p: Lumped, s2, c2, s3, c3, s23, c23, v1, v2, v3):
@@ -204,13 +204,18 @@ def solve_symmetric3(m11, m12, m13, m22, m23, m33, b1, b2, b3):
     )
 
 
+def trig(q: np.ndarray) -> tuple[np.ndarray, ...]:
+    """(sin th2, cos th2, sin th3, cos th3, sin th23, cos th23) of a batch of postures (N, 3)."""
+    s2, c2, s3, c3 = np.sin(q[:, 1]), np.cos(q[:, 1]), np.sin(q[:, 2]), np.cos(q[:, 2])
+    return s2, c2, s3, c3, s2 * c3 + c2 * s3, c2 * c3 - s2 * s3
+
+
 def torques(p: Lumped, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
     """tau = M qdd + c + g + B qd for a batch (N, 3), from grouped parameters p alone (an arm, or
     a model of one)."""
-    s2, c2, s3, c3 = np.sin(q[:, 1]), np.cos(q[:, 1]), np.sin(q[:, 2]), np.cos(q[:, 2])
-    s23, c23 = s2 * c3 + c2 * s3, c2 * c3 - s2 * s3
-    m11, m12, m13, m22, m23, m33 = mass_entries(p, s2, c2, s3, c3, s23, c23)
-    h1, h2, h3 = bias_entries(p, s2, c2, s3, c3, s23, c23, qd[:, 0], qd[:, 1], qd[:, 2])
+    t = trig(q)
+    m11, m12, m13, m22, m23, m33 = mass_entries(p, *t)
+    h1, h2, h3 = bias_entries(p, *t, qd[:, 0], qd[:, 1], qd[:, 2])
     a1, a2, a3 = qdd.T
     return np.stack(
         [
@@ -302,7 +307,6 @@ class Arm3Dynamics:
         qdd: np.ndarray,
         gravity: float | None = None,
         friction: bool = True,
-        params: np.ndarray | None = None,
     ) -> np.ndarray:
         """Joint torques (N, 3) by recursive Newton-Euler, written in the parameters of
         :meth:`parameters` (default this arm's), in which they are linear; a base acceleration
@@ -314,7 +318,7 @@ class Arm3Dynamics:
         (h = m r). Backward: f_i = R f_{i+1} + F_i, n_i = R n_{i+1} + N_i + p*_i x f_i about
         joint i, and tau_i is n_i along joint i's axis.
         """
-        pi = self.parameters() if params is None else np.asarray(params, dtype=float)
+        pi = self.parameters()
         gravity = self.gravity_accel if gravity is None else gravity
         n = q.shape[0]
         Rs = self._rotations(q)
@@ -351,34 +355,16 @@ class Arm3Dynamics:
                 tau[:, i] += pi[30 + i] * qd[:, i]
         return tau
 
-    def regressor(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
-        """Y(q, qd, qdd), (N, 3, 33), with tau = Y @ parameters() exactly: column k is the
-        torque of an arm whose only parameter is the k-th, set to 1 (the torques are linear in
-        the parameters, so this is the whole basis)."""
-        (q, single), (qd, _), (qdd, _) = as_batch(q, 3, "q"), as_batch(qd, 3, "qd"), as_batch(qdd, 3, "qdd")
-        n = len(q)
-        Y = np.zeros((n, 3, 33))
-        for k in range(30):
-            e = np.zeros(33)
-            e[k] = 1.0
-            Y[:, :, k] = self.rne(q, qd, qdd, friction=False, params=e)
-        Y[:, [0, 1, 2], [30, 31, 32]] = qd
-        return unbatch(Y, single)
-
     # -- the pieces (closed form) -------------------------------------------------------------------
-    def _trig(self, q: np.ndarray):
-        s2, c2, s3, c3 = np.sin(q[:, 1]), np.cos(q[:, 1]), np.sin(q[:, 2]), np.cos(q[:, 2])
-        return s2, c2, s3, c3, s2 * c3 + c2 * s3, c2 * c3 - s2 * s3
-
     def _M(self, q: np.ndarray) -> np.ndarray:
-        m11, m12, m13, m22, m23, m33 = mass_entries(self.p, *self._trig(q))
+        m11, m12, m13, m22, m23, m33 = mass_entries(self.p, *trig(q))
         return np.stack([m11, m12, m13, m12, m22, m23, m13, m23, m33], axis=1).reshape(-1, 3, 3)
 
     def _h(self, q: np.ndarray, qd: np.ndarray, gravity: bool = True, friction: bool = True) -> np.ndarray:
         p = self.p._replace(g=self.p.g if gravity else 0.0)
         if not friction:
             p = p._replace(B1=0.0, B2=0.0, B3=0.0)
-        return np.stack(bias_entries(p, *self._trig(q), qd[:, 0], qd[:, 1], qd[:, 2]), axis=1)
+        return np.stack(bias_entries(p, *trig(q), qd[:, 0], qd[:, 1], qd[:, 2]), axis=1)
 
     def inverse_dynamics(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
         """tau = M qdd + c + g + B qd: (N, 3) or (3,)."""
@@ -400,15 +386,27 @@ class Arm3Dynamics:
         q, single = as_batch(q, 3, "q")
         return unbatch(self._h(q, np.zeros_like(q), friction=False), single)
 
-    def friction(self, qd: np.ndarray) -> np.ndarray:
-        """Viscous friction torques B qd."""
-        return np.asarray(qd) * np.array([self.p.B1, self.p.B2, self.p.B3])
-
     def forward_dynamics(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """qdd = M^-1 (tau - c - g - B qd): (N, 3) or (3,)."""
         (q, single), (qd, _), (tau, _) = as_batch(q, 3, "q"), as_batch(qd, 3, "qd"), as_batch(tau, 3, "tau")
         qdd = accel(self.p, q[:, 1], q[:, 2], *qd.T, *tau.T, sin=np.sin, cos=np.cos)
         return unbatch(np.stack(qdd, axis=1), single)
+
+    def toolbox_model(self):
+        """The same arm (payload included) as a Robotics Toolbox for Python ``DHRobot``, the peer
+        the inertial convention follows (needs ``pip install roboticstoolbox-python``)."""
+        import roboticstoolbox as rtb
+
+        table = [(self.kin.l1, 0.0, np.pi / 2), (0.0, self.kin.l2, 0.0), (0.0, self.kin.l3, 0.0)]
+        links = []
+        for (d, a, alpha), k in zip(table, self.effective_links(), strict=True):
+            I = [k.I[0, 0], k.I[1, 1], k.I[2, 2], k.I[0, 1], k.I[1, 2], k.I[0, 2]]  # the Toolbox's order
+            links.append(
+                rtb.RevoluteDH(d=d, a=a, alpha=alpha, m=k.m, r=list(k.r), I=I, G=1.0, Jm=0.0, B=k.B, Tc=[0, 0])
+            )
+        robot = rtb.DHRobot(links, name="arm3")
+        robot.gravity = [0.0, 0.0, -self.gravity_accel]
+        return robot
 
     def rne_inverse_dynamics(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
         """tau by Newton-Euler (the independent derivation): (N, 3) or (3,)."""

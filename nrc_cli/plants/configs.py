@@ -299,14 +299,12 @@ class Arm3DynamicsConfig(Config):
 
 
 # -- wear and tear ---------------------------------------------------------------------------------
-def _joints(plant: Config) -> int:
-    return len(plant.lengths) if isinstance(plant, PlanarArmConfig) else 3
-
-
-def _kinematic(plant: Config, what: str) -> str | None:
+def _kinematic_wear_problem(plant: Config, kind: str, part: str, index: int) -> str | None:
+    """A link-length or joint-offset change needs a kinematic arm that has that link or joint."""
     if isinstance(plant, Arm3DynamicsConfig):
-        return f"a {what} perturbation is not modelled on arm3-dynamics (its wear and tear is a payload)"
-    return None
+        return f"a {kind} perturbation is not modelled on arm3-dynamics (its wear and tear is a payload)"
+    n = len(plant.lengths) if isinstance(plant, PlanarArmConfig) else 3
+    return None if index <= n else f"{part} must be 1..{n} for this arm, got {index}"
 
 
 class LinkLengthChange(Config):
@@ -321,10 +319,7 @@ class LinkLengthChange(Config):
         cell.arm = cell.arm.with_link_scaled(self.link, self.scale)
 
     def problem(self, plant: Config) -> str | None:
-        n = _joints(plant)
-        return _kinematic(plant, "link-length") or (
-            None if self.link <= n else f"link must be 1..{n} for this arm, got {self.link}"
-        )
+        return _kinematic_wear_problem(plant, "link-length", "link", self.link)
 
 
 class JointOffset(Config):
@@ -340,10 +335,7 @@ class JointOffset(Config):
         cell.offset[self.joint - 1] += self.offset
 
     def problem(self, plant: Config) -> str | None:
-        n = _joints(plant)
-        return _kinematic(plant, "joint-offset") or (
-            None if self.joint <= n else f"joint must be 1..{n} for this arm, got {self.joint}"
-        )
+        return _kinematic_wear_problem(plant, "joint-offset", "joint", self.joint)
 
 
 class CameraMove(Config):

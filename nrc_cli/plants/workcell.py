@@ -140,7 +140,7 @@ class DynamicWorkcell(Workcell):
     """arm3 as a dynamical system: the real arm's dynamics (which a payload changes), the
     simulation's fixed step and integrator. The clock of its wear and tear is simulated seconds."""
 
-    dyn: Arm3Dynamics | None = None
+    dyn: Arm3Dynamics = field(kw_only=True)
     dt: float = 1e-3
     integrator: str = "semi-implicit"
 
