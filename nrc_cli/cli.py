@@ -7,10 +7,15 @@ errors go to stderr. Exit codes: 0 every claim held, 1 a claim failed or a run d
 
 from __future__ import annotations
 
+import io
 import json
 import os
+import re
 import shlex
+import signal
 import sys
+import time
+from contextlib import contextmanager, redirect_stdout
 from enum import StrEnum
 from pathlib import Path
 from typing import Annotated
@@ -73,17 +78,16 @@ def _fail(exc: NrcError, debug: bool) -> typer.Exit:
 
 def _emit(text_or_table, fmt: Format) -> None:
     if fmt is Format.table:
-        _out().print(text_or_table)
+        _write_out(lambda: _out().print(text_or_table))
     else:
-        sys.stdout.write(text_or_table)
-        sys.stdout.flush()
+        _write_out(lambda: sys.stdout.write(text_or_table))
 
 
 def _load_all(
     paths: list[Path], sets: list[str], seed: int | None, only: list[str] | None = None
 ) -> list[tuple[str, ExperimentSpec]]:
     """Every experiment of every file (``sets`` applied to those named in ``only``, if given);
-    every problem in every file is reported before exiting."""
+    every problem in every file is reported (once) before exiting."""
     specs, problems = [], []
     for path in paths:
         try:
@@ -91,8 +95,102 @@ def _load_all(
         except NrcError as exc:
             problems.extend(str(exc).splitlines())
     if problems:
-        raise SpecError(problems)
+        raise SpecError(list(dict.fromkeys(problems)))
     return specs
+
+
+@contextmanager
+def _guard(debug: bool):
+    """What every command does with what goes wrong: a one-line error and the right exit code,
+    a traceback only with --debug. A closed pipe (``nrc ... | head``) ends quietly with the status
+    of a tool stopped by SIGPIPE."""
+    try:
+        yield
+    except (typer.Exit, typer.Abort, KeyboardInterrupt):
+        raise
+    except BrokenPipeError:
+        raise _closed_pipe() from None
+    except NrcError as exc:
+        raise _fail(exc, debug) from None
+    except OSError as exc:
+        if debug:
+            raise
+        _say(f"error: {_os_problem(exc)}", "red")
+        raise typer.Exit(2) from None
+    except MemoryError:
+        if debug:
+            raise
+        _say("error: out of memory (lower the budget or evaluate.n_targets, or pass --max-memory)", "red")
+        raise typer.Exit(2) from None
+    except Exception as exc:  # a bug in nrc: say so in one line, keep the traceback for --debug
+        if debug:
+            raise
+        _say(f"internal error: {type(exc).__name__}: {exc} (rerun with --debug for the traceback)", "red")
+        raise typer.Exit(1) from None
+
+
+def _os_problem(exc: OSError) -> str:
+    where = f"{exc.filename}: " if exc.filename else ""
+    return f"{where}{exc.strerror or exc}"
+
+
+def _closed_pipe() -> typer.Exit:
+    """stdout's reader has gone: send the rest of stdout nowhere (so the flush at exit cannot
+    fail again) and exit 128 + SIGPIPE, as a tool the signal stopped would."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, io.UnsupportedOperation):
+        pass
+    return typer.Exit(128 + signal.SIGPIPE)
+
+
+@contextmanager
+def _stdout_is_stderr():
+    """While experiments run, whatever a library writes to stdout (LAPACK's XERBLA prints
+    there, from C) goes to stderr: stdout carries results only."""
+    sys.stdout.flush()
+    try:
+        fd = sys.stdout.fileno()
+    except (OSError, ValueError, io.UnsupportedOperation):  # not a real file (a test's capture)
+        with redirect_stdout(sys.stderr):
+            yield
+        return
+    saved = os.dup(fd)
+    try:
+        os.dup2(sys.stderr.fileno(), fd)
+        with redirect_stdout(sys.stderr):
+            yield
+    finally:
+        sys.stdout.flush()
+        os.dup2(saved, fd)
+        os.close(saved)
+
+
+def _write_out(write) -> None:
+    """Write results to stdout; a full disk or a closed pipe is a one-line error."""
+    try:
+        write()
+        sys.stdout.flush()
+    except BrokenPipeError:
+        raise _closed_pipe() from None
+    except OSError as exc:
+        _closed_pipe()  # the same: nothing more can be written there
+        _say(f"error: cannot write the results to stdout: {exc.strerror or exc}", "red")
+        raise typer.Exit(2) from None
+
+
+def _parse_bytes(text: str) -> float:
+    """'8GiB', '500 MB', '2e9' -> bytes."""
+    units = {"": 1, "b": 1, "kb": 1e3, "mb": 1e6, "gb": 1e9, "tb": 1e12, "kib": 2**10, "mib": 2**20, "gib": 2**30}
+    units |= {"k": 2**10, "m": 2**20, "g": 2**30, "tib": 2**40, "t": 2**40}
+    m = re.fullmatch(r"\s*([0-9.]+(?:[eE][-+]?[0-9]+)?)\s*([A-Za-z]*)\s*", text)
+    if not m or m.group(2).lower() not in units:
+        raise typer.BadParameter(f"{text!r} is not a size such as 8GiB, 500MB or 2e9")
+    value = float(m.group(1)) * units[m.group(2).lower()]
+    if not value > 0:
+        raise typer.BadParameter("must be above 0")
+    return value
 
 
 @app.command()
@@ -114,62 +212,97 @@ def run(
     quick: Annotated[
         bool, typer.Option("--quick", help="Use each method's quick budget (seconds): a smoke run.")
     ] = False,
-    out: Annotated[Path, typer.Option("--out", help="Folder for run folders.")] = Path("runs"),
+    out: Annotated[str, typer.Option("--out", help="Folder for run folders.")] = "runs",
     no_save: Annotated[bool, typer.Option("--no-save", help="Do not write run folders.")] = False,
+    max_memory: Annotated[
+        str | None,
+        typer.Option(
+            "--max-memory",
+            help="Refuse a run estimated to need more memory than this (8GiB, 500MB); default the memory available.",
+        ),
+    ] = None,
     fmt: FormatOpt = Format.table,
     debug: DebugOpt = False,
 ) -> None:
     """Run experiments and check their claims (exit 0: all held; 1: a claim failed or a run diverged)."""
-    try:
-        specs = _load_all(paths, set_ or [], seed, only)
-        specs = _select(specs, only or [])
+    results, unsaved = [], []
+    with _guard(debug):
+        if not out.strip():
+            raise UsageError("--out: give a folder for the run folders (or --no-save)")
+        limit = _parse_bytes(max_memory) if max_memory is not None else runner.available_memory()
+        specs = _select(_load_all(paths, set_ or [], seed, only), only or [])
         if problems := reference_problems(specs):
             raise SpecError(problems)
-        results = []
-        command = shlex.join(["nrc", "run", *map(str, paths), *_flags(only, set_, seed, quick, out, no_save, fmt)])
-        for _source, spec in specs:
-            if spec.seed is None:
-                spec = runner.resolve(spec, quick=quick)
-                _say(f"{spec.name}: no seed given; drew seed {spec.seed} (recorded in the run folder)")
-            result = _run_with_progress(spec, quick)
-            if result.status != "ok":
-                expected = result.status == spec.expect_status
-                _say(f"{spec.name}: {result.status}: {result.error}" + (" (expected)" * expected), "red")
-            if not no_save:
-                folder = artifacts.write_run(result, out, command)
-                _say(f"{spec.name}: saved {folder}")
-            results.append(result)
-        _resolve_references(results)
-    except NrcError as exc:
-        raise _fail(exc, debug) from None
-    except OSError as exc:
-        if debug:
-            raise
-        _say(f"error: {exc}", "red")
-        raise typer.Exit(2) from None
-    except Exception as exc:  # a bug in nrc: say so in one line, keep the traceback for --debug
-        if debug:
-            raise
-        _say(f"internal error: {type(exc).__name__}: {exc} (rerun with --debug for the traceback)", "red")
-        raise typer.Exit(1) from None
+        specs = [(src, _resolved(spec, quick)) for src, spec in specs]
+        if problems := [p for _, spec in specs if (p := runner.memory_problem(spec, limit, max_memory is None))]:
+            raise UsageError("\n".join(problems))
+        if not no_save:
+            try:
+                artifacts.check_writable(Path(out))
+            except OSError as exc:
+                raise UsageError(f"--out {out}: cannot write run folders there: {_os_problem(exc)}") from None
+        command = shlex.join(
+            ["nrc", "run", *map(str, paths), *_flags(only, set_, seed, quick, out, no_save, max_memory, fmt)]
+        )
+        with _stdout_is_stderr():
+            for _source, spec in specs:
+                result = _run_with_progress(spec, quick)
+                if result.status != "ok":
+                    expected = result.status == spec.expect_status
+                    _say(f"{spec.name}: {result.status}: {result.error}" + (" (expected)" * expected), "red")
+                for warning in result.warnings:
+                    _say(f"{spec.name}: warning: {warning}", "yellow")
+                if not no_save and not _save(result, Path(out), command):
+                    unsaved.append(spec.name)
+                results.append(result)
+            _resolve_references(results)
     if fmt is Format.table:
-        console = _out()
-        for r in results:
-            console.print(report.run_table(r))
-            console.print()
-        if len(results) > 1:
-            console.print(report.suite_table(results))
+
+        def write() -> None:
+            console = _out()
+            for r in results:
+                console.print(report.run_table(r))
+                console.print()
+            if len(results) > 1:
+                console.print(report.suite_table(results))
+
+        _write_out(write)
     else:
-        _emit(report.runs_as_text(results, fmt.value), fmt)
+        _write_out(lambda: sys.stdout.write(report.runs_as_text(results, fmt.value)))
+    if unsaved:
+        _say(f"error: {len(unsaved)} run(s) could not be saved: {', '.join(unsaved)} (their results are above)", "red")
+        raise typer.Exit(2)
     raise typer.Exit(0 if all(r.passed for r in results) else 1)
 
 
-def _flags(only, set_, seed, quick, out, no_save, fmt) -> list[str]:
+def _resolved(spec: ExperimentSpec, quick: bool) -> ExperimentSpec:
+    """The spec as it will run (seed drawn and said if absent, budget filled in)."""
+    if spec.seed is None:
+        spec = runner.resolve(spec, quick=quick)
+        _say(f"{spec.name}: no seed given; drew seed {spec.seed} (recorded in the run folder)")
+    return spec
+
+
+def _save(result, out: Path, command: str) -> bool:
+    """Write the run folder; if that fails, say so and go on (the results are still printed)."""
+    try:
+        folder = artifacts.write_run(result, out, command)
+    except OSError as exc:
+        _say(f"{result.spec.name}: could not save the run folder: {_os_problem(exc)}", "red")
+        return False
+    for stale in result.cleaned:
+        _say(f"{result.spec.name}: removed {stale}, left by a run killed over a day ago")
+    _say(f"{result.spec.name}: saved {folder}")
+    return True
+
+
+def _flags(only, set_, seed, quick, out, no_save, max_memory, fmt) -> list[str]:
     flags = [f"--only={o}" for o in only or []] + [f"--set={s}" for s in set_ or []]
     flags += [f"--seed={seed}"] if seed is not None else []
     flags += ["--quick"] if quick else []
     flags += [f"--out={out}"] if str(out) != "runs" else []
     flags += ["--no-save"] if no_save else []
+    flags += [f"--max-memory={max_memory}"] if max_memory is not None else []
     flags += [f"--format={fmt.value}"] if fmt is not Format.table else []
     return flags
 
@@ -202,7 +335,14 @@ def _resolve_references(results: list) -> None:
         if r.spec.refs():
             r.claims = check_claims(r.spec, r.metrics, others)
             if r.run_dir:
-                artifacts.update_result(r)
+                try:
+                    artifacts.update_result(r)
+                except OSError as exc:
+                    _say(f"{r.spec.name}: could not update {r.run_dir}/result.json: {_os_problem(exc)}", "red")
+
+
+#: Off a terminal (a log file, CI), a line of progress this often, so a long run is never silent.
+HEARTBEAT_S = 60.0
 
 
 def _run_with_progress(spec: ExperimentSpec, quick: bool):
@@ -214,11 +354,19 @@ def _run_with_progress(spec: ExperimentSpec, quick: bool):
         MofNCompleteColumn(),
         TimeElapsedColumn(),
     )
+    unit = METHODS.get(spec.method.kind).budget_unit
+    start = last = time.monotonic()
     with Progress(*columns, console=err, transient=True, disable=not err.is_terminal) as bar:
         task = bar.add_task(f"{spec.name} ({spec.method.kind})", total=None)
 
         def progress(done: int, total: int) -> None:
+            nonlocal last
             bar.update(task, completed=done, total=total)
+            now = time.monotonic()
+            if not err.is_terminal and now - last >= HEARTBEAT_S:
+                last = now
+                share = f" ({100 * done / total:.0f}%)" if total else ""
+                _say(f"{spec.name}: {done:,} of {total:,} {unit}{share} after {now - start:.0f} s")
 
         return runner.run(spec, quick=quick, progress=progress)
 
@@ -226,34 +374,45 @@ def _run_with_progress(spec: ExperimentSpec, quick: bool):
 @app.command()
 def validate(
     paths: Annotated[list[Path], typer.Argument(help="Experiment or suite YAML files.", show_default=False)],
+    only: Annotated[
+        list[str] | None, typer.Option("--only", help="Validate only the experiments of this name (repeatable).")
+    ] = None,
     set_: Annotated[list[str] | None, typer.Option("--set", help="Override a spec value: a.b.c=value (YAML).")] = None,
+    seed: Annotated[int | None, typer.Option("--seed", help="Seed for every experiment.", min=0)] = None,
     fmt: FormatOpt = Format.table,
     debug: DebugOpt = False,
 ) -> None:
     """Check specs without running them (exit 0: valid; 2: a problem, one line each on stderr)."""
-    try:
-        specs = _load_all(paths, set_ or [], None)
-    except NrcError as exc:
-        raise _fail(exc, debug) from None
-    rows = [
-        {
-            "source": src,
-            "name": s.name,
-            "method": s.method.kind,
-            "plant": s.plant.kind,
-            "claims": len(s.expect),
-            "valid": True,
-        }
-        for src, s in specs
-    ]
-    _emit(report.rows_as_table(rows, "valid") if fmt is Format.table else report.rows_as_text(rows, fmt.value), fmt)
+    with _guard(debug):
+        specs = _select(_load_all(paths, set_ or [], seed, only), only or [])
+        if problems := reference_problems(specs):
+            raise SpecError(problems)
+        rows = [
+            {
+                "source": src,
+                "name": s.name,
+                "method": s.method.kind,
+                "plant": s.plant.kind,
+                "claims": len(s.expect),
+                "valid": True,
+            }
+            for src, s in specs
+        ]
+        _emit(report.rows_as_table(rows, "valid") if fmt is Format.table else report.rows_as_text(rows, fmt.value), fmt)
 
 
 @app.command("list-methods")
 def list_methods(fmt: FormatOpt = Format.table) -> None:
     """The registered methods, the plants each works on, and their references."""
     rows = [
-        {"name": e.name, "plants": list(e.plants), "learns": e.learns, "summary": e.summary, "reference": e.reference}
+        {
+            "name": e.name,
+            "plants": list(e.plants),
+            "learns": e.learns,
+            "summary": e.summary,
+            "seed_draws": e.seeded,
+            "reference": e.reference,
+        }
         for e in METHODS
     ]
     _emit(report.rows_as_table(rows, "methods") if fmt is Format.table else report.rows_as_text(rows, fmt.value), fmt)
@@ -293,10 +452,10 @@ def _main(
 
 
 def main() -> None:
-    """Console-script entry point: a closed pipe (``nrc ... | head``) ends quietly."""
+    """Console-script entry point: a closed pipe (``nrc ... | head``) ends quietly with the status
+    of a tool stopped by SIGPIPE (141), whichever command it hit."""
     try:
         app()
     except BrokenPipeError:
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, sys.stdout.fileno())
-        sys.exit(1)
+        _closed_pipe()
+        sys.exit(128 + signal.SIGPIPE)

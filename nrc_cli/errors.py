@@ -52,6 +52,21 @@ class Diverged(NrcError):
     """A run produced non-finite or exploding values; its metrics cannot be trusted."""
 
 
+class Stalled(NrcError):
+    """A run stopped making progress (its loop would never end): the plant is never moved, or
+    never seen."""
+
+
+class RunFolderError(NrcError):
+    """A saved run folder cannot be read back: a file is missing, unreadable or corrupt."""
+
+    exit_code = 2
+
+    def __init__(self, path, problem: str) -> None:
+        self.path, self.problem = path, problem
+        super().__init__(f"{path}: {problem}")
+
+
 def did_you_mean(name: str, known: Iterable[str], *, list_all: bool = True) -> str:
     """The tail of an error sentence: ``" (did you mean 'arm3'?); valid: a, b"``."""
     known = sorted(known)

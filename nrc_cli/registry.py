@@ -6,19 +6,60 @@ registration magic, so reading that list tells you everything that exists.
 
 from __future__ import annotations
 
+import types
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
-from typing import Any, Generic, TypeVar
+from typing import Any, Generic, TypeVar, Union, get_args, get_origin
 
-from pydantic import BaseModel, ConfigDict
+from pydantic import BaseModel, ConfigDict, model_validator
 
 from nrc_cli.errors import UnknownName
 
 
-class Config(BaseModel):
-    """Base of every config model: unknown keys are errors, defaults are validated too."""
+def _numeric_not_bool(annotation: Any) -> bool:
+    """Whether a field's type takes numbers (somewhere inside) but not booleans."""
+    found: set[type] = set()
 
-    model_config = ConfigDict(extra="forbid", validate_default=True, frozen=True)
+    def walk(tp: Any) -> None:
+        if tp in (int, float, bool):
+            found.add(tp)
+        elif get_origin(tp) is not None or isinstance(tp, types.UnionType):
+            for arg in get_args(tp):
+                walk(arg)
+        elif hasattr(tp, "__origin__") or get_origin(tp) is Union:
+            for arg in get_args(tp):
+                walk(arg)
+
+    walk(annotation)
+    return bool(found) and bool not in found
+
+
+def _bools_as_text(value: Any) -> Any:
+    if isinstance(value, bool):
+        return str(value).lower()
+    if isinstance(value, (list, tuple)):
+        return [_bools_as_text(v) for v in value]
+    return value
+
+
+class Config(BaseModel):
+    """Base of every config model: unknown keys are errors, defaults are validated too, no
+    number may be NaN or infinite, and a boolean is not a number (pydantic would take ``true``
+    as 1, so ``seed: true`` would quietly be seed 1; it is handed on as the text 'true', which
+    the number field then refuses)."""
+
+    model_config = ConfigDict(extra="forbid", validate_default=True, frozen=True, allow_inf_nan=False)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _bool_is_not_a_number(cls, data: Any) -> Any:
+        if not isinstance(data, dict):
+            return data
+        out = dict(data)
+        for name, field in cls.model_fields.items():
+            if name in out and _bools_as_text(out[name]) != out[name] and _numeric_not_bool(field.annotation):
+                out[name] = _bools_as_text(out[name])
+        return out
 
 
 @dataclass(frozen=True)
@@ -43,7 +84,10 @@ class MethodEntry:
     ``example_plant`` is what its smoke runs add to a default plant config; ``check(plant, method)`` may
     refuse a pair of configs it cannot work with, in a sentence; ``config_metrics(method)`` names
     the metrics only some of its settings report; ``quick_caps`` are method settings a
-    ``--quick`` run caps (such as the length of a test run), as the budget is capped.
+    ``--quick`` run caps (such as the length of a test run), as the budget is capped;
+    ``budget_unit`` says what a trial is; ``memory(spec)`` estimates the memory a run of a
+    resolved spec needs, as (bytes, what for) terms, so that a run too large for the machine is
+    refused before it starts; ``seeded`` says what the seed draws in a run of the method.
     """
 
     name: str
@@ -62,6 +106,9 @@ class MethodEntry:
     example_plant: dict[str, Any] | None = None
     config_metrics: Callable[[Any], tuple[str, ...]] | None = None
     quick_caps: dict[str, int] | None = None
+    budget_unit: str = "trials"
+    memory: Callable[[Any], list[tuple[float, str]]] = lambda spec: []
+    seeded: str = ""
 
 
 E = TypeVar("E", PlantEntry, MethodEntry)

@@ -74,7 +74,7 @@ def runs_as_text(results: Sequence[RunResult], fmt: str) -> str:
     rows = []
     for s in summaries:
         row = {k: s[k] for k in ("name", "method", "plant", "seed", "status", "passed", "wall_s", "run_dir")}
-        row["claims_passed"] = sum(c["passed"] for c in s["claims"])
+        row["claims_passed"] = sum(c["passed"] is True for c in s["claims"])
         row["claims"] = len(s["claims"])
         row.update(s["metrics"])
         rows.append(row)
@@ -84,7 +84,9 @@ def runs_as_text(results: Sequence[RunResult], fmt: str) -> str:
 def run_table(result: RunResult) -> Group:
     """One run: each metric with its value and, where the spec claims something, the claim."""
     s = result.spec
-    status = Text("PASS", style="bold green") if result.passed else Text("FAIL", style="bold red")
+    status = {True: Text("PASS", style="bold green"), None: Text("PENDING", style="bold yellow")}.get(
+        result.passed, Text("FAIL", style="bold red")
+    )
     header = Text.assemble(
         (f"{s.name}", "bold"),
         "  ",
@@ -102,7 +104,7 @@ def run_table(result: RunResult) -> Group:
         claims.setdefault(c.metric, []).append(c)
     for name, value in result.metrics.items():
         cs = claims.get(name, [])
-        mark = "" if not cs else ("[green]ok[/]" if all(c.passed for c in cs) else "[red]FAILED[/]")
+        mark = "" if not cs else _mark(cs)
         table.add_row(name, fmt_number(value), "  and  ".join(map(str, cs)), mark)
     for name, cs in claims.items():
         if name not in result.metrics:
@@ -112,9 +114,15 @@ def run_table(result: RunResult) -> Group:
             Text(name, style="dim"), Text(fmt_number(value), style="dim"), Text("timing, not a metric", style="dim"), ""
         )
     if result.status != "ok":
-        colour, note = ("green", " (as the spec expects)") if result.passed else ("red", "")
+        colour, note = ("green", " (as the spec expects)") if result.status == s.expect_status else ("red", "")
         table.caption = f"[{colour}]{result.status}: {result.error}{note}[/]"
     return Group(header, table)
+
+
+def _mark(claims: Sequence) -> str:
+    if any(c.passed is False for c in claims):
+        return "[red]FAILED[/]"
+    return "[yellow]pending[/]" if any(c.pending for c in claims) else "[green]ok[/]"
 
 
 def suite_table(results: Sequence[RunResult]) -> Table:
@@ -123,9 +131,14 @@ def suite_table(results: Sequence[RunResult]) -> Table:
     for col in ("experiment", "method", "plant", "seed", "claims", "status", "wall (s)"):
         table.add_column(col, justify="right" if col in ("seed", "claims", "wall (s)") else "left")
     for r in results:
-        held = sum(c.passed for c in r.claims)
-        failed = [str(c) + f" (measured {fmt_number(c.measured)})" for c in r.claims if not c.passed]
-        status = "[green]pass[/]" if r.passed else f"[red]{r.status if r.status != 'ok' else 'fail'}[/]"
+        held = sum(c.passed is True for c in r.claims)
+        failed = [str(c) + f" (measured {fmt_number(c.measured)})" for c in r.claims if c.passed is False]
+        if r.passed:
+            status = "[green]pass[/]"
+        elif r.passed is None:
+            status = "[yellow]pending[/]"
+        else:
+            status = f"[red]{r.status if r.status != r.spec.expect_status else 'fail'}[/]"
         if failed:
             status += "\n[dim]" + "\n".join(failed) + "[/]"
         table.add_row(

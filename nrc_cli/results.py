@@ -30,14 +30,19 @@ def jsonable(v: Any) -> Any:
 @dataclass(frozen=True)
 class Claim:
     """One bound of ``expect`` with the value measured for it. ``against`` names the
-    measurement a referenced bound came from (None for a plain number)."""
+    measurement a referenced bound came from (None for a plain number). ``passed`` is None while
+    the claim is pending: its bound refers to a run of the suite that has not finished yet."""
 
     metric: str
     op: str
     value: float | None
     measured: float | None
-    passed: bool
+    passed: bool | None
     against: str | None = None
+
+    @property
+    def pending(self) -> bool:
+        return self.passed is None
 
     def as_dict(self) -> dict[str, Any]:
         return {
@@ -51,7 +56,7 @@ class Claim:
 
     def __str__(self) -> str:
         symbol = {"lt": "<", "le": "<=", "gt": ">", "ge": ">="}[self.op]
-        value = "?" if self.value is None else f"{self.value:.4g}"
+        value = ("pending" if self.pending else "?") if self.value is None else f"{self.value:.4g}"
         return f"{self.metric} {symbol} {value}" + (f" ({self.against})" if self.against else "")
 
 
@@ -59,8 +64,9 @@ def check_claims(
     spec: ExperimentSpec, metrics: dict[str, float], others: dict[str, dict[str, float]] | None = None
 ) -> list[Claim]:
     """Every bound of every claim. A referenced bound is looked up in this run's metrics or in
-    ``others`` (name -> metrics of the suite's other runs); a missing or non-finite value fails
-    its claim."""
+    ``others`` (name -> metrics of the suite's runs that have finished); a bound that refers to
+    a run not among them is pending (``passed`` None), never failed; a missing or non-finite
+    value fails its claim."""
     others = others or {}
     claims = []
     for metric, bound in spec.expect.items():
@@ -68,10 +74,13 @@ def check_claims(
         for op, raw in bound.items():
             against = None
             if isinstance(raw, Ref):
-                source = metrics if raw.of in (None, spec.name) else others.get(raw.of, {})
-                ref_value = source.get(raw.metric or metric)
-                value = None if ref_value is None else raw.times * ref_value
                 against = raw.describe(metric)
+                own = raw.of in (None, spec.name)
+                if not own and raw.of not in others:
+                    claims.append(Claim(metric, op, None, measured, None, against))
+                    continue
+                ref_value = (metrics if own else others[raw.of]).get(raw.metric or metric)
+                value = None if ref_value is None else raw.times * ref_value
             else:
                 value = float(raw)
             ok = (
@@ -100,12 +109,17 @@ class RunResult:
     status: str = "ok"
     error: str | None = None
     run_dir: str | None = None
+    warnings: list[str] = field(default_factory=list)
+    cleaned: list[Any] = field(default_factory=list)  # stale temporary folders removed on saving
 
     @property
-    def passed(self) -> bool:
+    def passed(self) -> bool | None:
         """True when the run ended as the spec said it would (by default: finished) and every
-        claim held."""
-        return self.status == self.spec.expect_status and all(c.passed for c in self.claims)
+        claim held; False when it did not or a claim failed; None while a claim is pending (it
+        refers to a run of the suite that has not finished)."""
+        if self.status != self.spec.expect_status or any(c.passed is False for c in self.claims):
+            return False
+        return None if any(c.pending for c in self.claims) else True
 
     def summary(self) -> dict[str, Any]:
         """The stable JSON shape of ``nrc run --format json`` (one object per run)."""
@@ -119,6 +133,7 @@ class RunResult:
             "passed": self.passed,
             "metrics": jsonable(self.metrics),
             "claims": [c.as_dict() for c in self.claims],
+            "warnings": list(self.warnings),
             "timings": jsonable(self.timings),
             "run_dir": self.run_dir,
             "wall_s": self.wall_s,

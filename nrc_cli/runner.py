@@ -7,6 +7,7 @@ the budget and the progress callback; the method only learns and measures.
 from __future__ import annotations
 
 import math
+import os
 import platform
 import time
 from importlib import metadata
@@ -14,29 +15,71 @@ from importlib import metadata
 import numpy as np
 
 from nrc_cli import __version__
-from nrc_cli.errors import Diverged
+from nrc_cli.errors import Diverged, Stalled
 from nrc_cli.methods import METHODS
 from nrc_cli.methods.base import Progress
 from nrc_cli.results import RunResult, check_claims
 from nrc_cli.seeding import draw_seed, streams
 from nrc_cli.spec import ExperimentSpec
 
+#: The held-out targets of a --quick run at most: a smoke run measures on a few.
+QUICK_TARGETS = 1000
+#: What a run needs besides its own arrays: Python, numpy, scipy, matplotlib, pydantic loaded.
+BASE_BYTES = 150e6
+
 
 def resolve(spec: ExperimentSpec, *, quick: bool = False) -> ExperimentSpec:
     """The spec as it will run: seed drawn if absent, budget filled in from the method (its
-    quick budget with ``quick``, never more than the spec asked for, and its ``quick_caps``
-    on the method's settings). Saving this resolved spec and running it again reproduces the
-    run."""
+    quick budget with ``quick``, never more than the spec asked for, its ``quick_caps``
+    on the method's settings, and at most QUICK_TARGETS held-out targets). Saving this resolved
+    spec and running it again reproduces the run."""
     entry = METHODS.get(spec.method.kind)
     trials = entry.default_trials if spec.budget.trials is None else spec.budget.trials
-    method = spec.method
+    method, evaluate = spec.method, spec.evaluate
     if quick:
         trials = min(trials, entry.quick_trials)
         caps = {k: min(getattr(method, k), v) for k, v in (entry.quick_caps or {}).items()}
         method = method.model_copy(update=caps)
+        evaluate = evaluate.model_copy(update={"n_targets": min(evaluate.n_targets, QUICK_TARGETS)})
     seed = draw_seed() if spec.seed is None else spec.seed
     budget = spec.budget.model_copy(update={"trials": trials})
-    return spec.model_copy(update={"seed": seed, "budget": budget, "method": method})
+    return spec.model_copy(update={"seed": seed, "budget": budget, "method": method, "evaluate": evaluate})
+
+
+def memory_needed(spec: ExperimentSpec) -> tuple[float, str]:
+    """An estimate of the memory a run of the (resolved) spec needs at its peak, bytes, and the
+    term that dominates it, in words."""
+    terms = METHODS.get(spec.method.kind).memory(spec)
+    biggest = max(terms, key=lambda t: t[0], default=(0.0, ""))
+    return BASE_BYTES + sum(b for b, _ in terms), biggest[1]
+
+
+def available_memory() -> float:
+    """Memory the machine can give a run now (MemAvailable), bytes; its physical memory where
+    that is not known."""
+    try:
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return float(line.split()[1]) * 1024
+    except OSError:
+        pass
+    try:
+        return float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):
+        return float("inf")
+
+
+def memory_problem(spec: ExperimentSpec, limit: float, machine: bool = True) -> str | None:
+    """A sentence refusing a run estimated to need more than ``limit`` bytes (None if it fits)."""
+    need, why = memory_needed(spec)
+    if need <= limit:
+        return None
+    what = "the memory this machine has available" if machine else "--max-memory"
+    return (
+        f"{spec.name}: this run would need about {need / 2**30:.1f} GiB ({why}), more than the "
+        f"{limit / 2**30:.1f} GiB of {what}; lower it, or raise --max-memory if the estimate is wrong"
+    )
 
 
 def run(spec: ExperimentSpec, *, quick: bool = False, progress: Progress | None = None) -> RunResult:
@@ -57,7 +100,12 @@ def run(spec: ExperimentSpec, *, quick: bool = False, progress: Progress | None 
         bad = sorted(k for k, v in metrics.items() if not math.isfinite(v))
         if bad:
             raise Diverged(f"non-finite metrics: {', '.join(bad)}")
-    except (Diverged, FloatingPointError, np.linalg.LinAlgError) as exc:
+        if method.collapsed_:
+            status, error = "collapsed", method.collapsed_
+    except Stalled as exc:
+        status, error = "stalled", str(exc)
+    except (Diverged, FloatingPointError, OverflowError, ZeroDivisionError, np.linalg.LinAlgError) as exc:
+        # numbers that left the floating-point range on the way (the spec was valid)
         status, error = "diverged", f"{type(exc).__name__}: {exc}" if not isinstance(exc, Diverged) else str(exc)
     wall = time.perf_counter() - start
     return RunResult(
@@ -71,6 +119,7 @@ def run(spec: ExperimentSpec, *, quick: bool = False, progress: Progress | None 
         wall_s=wall,
         status=status,
         error=error,
+        warnings=list(method.warnings_),
     )
 
 

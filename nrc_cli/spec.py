@@ -11,6 +11,7 @@ from __future__ import annotations
 import copy
 import math
 import re
+import stat
 import types
 from collections.abc import Iterable
 from pathlib import Path
@@ -35,7 +36,11 @@ class Budget(Config):
     """How much a learning method may interact with the plant."""
 
     trials: int | None = Field(
-        None, ge=0, description="Trials (plant moves) a learning method may use; default the method's own."
+        None,
+        ge=0,
+        le=10**9,
+        description="Trials (plant moves, reaches or simulated seconds) a learning method may use; default the "
+        "method's own.",
     )
 
 
@@ -166,18 +171,44 @@ def _construct_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: b
 
 
 _UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+# YAML 1.1 (PyYAML's) reads 1e8 and 1.0e8 as strings: it wants a dot and a signed exponent. A
+# user writing a budget means a number, as YAML 1.2 and JSON have it.
+_UniqueKeyLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float", re.compile(r"^[-+]?[0-9][0-9_]*(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"), list("-+0123456789")
+)
+
+#: The largest spec or suite file nrc reads: no experiment needs more, and a device such as
+#: /dev/zero would otherwise be read until memory runs out.
+MAX_SPEC_BYTES = 10 * 2**20
 
 
 def read_yaml(path: Path) -> dict:
-    """Read a YAML mapping from ``path`` with the safe loader, or raise a one-line SpecError."""
-    if not path.exists():
-        raise SpecError([f"{path}: no such file"])
-    if path.is_dir():
-        raise SpecError([f"{path}: is a directory, expected a YAML file"])
+    """Read a YAML mapping from ``path`` with the safe loader, or raise a one-line SpecError.
+    Only a regular file of at most MAX_SPEC_BYTES is read (a pipe would block, a device
+    never end)."""
     try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise SpecError([f"{path}: cannot be read: {exc}"]) from None
+        info = path.stat()
+    except FileNotFoundError:
+        raise SpecError([f"{path}: no such file"]) from None
+    except OSError as exc:
+        raise SpecError([f"{path}: cannot be read: {exc.strerror or exc}"]) from None
+    if stat.S_ISDIR(info.st_mode):
+        raise SpecError([f"{path}: is a directory, expected a YAML file"])
+    if not stat.S_ISREG(info.st_mode):
+        raise SpecError([f"{path}: is not a regular file (a device, pipe or socket); give a YAML file"])
+    too_big = f"{path}: is larger than {MAX_SPEC_BYTES // 2**20} MB, which no spec needs; is it the right file?"
+    if info.st_size > MAX_SPEC_BYTES:
+        raise SpecError([too_big])
+    try:
+        with path.open("rb") as fh:
+            raw = fh.read(MAX_SPEC_BYTES + 1)
+        if len(raw) > MAX_SPEC_BYTES:
+            raise SpecError([too_big])
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise SpecError([f"{path}: cannot be read: it is not UTF-8 text ({exc.reason} at byte {exc.start})"]) from None
+    except OSError as exc:
+        raise SpecError([f"{path}: cannot be read: {exc.strerror or exc}"]) from None
     return parse_yaml(text, str(path))
 
 
@@ -215,7 +246,7 @@ def parse_set(assignment: str) -> tuple[str, Any]:
         raise SpecError([f"--set {assignment!r}: expected KEY.PATH=VALUE, e.g. method.branch=elbow-up"])
     key = _checked_key(key.strip(), f"--set {assignment!r}")
     try:
-        value = yaml.safe_load(raw) if raw.strip() else None
+        value = yaml.load(raw, Loader=_UniqueKeyLoader) if raw.strip() else None
     except yaml.YAMLError:
         raise SpecError([f"--set {assignment!r}: the value is not valid YAML"]) from None
     return key, value
@@ -260,19 +291,37 @@ def apply_sets(data: dict, sets: Iterable[tuple[str, Any]], source: str) -> dict
 
 
 # -- validation ------------------------------------------------------------------------------------
-def validate_spec(data: dict, source: str) -> ExperimentSpec:
+#: An override and where it came from: (dotted key, value, origin), the origin as a user
+#: should see it ("--set method.lr=1", "experiments.yaml: experiments[3].set").
+Override = tuple[str, Any, str]
+
+
+def validate_spec(data: dict, source: str, blame: Iterable[tuple[str, str]] = ()) -> ExperimentSpec:
     """Validate a spec mapping, then the checks that need the registries; all problems found
-    are reported together, one line each."""
+    are reported together, one line each. ``blame`` lists (dotted key, origin) of the overrides
+    applied to ``data``: a problem at (or inside) such a key is reported against its origin, not
+    against the file."""
+    blame = list(blame)
     try:
         spec = ExperimentSpec.model_validate(data)
     except ValidationError as exc:
-        raise SpecError([f"{source}: {line}" for line in format_errors(exc, ExperimentSpec)]) from None
+        raise SpecError([_blamed(line, source, blame) for line in format_errors(exc, ExperimentSpec)]) from None
     except RecursionError:
         raise SpecError([f"{source}: the spec refers to itself (a YAML alias cycle)"]) from None
     problems = semantic_problems(spec)
     if problems:
-        raise SpecError([f"{source}: {p}" for p in problems])
+        raise SpecError([_blamed(p, source, blame) for p in problems])
     return spec
+
+
+def _blamed(line: str, source: str, blame: list[tuple[str, str]]) -> str:
+    """``source: line``, or ``origin: line`` when the line's location was set by an override."""
+    loc = line.split(": ", 1)[0]
+    for key, origin in reversed(blame):
+        key = re.sub(r"\.(-?\d+)(?=\.|$)", r"[\1]", key)  # plant.lengths.0 -> plant.lengths[0]
+        if loc == key or loc.startswith((key + ".", key + "[")) or key.startswith(loc + "."):
+            return f"{origin}: {line}"
+    return f"{source}: {line}"
 
 
 def reported_metrics(spec: ExperimentSpec) -> tuple[str, ...]:
@@ -300,6 +349,8 @@ def semantic_problems(spec: ExperimentSpec) -> list[str]:
         )
     elif entry.check is not None and (why := entry.check(spec.plant, spec.method)):
         problems.append(why)
+    if not problems and hasattr(spec.plant, "problems"):
+        problems.extend(spec.plant.problems())
     for i, event in enumerate(spec.perturb):
         if why := event.problem(spec.plant):
             problems.append(f"perturb[{i}]: {why}")
@@ -342,28 +393,44 @@ def load(
     ``--set`` and ``--seed`` applied to every experiment, or with ``only`` the ``--set``s only to
     the experiments of those names (the ones ``--only`` picks; what their claims refer to runs as
     written). Raises SpecError listing every problem found in every entry."""
-    overrides = [parse_set(s) for s in sets]
+    overrides: list[Override] = [(*parse_set(s), f"--set {s}") for s in sets]
     if seed is not None:
-        overrides.append(("seed", seed))
+        overrides.append(("seed", seed, f"--seed {seed}"))
     picked = None if only is None else set(only)
     data = read_yaml(path)
     if "experiments" not in data:
-        return [(str(path), _one(data, path.stem, overrides, str(path), picked))]
+        return [(str(path), _one(data, default_name(path), overrides, str(path), picked))]
     return _suite(data, path, overrides, picked)
 
 
+def default_name(path: Path) -> str:
+    """A run name from a file name: its stem with every character a name may not hold made '-'
+    ('my spec.yaml' -> 'my-spec')."""
+    name = re.sub(r"[^A-Za-z0-9._-]+", "-", path.stem).lstrip("._-")[:100]
+    return name or "experiment"
+
+
 def _one(
-    data: dict, default_name: str, overrides: list[tuple[str, Any]], source: str, picked: set[str] | None = None
+    data: dict,
+    default: str,
+    overrides: list[Override],
+    source: str,
+    picked: set[str] | None = None,
+    own: list[Override] | None = None,
 ) -> ExperimentSpec:
-    if picked is not None and data.get("name", default_name) not in picked:
-        overrides = [(k, v) for k, v in overrides if k == "seed"]
-    data = apply_sets(data, overrides, source)
-    data.setdefault("name", default_name)
-    return validate_spec(data, source)
+    """Validate one experiment: its ``own`` overrides (a suite entry's set: and name:) first,
+    then the command line's (only the seed for an experiment --only did not pick)."""
+    own = own or []
+    data = apply_sets(data, [(k, v) for k, v, _ in own], source)
+    if picked is not None and data.get("name", default) not in picked:
+        overrides = [o for o in overrides if o[0] == "seed"]
+    data = apply_sets(data, [(k, v) for k, v, _ in overrides], source)
+    data.setdefault("name", default)
+    return validate_spec(data, source, [(k, origin) for k, _, origin in own + overrides])
 
 
 def _suite(
-    data: dict, path: Path, overrides: list[tuple[str, Any]], picked: set[str] | None = None
+    data: dict, path: Path, overrides: list[Override], picked: set[str] | None = None
 ) -> list[tuple[str, ExperimentSpec]]:
     source = str(path)
     unknown = [k for k in data if k not in Suite.model_fields]
@@ -381,7 +448,7 @@ def _suite(
             if "config" in entry:
                 out.append(_suite_ref(entry, path, overrides, where, picked))
             else:
-                out.append((where, _one(entry, f"{path.stem}-{i}", overrides, where, picked)))
+                out.append((where, _one(entry, f"{default_name(path)}-{i}", overrides, where, picked)))
         except SpecError as exc:
             problems.extend(exc.problems)
     names = [spec.name for _, spec in out]
@@ -393,8 +460,10 @@ def _suite(
 
 
 def _suite_ref(
-    entry: dict, suite_path: Path, overrides: list, where: str, picked: set[str] | None = None
+    entry: dict, suite_path: Path, overrides: list[Override], where: str, picked: set[str] | None = None
 ) -> tuple[str, ExperimentSpec]:
+    """A suite entry naming a file: problems of the file are the file's, problems of what the
+    entry's ``set:`` (or ``name:``) put there are the entry's."""
     try:
         ref = SuiteRef.model_validate(entry)
     except ValidationError as exc:
@@ -404,14 +473,16 @@ def _suite_ref(
         shown = path.relative_to(Path.cwd())
     except ValueError:
         shown = path
-    data = read_yaml(Path(shown))
+    try:
+        data = read_yaml(Path(shown))
+    except SpecError as exc:
+        raise SpecError([f"{where}: config: {p}" for p in exc.problems]) from None
     if "experiments" in data:
         raise SpecError([f"{where}: {shown} is a suite; an entry must name a single experiment"])
-    entry_sets = [(_checked_key(k, where), v) for k, v in ref.set.items()]
+    entry_sets: list[Override] = [(_checked_key(k, f"{where}.set"), v, f"{where}.set") for k, v in ref.set.items()]
     if ref.name is not None:
-        entry_sets.append(("name", ref.name))
-    data = apply_sets(data, entry_sets, str(shown))
-    return str(shown), _one(data, path.stem, overrides, str(shown), picked)
+        entry_sets.append(("name", ref.name, f"{where}.name"))
+    return str(shown), _one(data, default_name(path), overrides, str(shown), picked, own=entry_sets)
 
 
 # -- error sentences -------------------------------------------------------------------------------
@@ -457,6 +528,10 @@ def _sentence(err: dict, node: Any, root: type[BaseModel], loc: tuple) -> str:
         return f"must be one of {ctx.get('expected')}, got {value!r}{did_you_mean(str(value), options, list_all=False)}"
     if kind == "string_pattern_mismatch":
         return f"{value!r} is not allowed: use letters, digits, '.', '_' and '-' only, starting with a letter or digit"
+    if kind in ("int_parsing", "float_parsing", "int_type", "float_type") and value in ("true", "false"):
+        return f"must be a number, got {value}"  # a YAML boolean (the Config base hands it on as text)
+    if kind == "finite_number":
+        return f"must be a finite number, got {value!r}"
     message = err["msg"]
     if message.startswith("Value error, "):
         return message[len("Value error, ") :]

@@ -8,6 +8,7 @@ from typer.testing import CliRunner
 
 from nrc_cli import artifacts, plots, runner
 from nrc_cli.cli import app
+from nrc_cli.errors import RunFolderError
 from nrc_cli.methods.analytic_ik import AnalyticIK
 from nrc_cli.spec import validate_spec
 
@@ -76,5 +77,5 @@ def test_history_round_trips(tmp_path):
     for k, v in result.history.items():
         assert np.array_equal(back.history[k], v)
     assert (folder / "learning_curve.png").exists()
-    with pytest.raises(FileNotFoundError):
+    with pytest.raises(RunFolderError, match="result.json: is missing"):
         artifacts.read_run(tmp_path)

@@ -3,28 +3,31 @@ methods a spec can name; ``nrc list-methods`` prints it."""
 
 from __future__ import annotations
 
+import numpy as np
+
 from nrc_cli.methods.analytic_ik import AnalyticIK, AnalyticIKConfig
-from nrc_cli.methods.base import PERTURB_METRICS, POSITIONING_METRICS, Method
+from nrc_cli.methods.base import PERTURB_METRICS, POSITIONING_METRICS, Method, ik_memory
 from nrc_cli.methods.computed_torque import ComputedTorque, ComputedTorqueConfig
 from nrc_cli.methods.dls_ik import DLSIK, DLSIKConfig
 from nrc_cli.methods.eye_in_hand import EyeInHand, EyeInHandConfig
-from nrc_cli.methods.eye_in_hand_base import EYE_METRICS, EYE_PERTURB_METRICS
+from nrc_cli.methods.eye_in_hand_base import EYE_METRICS, EYE_PERTURB_METRICS, eye_memory
 from nrc_cli.methods.feedback_error import (
     FEEDBACK_ERROR_METRICS,
     PAYLOAD_METRICS,
     FeedbackError,
     FeedbackErrorConfig,
+    feedback_error_memory,
     feedback_error_metrics,
 )
-from nrc_cli.methods.ffn_base import FFN_METRICS
+from nrc_cli.methods.ffn_base import FFN_METRICS, ffn_memory
 from nrc_cli.methods.ffn_general import FFNGeneral, FFNGeneralConfig
 from nrc_cli.methods.ffn_hybrid import FFNHybrid, FFNHybridConfig
 from nrc_cli.methods.ffn_indirect import FFNIndirect, FFNIndirectConfig
 from nrc_cli.methods.ffn_specialised import FFNSpecialised, FFNSpecialisedConfig
 from nrc_cli.methods.pd_feedback import PDFeedback, PDFeedbackConfig
 from nrc_cli.methods.reconstruct_ik import ReconstructIK, ReconstructIKConfig
-from nrc_cli.methods.som_jacobian import SOM_METRICS, SOMJacobian, SOMJacobianConfig
-from nrc_cli.methods.tracking_base import TRACK_METRICS, tracking_check
+from nrc_cli.methods.som_jacobian import SOM_METRICS, SOMJacobian, SOMJacobianConfig, som_memory
+from nrc_cli.methods.tracking_base import TRACK_METRICS, tracking_check, tracking_memory
 from nrc_cli.methods.visual_servo import VisualServo, VisualServoConfig
 from nrc_cli.registry import MethodEntry, Registry
 
@@ -56,6 +59,24 @@ def _ffn_check(plant_config, method_config) -> str | None:
     return None
 
 
+def _eye_check(plant_config, method_config) -> str | None:
+    """A reach starts with the hand above the object, higher than the goal depth by
+    start_depth: some such hand positions must be within the arm's reach."""
+    if plant_config.sensor.kind != "hand-camera":
+        return None
+    cell = plant_config.build()
+    objects = cell.targets(256, np.random.default_rng(0))
+    lift = plant_config.sensor.goal_depth + np.array(method_config.start_depth)
+    hands = np.concatenate([objects + np.array([0.0, 0.0, z]) for z in lift])
+    if not np.asarray(cell.arm.reachable(hands)).any():
+        return (
+            "plant.workspace: the arm cannot reach above any object of this workspace at the start heights "
+            f"(goal_depth + start_depth = {lift[0]:g}..{lift[1]:g} m): no reach could start; move the workspace "
+            "within reach"
+        )
+    return None
+
+
 #: A camera in the hand and a table of objects within comfortable reach below it.
 EYE_IN_HAND_PLANT = {
     "sensor": {"kind": "hand-camera"},
@@ -74,6 +95,9 @@ FFN = {
     "quick_trials": 4_000,
     "check": _ffn_check,
     "learns": True,
+    "budget_unit": "plant calls",
+    "memory": ffn_memory,
+    "seeded": "targets, initial weights, training samples, sensor noise",
 }
 #: ... and the eye-in-hand controllers: arm3 with the hand camera, trials counted in reaches.
 EYE = {
@@ -84,6 +108,10 @@ EYE = {
     "perturb_metrics": EYE_PERTURB_METRICS,
     "default_trials": 100,
     "quick_trials": 8,
+    "check": _eye_check,
+    "budget_unit": "reaches",
+    "memory": eye_memory,
+    "seeded": "objects, start postures, pixel noise (and the learner's weights and exploration)",
 }
 
 #: ... and the dynamic controllers: arm3 with dynamics, trials counted in simulated seconds.
@@ -92,6 +120,9 @@ TRACK = {
     "sensors": ("direct",),
     "check": tracking_check,
     "quick_caps": {"window_s": 5, "test_s": 5},
+    "budget_unit": "simulated seconds",
+    "memory": tracking_memory,
+    "seeded": "the point-to-point test moves (unless moves.seed is given); the other trajectories are fixed",
 }
 
 METHODS: Registry[MethodEntry] = Registry(
@@ -106,6 +137,8 @@ METHODS: Registry[MethodEntry] = Registry(
             reference="ch. 8.1, eq. 8.2; Craig 1989",
             metrics=(*POSITIONING_METRICS, "target_est_err_mean_mm"),
             check=_needs_closed_form,
+            memory=ik_memory,
+            seeded="targets, sensor noise",
         ),
         MethodEntry(
             name="dls-ik",
@@ -115,6 +148,8 @@ METHODS: Registry[MethodEntry] = Registry(
             summary="damped-least-squares (Levenberg-Marquardt) iterative IK with random restarts",
             reference="ch. 8 introduction (inverse kinematics), eq. 8.5; Wampler 1986, Nakamura & Hanafusa 1986",
             metrics=(*POSITIONING_METRICS, "iterations_mean", "iterations_max"),
+            memory=ik_memory,
+            seeded="targets, sensor noise, restart postures",
         ),
         MethodEntry(
             name="ffn-specialised",
@@ -187,6 +222,8 @@ METHODS: Registry[MethodEntry] = Registry(
             quick_trials=500,
             learns=True,
             example_plant=SOM_PLANT,
+            memory=som_memory,
+            seeded="targets, initial lattice, exploration, pixel noise",
         ),
         MethodEntry(
             name="feedback-error",
@@ -200,7 +237,7 @@ METHODS: Registry[MethodEntry] = Registry(
             default_trials=1200,
             quick_trials=20,
             learns=True,
-            **TRACK,
+            **{**TRACK, "memory": feedback_error_memory},
         ),
         MethodEntry(
             name="pd-feedback",
@@ -218,7 +255,7 @@ METHODS: Registry[MethodEntry] = Registry(
             summary="computed-torque control with the exact model or one whose parameters are off",
             reference="ch. 8 introduction (dynamics); Craig 1989, ch. 10",
             metrics=TRACK_METRICS,
-            **TRACK,
+            **{**TRACK, "seeded": f"the signs of the model's errors; {TRACK['seeded']}"},
         ),
     ],
 )

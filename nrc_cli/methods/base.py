@@ -26,12 +26,30 @@ class Method:
         self.history_: dict[str, np.ndarray] = {}
         self.arrays_: dict[str, np.ndarray] = {}
         self.timings_: dict[str, float] = {}
+        #: What went wrong without stopping the run, one sentence each (shown as warnings).
+        self.warnings_: list[str] = []
+        #: Why the learner collapsed (its outputs nearly constant, its hidden units saturated),
+        #: or None: the run then ends with status "collapsed", its metrics kept.
+        self.collapsed_: str | None = None
 
     def fit(self, plant: Workcell, rng: np.random.Generator, trials: int, progress: Progress | None = None) -> Method:
         raise NotImplementedError
 
     def evaluate(self, plant: Workcell, rng: np.random.Generator, n: int) -> dict[str, float]:
         raise NotImplementedError
+
+
+#: Memory estimates: a run's peak is dominated by arrays over its held-out targets (every
+#: posture, hand and sensor reading of every target at once) or over its trials. The bytes per
+#: item are measured (``/usr/bin/time -v`` on 10^5 and 10^6 targets), with a margin.
+def targets_memory(spec: Any, per_target: float) -> list[tuple[float, str]]:
+    n = spec.evaluate.n_targets
+    return [(n * per_target, f"evaluate.n_targets = {n:,} held-out targets")]
+
+
+def ik_memory(spec: Any) -> list[tuple[float, str]]:
+    """analytic-ik and dls-ik: every target's solutions, postures and hand at once."""
+    return targets_memory(spec, 1000.0)
 
 
 #: The metrics :func:`positioning_metrics` returns, for the registry entries that use it.

@@ -38,9 +38,10 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-from pydantic import Field, PositiveFloat, PositiveInt
+from pydantic import Field, PositiveFloat
 
 from nrc_cli.methods.eye_in_hand_base import EyeInHandMethod, Outcome, TrialConfig
+from nrc_cli.methods.ffn_base import Width
 from nrc_cli.nets import MLP, Adam
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.sensors.hand_camera import axis_rotation
@@ -53,12 +54,12 @@ class EyeInHandConfig(TrialConfig):
     features: Literal["camera", "raw"] = Field(
         "camera", description="What x is: camera-frame position, or raw image features."
     )
-    hidden: list[PositiveInt] = Field([32], description="Hidden layer widths.")
+    hidden: list[Width] = Field([32], min_length=1, max_length=10, description="Hidden layer widths.")
     odd: bool = Field(True, description="Make the output odd in x (zero at the goal).")
     lr: PositiveFloat = Field(0.01, description="Adam learning rate (constant: it never stops learning).")
-    buffer: PositiveInt = Field(200, description="Replay buffer size in pairs (forgetting: oldest out).")
-    updates: PositiveInt = Field(64, description="Minibatch updates after each new pair.")
-    batch: PositiveInt = Field(32, description="Minibatch size.")
+    buffer: int = Field(200, ge=1, le=1_000_000, description="Replay buffer size in pairs (forgetting: oldest out).")
+    updates: int = Field(64, ge=1, le=10_000, description="Minibatch updates after each new pair.")
+    batch: int = Field(32, ge=1, le=100_000, description="Minibatch size.")
     explore: float = Field(0.01, ge=0, description="Initial exploration noise on each joint's move, rad.")
     explore_trials: PositiveFloat = Field(5.0, description="Time constant of the exploration's decay, trials.")
     max_move: PositiveFloat = Field(0.3, description="Largest joint move per step, rad (the net's output range).")

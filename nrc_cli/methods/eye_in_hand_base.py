@@ -21,8 +21,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from pydantic import Field, PositiveFloat, PositiveInt
+from pydantic import Field, PositiveFloat
 
+from nrc_cli.errors import Stalled
 from nrc_cli.methods.base import Method, Progress
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import Config
@@ -49,10 +50,17 @@ EYE_PERTURB_METRICS = (
 )
 
 
+def eye_memory(spec) -> list[tuple[float, str]]:
+    """A record of every reach is kept (the learning curve is the trial record)."""
+    trials = spec.budget.trials
+    buffer = getattr(spec.method, "buffer", 0)
+    return [(trials * 600.0, f"budget.trials = {trials:,} reaches recorded"), (buffer * 80.0, "method.buffer")]
+
+
 class TrialConfig(Config):
     """The reaching protocol shared by the eye-in-hand controllers."""
 
-    max_steps: PositiveInt = Field(20, description="Step cap of one reach.")
+    max_steps: int = Field(20, ge=1, le=10_000, description="Step cap of one reach.")
     tol_px: PositiveFloat = Field(1.0, description="Success: the sphere's centre within this of the image centre, px.")
     size_tol_px: PositiveFloat = Field(0.5, description="Success: its apparent radius within this of the goal's, px.")
     start_depth: tuple[float, float] = Field(
@@ -61,7 +69,7 @@ class TrialConfig(Config):
     start_offset: float = Field(
         0.6, gt=0, le=1, description="... and off to the side by up to this fraction of the half field of view."
     )
-    window: PositiveInt = Field(10, description="Trials in the moving success rate used for recovery.")
+    window: int = Field(10, ge=1, le=100_000, description="Trials in the moving success rate used for recovery.")
 
 
 @dataclass
@@ -219,4 +227,7 @@ def start_posture(plant: Workcell, model, obj: np.ndarray, cfg: TrialConfig, rng
             theta = sols[0]
             if np.isfinite(cam.features(theta, plant.hand(theta), obj, rng)).all():
                 return theta
-    raise RuntimeError("no start posture with the object in view: is the workspace within reach?")
+    raise Stalled(
+        f"no start posture with the object at {np.round(obj, 3).tolist()} in view in 1000 tries: is the workspace "
+        "within reach at the start heights (start_depth), and the object in the camera's field of view?"
+    )

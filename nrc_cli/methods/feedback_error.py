@@ -30,7 +30,7 @@ from collections.abc import Callable
 from typing import Literal
 
 import numpy as np
-from pydantic import Field, PositiveFloat, PositiveInt
+from pydantic import Field, PositiveFloat
 
 from nrc_cli.errors import Diverged
 from nrc_cli.methods.base import Method
@@ -44,6 +44,7 @@ from nrc_cli.methods.tracking_base import (
     history,
     test_trajectories,
     track,
+    tracking_memory,
 )
 from nrc_cli.plants.arm3_dynamics import Lumped, stepper
 from nrc_cli.plants.workcell import DynamicWorkcell
@@ -240,7 +241,7 @@ class FeedbackErrorConfig(TrackingConfig):
         description="What the subsystems go through first: 'rms' divides each by its RMS over the training "
         "trajectory; 'whiten' also decorrelates them there; 'none' leaves the raw table.",
     )
-    features: PositiveInt = Field(300, description="random-features: the number of features.")
+    features: int = Field(300, ge=1, le=10_000, description="random-features: the number of features.")
     length: PositiveFloat = Field(2.0, description="random-features: the length scale in standardised units.")
 
 
@@ -266,6 +267,15 @@ PAYLOAD_METRICS = ("payload_share_peak", "payload_recover_s", "payload_recovered
 def feedback_error_metrics(config: FeedbackErrorConfig) -> tuple[str, ...]:
     """The weight comparison exists only for the hand-chosen subsystems."""
     return () if config.basis == "random-features" else WEIGHT_METRICS
+
+
+def feedback_error_memory(spec) -> list[tuple[float, str]]:
+    """The tracking loop's record, plus the subsystems of the first 120 s of training at 5 ms
+    (for their scaling) and of each test trajectory, all at once."""
+    cfg = spec.method
+    size = cfg.features if cfg.basis == "random-features" else 34
+    sample = min(spec.budget.trials, 120) / 0.005 * 3 * size * 8.0 * 3
+    return [*tracking_memory(spec, size), (sample, f"the subsystems of the training sample ({size} per joint)")]
 
 
 class FeedbackError(Method, Controller):

@@ -14,16 +14,29 @@ scores the learner, not something the learner sees.
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Annotated, Literal
 
 import numpy as np
 from pydantic import Field, PositiveFloat, PositiveInt, model_validator
 
-from nrc_cli.errors import Diverged, SpecError
-from nrc_cli.methods.base import POSITIONING_METRICS, Method, Progress, positioning_metrics, recovery_metrics
+from nrc_cli.errors import Diverged, SpecError, Stalled
+from nrc_cli.methods.base import (
+    POSITIONING_METRICS,
+    Method,
+    Progress,
+    positioning_metrics,
+    recovery_metrics,
+    targets_memory,
+)
 from nrc_cli.nets import MLP, make_optimizer
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import Config
+
+#: Updates in a row without a single plant call after which training is stopped as stalled.
+STALL_UPDATES = 1000
+
+#: A hidden layer's width: no experiment of the chapter needs more than a few hundred units.
+Width = Annotated[int, Field(ge=1, le=4096)]
 
 #: Metrics every feed-forward controller reports.
 FFN_METRICS = (*POSITIONING_METRICS, "plant_calls", "elbow_up_fraction", "collapse_spread_ratio", "elbow_bend_ratio")
@@ -32,7 +45,9 @@ FFN_METRICS = (*POSITIONING_METRICS, "plant_calls", "elbow_up_fraction", "collap
 class FFNConfig(Config):
     """Network, optimiser and measurement settings shared by the feed-forward controllers."""
 
-    hidden: list[PositiveInt] = Field([64, 64], description="Hidden layer widths (one entry per layer).")
+    hidden: list[Width] = Field(
+        [64, 64], min_length=1, max_length=10, description="Hidden layer widths (one entry per layer)."
+    )
     activation: Literal["tanh", "sigmoid"] = Field("tanh", description="Hidden units' nonlinearity.")
     output: Literal["tanh", "linear"] = Field(
         "tanh", description="Output units: tanh keeps every answer inside the joint box; linear does not."
@@ -54,7 +69,9 @@ class FFNConfig(Config):
     )
     warmup: int = Field(5000, ge=0, description="Plant calls over which the rate ramps up from 0 at the start.")
     momentum: float = Field(0.9, ge=0, lt=1, description="SGD momentum.")
-    batch: PositiveInt = Field(8, description="Samples (plant moves) per weight update; 1 is online learning.")
+    batch: int = Field(
+        8, ge=1, le=100_000, description="Samples (plant moves) per weight update; 1 is online learning."
+    )
     average: float = Field(
         0.999,
         ge=0,
@@ -65,7 +82,7 @@ class FFNConfig(Config):
     eval_every: PositiveInt | None = Field(
         None, description="Plant calls between learning-curve points; default 1/200 of the budget."
     )
-    curve_targets: PositiveInt = Field(500, description="Held-out targets the learning curve is measured on.")
+    curve_targets: int = Field(500, ge=1, le=100_000, description="Held-out targets the learning curve is measured on.")
     tolerance_mm: PositiveFloat = Field(1.0, description="A target counts as reached within this distance, mm.")
 
     @model_validator(mode="after")
@@ -77,6 +94,20 @@ class FFNConfig(Config):
         ):
             raise ValueError("joint_lower must be below joint_upper, joint by joint")
         return self
+
+
+def ffn_memory(spec) -> list[tuple[float, str]]:
+    """The held-out evaluation pushes every target through the network at once (each layer's
+    activations kept for the trace), and the learning curve keeps a point per eval_every."""
+    cfg = spec.method
+    width = 3 + sum(cfg.hidden) + 3
+    every = cfg.eval_every or max(1, spec.budget.trials // 200)
+    points = spec.budget.trials // every + 2
+    return [
+        *targets_memory(spec, 8.0 * (1.7 * width + 40)),
+        (cfg.curve_targets * 8.0 * 3 * width, f"method.curve_targets = {cfg.curve_targets:,}"),
+        (points * 4 * 40.0, f"a learning curve of {points:,} points (method.eval_every)"),
+    ]
 
 
 class FFNMethod(Method):
@@ -178,6 +209,7 @@ class FFNMethod(Method):
         every = cfg.eval_every or max(1, self.trials_ // 200)
         next_eval = plant.moves if not self.curve_["plant_calls"] else plant.moves + every
         per = per_sample or self.calls_per_sample(plant)
+        idle = 0  # updates in a row that moved the arm not once
         while plant.moves + per <= until:
             if plant.due():
                 before = self.record(plant)
@@ -189,7 +221,14 @@ class FFNMethod(Method):
                 if progress:
                     progress(plant.moves, self.trials_)
             n = min(cfg.batch, (until - plant.moves) // per)
+            before = plant.moves
             learn(plant, rng, n, schedule(plant.moves))
+            idle = idle + 1 if plant.moves == before else 0
+            if idle >= STALL_UPDATES:
+                raise Stalled(
+                    f"no plant call in {STALL_UPDATES} updates in a row at plant call {plant.moves}: the sensor sees "
+                    "none of the targets drawn (check plant.sensor and plant.workspace)"
+                )
         self.record(plant)
 
     def record(self, plant: Workcell) -> int:

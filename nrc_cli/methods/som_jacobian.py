@@ -28,17 +28,20 @@ neuron been used with its own fine move. ``explore: [0, 0]`` is the book's rule.
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import Field
+from pydantic import Field, model_validator
 
-from nrc_cli.methods.base import Method, Progress, recovery_metrics
+from nrc_cli.methods.base import Method, Progress, recovery_metrics, targets_memory
 from nrc_cli.nets.som import JacobianLattice, exponential
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import Config
 
-Range = tuple[float, float]
+#: A side of the lattice: 1 to 100 neurons (the usual 7 x 12 x 4 has 336).
+LatticeSide = Annotated[int, Field(ge=1, le=100)]
+Rate = Annotated[float, Field(gt=0, le=1e6)]
+Range = tuple[Rate, Rate]
 
 SOM_METRICS = (
     "pos_err_mean_mm",
@@ -58,7 +61,7 @@ class SOMJacobianConfig(Config):
     """The topology-conserving map with per-neuron postures and Jacobians."""
 
     kind: Literal["som-jacobian"]
-    shape: tuple[int, int, int] = Field(
+    shape: tuple[LatticeSide, LatticeSide, LatticeSide] = Field(
         (7, 12, 4), description="Lattice shape (the size usually quoted for Ritter et al.)."
     )
     neighbourhood: bool = Field(True, description="Gaussian neighbourhoods; false: g = g' = delta.")
@@ -66,17 +69,48 @@ class SOMJacobianConfig(Config):
     sigma: Range = Field((3.0, 0.1), description="Width of g (lattice units), initial and final.")
     gamma_out: Range = Field((0.9, 0.5), description="Learning rate of theta and A, initial and final.")
     sigma_out: Range = Field((2.0, 0.1), description="Width of g', initial and final.")
-    explore: Range = Field((0.1, 0.0005), description="Exploration on the training fine move, rad, initial and final.")
+    explore: tuple[float, float] = Field(
+        (0.1, 0.0005),
+        description="Exploration on the training fine move, rad, initial and final; [0, 0] is the book's rule.",
+    )
     theta_lower: list[float] = Field(
         [-1.5708, -1.5708, -3.1416], description="Initial postures are drawn in this box, rad."
     )
     theta_upper: list[float] = Field([1.5708, 1.5708, 0.0], description="Initial postures are drawn in this box, rad.")
-    a_init: float = Field(0.0, ge=0, description="Scale of random initial Jacobians, rad per pixel (0: zero).")
+    a_init: float = Field(0.0, ge=0, le=1e3, description="Scale of random initial Jacobians, rad per pixel (0: zero).")
     extra_moves: int = Field(1, ge=0, le=10, description="Extra corrective fine moves measured at evaluation.")
     eval_every: int | None = Field(
         None, ge=1, description="Trials between learning-curve points; default 1/100 of the budget."
     )
-    curve_targets: int = Field(500, ge=10, description="Held-out targets the learning curve is measured on.")
+    curve_targets: int = Field(
+        500, ge=10, le=100_000, description="Held-out targets the learning curve is measured on."
+    )
+
+    @model_validator(mode="after")
+    def _annealed(self) -> SOMJacobianConfig:
+        a, b = self.explore
+        if not ((a == b == 0) or (0 < a <= 10 and 0 < b <= 10)):
+            raise ValueError(
+                f"explore: both ends must be above 0 (at most 10 rad) to anneal between, or both 0 (the book's "
+                f"rule), got {[a, b]}"
+            )
+        if len(self.theta_lower) != 3 or len(self.theta_upper) != 3:
+            raise ValueError("theta_lower and theta_upper need 3 joint angles each")
+        return self
+
+
+def som_memory(spec) -> list[tuple[float, str]]:
+    """The trials' targets are drawn at once (position and retinal view, twice over), each held-out
+    target's distance to every neuron is one matrix, and so is the lattice limit's per-cell fit."""
+    cfg, trials = spec.method, spec.budget.trials
+    size = int(np.prod(cfg.shape))
+    points = trials // (cfg.eval_every or max(1, trials // 100)) + 2
+    return [
+        (trials * 7 * 8.0 * 3, f"budget.trials = {trials:,} targets drawn at once"),
+        *targets_memory(spec, size * 8.0 * 2.2 + 200),
+        (60.0 * size * size * 8 * 2.2, f"the lattice limit's fit over a {'x'.join(map(str, cfg.shape))} lattice"),
+        (points * (cfg.curve_targets * size * 8 * 2.2 + 4 * 40.0), f"a learning curve of {points:,} points"),
+    ]
 
 
 class SOMJacobian(Method):

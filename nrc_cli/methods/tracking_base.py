@@ -177,9 +177,11 @@ class TrackingConfig(Config):
         "current move; needs a 'moves' trajectory).",
     )
     kv_epsilon: PositiveFloat = Field(0.05, description="The rule's distance to the objective point, rad.")
-    window_s: int = Field(60, ge=1, description="Online metrics are over the last window_s simulated seconds.")
+    window_s: int = Field(
+        60, ge=1, le=10**6, description="Online metrics are over the last window_s simulated seconds."
+    )
     test_s: int = Field(
-        60, ge=2, description="Length of each frozen test run, simulated s (its first second unscored)."
+        60, ge=2, le=10**5, description="Length of each frozen test run, simulated s (its first second unscored)."
     )
     diverge_rad: PositiveFloat = Field(
         1.0, description="A tracking error this large (or a non-finite state) stops the run as diverged, rad."
@@ -201,6 +203,20 @@ def tracking_check(plant_config, method_config) -> str | None:
                     f"method.{name} is {getattr(method_config, name).kind!r}"
                 )
     return None
+
+
+def tracking_memory(spec, basis_size: int = 40) -> list[tuple[float, str]]:
+    """Per simulated second the loop keeps its sums and a record of theta_d and theta every
+    20 ms (Python tuples); the frozen tests do the same for test_s seconds each, and the model
+    error takes every test trajectory's subsystems at 5 ms at once."""
+    cfg = spec.method
+    seconds = max(spec.budget.trials or 0, cfg.window_s + 1)
+    per_second = 50 * 7 * 40.0 + 200
+    return [
+        (seconds * per_second, f"{seconds:,} simulated seconds recorded (budget.trials or method.window_s)"),
+        (cfg.test_s * (per_second + 200 * 3 * basis_size * 8.0 * 4), f"method.test_s = {cfg.test_s:,} s test runs"),
+        (1000 * 3 * basis_size * 8.0 * 4, "one second of subsystems"),
+    ]
 
 
 # -- the loop ---------------------------------------------------------------------------------------

@@ -8,7 +8,7 @@ from collections.abc import Sequence
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import Field, PositiveFloat, model_validator
+from pydantic import Field, model_validator
 
 from nrc_cli.plants.arm3 import Arm3
 from nrc_cli.plants.arm3_dynamics import GRAVITY, Arm3Dynamics, LinkInertia, default_links
@@ -18,7 +18,15 @@ from nrc_cli.registry import Config
 from nrc_cli.sensors.camera import DirectSensor, PinholeCamera, StereoPair
 from nrc_cli.sensors.hand_camera import HandCamera
 
+#: No arm, camera or workspace of nrc is bigger than this: a bound that keeps every length
+#: and position a spec can give far from floating-point overflow.
+MAX_METRES = 1000.0
+Metres = Annotated[float, Field(gt=0, le=MAX_METRES)]
+Position = Annotated[float, Field(ge=-MAX_METRES, le=MAX_METRES)]
 Vec3 = tuple[float, float, float]
+Point3 = tuple[Position, Position, Position]
+#: Targets drawn from a workspace when a spec is validated, to see that some are reachable and seen.
+PROBE_TARGETS = 512
 
 
 # -- sensors ---------------------------------------------------------------------------------------
@@ -35,12 +43,12 @@ class DirectSensorConfig(Config):
 class CameraConfig(Config):
     """One fixed pinhole camera."""
 
-    position: Vec3 = Field((2.2, -1.0, 1.4), description="Optical centre in world coordinates, m.")
-    look_at: Vec3 = Field((0.2, 0.0, 0.5), description="World point on the optical axis, m.")
+    position: Point3 = Field((2.2, -1.0, 1.4), description="Optical centre in world coordinates, m.")
+    look_at: Point3 = Field((0.2, 0.0, 0.5), description="World point on the optical axis, m.")
     up: Vec3 = Field((0.0, 0.0, 1.0), description="World direction that appears upwards in the image.")
-    focal_px: PositiveFloat = Field(1000.0, description="Focal length in pixels.")
-    width_px: int = Field(1280, gt=0, description="Image width in pixels.")
-    height_px: int = Field(960, gt=0, description="Image height in pixels.")
+    focal_px: float = Field(1000.0, gt=0, le=1e6, description="Focal length in pixels.")
+    width_px: int = Field(1280, gt=0, le=100_000, description="Image width in pixels.")
+    height_px: int = Field(960, gt=0, le=100_000, description="Image height in pixels.")
 
     def build(self, noise_px: float) -> PinholeCamera:
         return PinholeCamera(
@@ -80,12 +88,12 @@ class HandCameraConfig(Config):
     apparent size it has from ``goal_depth``."""
 
     kind: Literal["hand-camera"]
-    focal_px: PositiveFloat = Field(500.0, description="Focal length in pixels.")
-    width_px: int = Field(640, gt=0, description="Image width in pixels.")
-    height_px: int = Field(480, gt=0, description="Image height in pixels.")
+    focal_px: float = Field(500.0, gt=0, le=1e6, description="Focal length in pixels.")
+    width_px: int = Field(640, gt=0, le=100_000, description="Image width in pixels.")
+    height_px: int = Field(480, gt=0, le=100_000, description="Image height in pixels.")
     noise_px: float = Field(0.0, ge=0, description="Standard deviation of Gaussian noise on u, v and r, pixels.")
-    object_radius: PositiveFloat = Field(0.02, description="Radius of the sphere, m.")
-    goal_depth: PositiveFloat = Field(0.2, description="Distance from camera to sphere at the goal, m.")
+    object_radius: Metres = Field(0.02, description="Radius of the sphere, m.")
+    goal_depth: Metres = Field(0.2, description="Distance from camera to sphere at the goal, m.")
 
     def build(self, dim: int) -> HandCamera:
         return HandCamera(
@@ -113,8 +121,8 @@ class BoxConfig(Config):
     arm's reach are possible and are reported as unreachable."""
 
     kind: Literal["box"]
-    lo: list[float] | None = Field(None, description="Lower corner, m; default the cube of the arm's reach.")
-    hi: list[float] | None = Field(None, description="Upper corner, m; default the cube of the arm's reach.")
+    lo: list[Position] | None = Field(None, description="Lower corner, m; default the cube of the arm's reach.")
+    hi: list[Position] | None = Field(None, description="Upper corner, m; default the cube of the arm's reach.")
 
     def build(self, arm: PlanarArm | Arm3) -> CartesianBox:
         centre = np.zeros(arm.dim)
@@ -130,7 +138,7 @@ class RingConfig(Config):
     operating region: radius 0.3-0.9 m over a quarter circle by default)."""
 
     kind: Literal["ring"]
-    r: tuple[float, float] = Field((0.3, 0.9), description="Inner and outer radius, m.")
+    r: tuple[Position, Position] = Field((0.3, 0.9), description="Inner and outer radius, m.")
     angle: tuple[float, float] = Field((0.0, math.pi / 2), description="First and last direction, rad.")
 
     @model_validator(mode="after")
@@ -183,12 +191,33 @@ def _check_limits(lower: list[float] | None, upper: list[float] | None, dof: int
     return lo, hi
 
 
+def workspace_problems(config: PlanarArmConfig | Arm3Config) -> list[str]:
+    """A workspace no target of which the arm can reach, or the sensor can see, is a spec error
+    (a learner would wait for ever for a target it can use). Probed with PROBE_TARGETS targets
+    drawn with a fixed generator, so validation is deterministic."""
+    cell = config.build()
+    x = cell.targets(PROBE_TARGETS, np.random.default_rng(0))
+    problems = []
+    if not np.asarray(cell.arm.reachable(x)).any():
+        problems.append(
+            f"plant.workspace: none of {PROBE_TARGETS} targets drawn from it is within the arm's reach "
+            f"({cell.arm.reach:g} m); move it within reach"
+        )
+    in_view = getattr(cell.sensor, "in_view", None)
+    if in_view is not None and not np.asarray(in_view(x)).any():
+        problems.append(
+            f"plant.sensor: sees none of {PROBE_TARGETS} targets drawn from the workspace; point the cameras "
+            "at it or move it into their view"
+        )
+    return problems
+
+
 # -- plants ----------------------------------------------------------------------------------------
 class PlanarArmConfig(Config):
     """An n-link planar arm positioning its hand in 2-D (Psaltis et al. 1988)."""
 
     kind: Literal["planar-arm"]
-    lengths: list[PositiveFloat] = Field([0.5, 0.5], min_length=1, description="Link lengths l_i, m.")
+    lengths: list[Metres] = Field([0.5, 0.5], min_length=1, max_length=20, description="Link lengths l_i, m.")
     lower: list[float] | None = Field(None, description="Lower joint limits, rad; default -pi each.")
     upper: list[float] | None = Field(None, description="Upper joint limits, rad; default +pi each.")
     sensor: DirectSensorConfig = Field(DirectSensorConfig(kind="direct"), description="How the target is observed.")
@@ -200,6 +229,9 @@ class PlanarArmConfig(Config):
         _check_workspace(self.workspace, len(self.lengths), 2, lo, hi)
         return self
 
+    def problems(self) -> list[str]:
+        return workspace_problems(self)
+
     def build(self, perturb: Sequence[PerturbConfig] = ()) -> Workcell:
         arm = PlanarArm(self.lengths, self.lower, self.upper)
         return Workcell(arm, self.sensor.build(2), self.workspace.build(arm), pending=list(perturb))
@@ -209,9 +241,9 @@ class Arm3Config(Config):
     """The elbow manipulator of figure 8.1 without its wrist (base, shoulder, elbow)."""
 
     kind: Literal["arm3"]
-    l1: float = Field(0.5, ge=0, description="Shoulder height above the base, m.")
-    l2: PositiveFloat = Field(0.5, description="Upper-arm length, m.")
-    l3: PositiveFloat = Field(0.5, description="Forearm length, m.")
+    l1: float = Field(0.5, ge=0, le=MAX_METRES, description="Shoulder height above the base, m.")
+    l2: Metres = Field(0.5, description="Upper-arm length, m.")
+    l3: Metres = Field(0.5, description="Forearm length, m.")
     lower: list[float] | None = Field(None, description="Lower joint limits (theta_1..3), rad; default -pi each.")
     upper: list[float] | None = Field(None, description="Upper joint limits (theta_1..3), rad; default +pi each.")
     sensor: Annotated[DirectSensorConfig | StereoConfig | HandCameraConfig, Field(discriminator="kind")] = Field(
@@ -226,6 +258,9 @@ class Arm3Config(Config):
         _check_workspace(self.workspace, 3, 3, lo, hi)
         return self
 
+    def problems(self) -> list[str]:
+        return workspace_problems(self)
+
     def build(self, perturb: Sequence[PerturbConfig] = ()) -> Workcell:
         arm = Arm3(self.l1, self.l2, self.l3, self.lower, self.upper)
         return Workcell(arm, self.sensor.build(3), self.workspace.build(arm), pending=list(perturb))
@@ -235,7 +270,7 @@ class LinkConfig(Config):
     """One link's inertial parameters in its standard-DH frame (as Corke's Robotics Toolbox for
     Python takes them): frame i sits at the far end of link i."""
 
-    m: PositiveFloat = Field(description="Mass, kg.")
+    m: float = Field(gt=0, le=1e4, description="Mass, kg.")
     r: Vec3 = Field(description="Centre of mass in link frame i, m.")
     I: tuple[float, float, float] | tuple[float, float, float, float, float, float] = Field(
         description="Inertia about the centre of mass in frame i, kg m^2: (Ixx, Iyy, Izz) or "
@@ -265,9 +300,9 @@ class Arm3DynamicsConfig(Config):
     -z, an optional payload in the hand; simulated at fixed steps (Kawato et al.'s arm)."""
 
     kind: Literal["arm3-dynamics"]
-    l1: float = Field(0.5, ge=0, description="Shoulder height above the base, m.")
-    l2: PositiveFloat = Field(0.5, description="Upper-arm length, m.")
-    l3: PositiveFloat = Field(0.5, description="Forearm length, m.")
+    l1: float = Field(0.5, ge=0, le=MAX_METRES, description="Shoulder height above the base, m.")
+    l2: Metres = Field(0.5, description="Upper-arm length, m.")
+    l3: Metres = Field(0.5, description="Forearm length, m.")
     links: list[LinkConfig] | None = Field(
         None,
         min_length=3,
@@ -275,8 +310,8 @@ class Arm3DynamicsConfig(Config):
         description="Inertial parameters of the column, upper arm and forearm; default uniform rods of "
         "5, 3 and 2 kg with 0.1 N m s/rad of friction at each joint.",
     )
-    payload: float = Field(0.0, ge=0, description="Mass held at the hand (a point at frame 3's origin), kg.")
-    gravity: float = Field(GRAVITY, ge=0, description="Gravitational acceleration along -z, m/s^2.")
+    payload: float = Field(0.0, ge=0, le=1e4, description="Mass held at the hand (a point at frame 3's origin), kg.")
+    gravity: float = Field(GRAVITY, ge=0, le=1000, description="Gravitational acceleration along -z, m/s^2.")
     dt: float = Field(1e-3, gt=0, le=0.02, description="Simulation step, s.")
     integrator: Literal["semi-implicit", "rk4"] = Field(
         "semi-implicit",
@@ -313,7 +348,7 @@ class LinkLengthChange(Config):
     kind: Literal["link-length"]
     at: int = Field(0, ge=0, description="After this many plant calls (trials).")
     link: int = Field(2, ge=1, description="Which link, 1-based (arm3: 1 shoulder height, 2 upper arm, 3 forearm).")
-    scale: PositiveFloat = Field(1.05, description="New length / old length.")
+    scale: float = Field(1.05, gt=0, le=10, description="New length / old length.")
 
     def apply(self, cell: Workcell) -> None:
         cell.arm = cell.arm.with_link_scaled(self.link, self.scale)
@@ -328,7 +363,7 @@ class JointOffset(Config):
     kind: Literal["joint-offset"]
     at: int = Field(0, ge=0, description="After this many plant calls (trials).")
     joint: int = Field(1, ge=1, description="Which joint, 1-based.")
-    offset: float = Field(0.05, description="Offset added to the joint's real angle, rad.")
+    offset: float = Field(0.05, ge=-math.pi, le=math.pi, description="Offset added to the joint's real angle, rad.")
 
     def apply(self, cell: Workcell) -> None:
         cell.offset = cell.offset.copy()
@@ -344,7 +379,7 @@ class CameraMove(Config):
     kind: Literal["camera"]
     at: int = Field(0, ge=0, description="After this many plant calls (trials).")
     camera: Literal["left", "right", "both"] = Field("left", description="Which camera moves.")
-    translate: Vec3 = Field((0.0, 0.0, 0.0), description="Shift of the optical centre, m (world axes).")
+    translate: Point3 = Field((0.0, 0.0, 0.0), description="Shift of the optical centre, m (world axes).")
     rotate_deg: Vec3 = Field(
         (0.0, 0.0, 0.0), description="Roll about the optical axis, pitch, yaw (about the image axes), degrees."
     )
@@ -363,9 +398,9 @@ class HandCameraChange(Config):
 
     kind: Literal["hand-camera"]
     at: int = Field(0, ge=0, description="After this many trials.")
-    roll_deg: float = Field(0.0, description="Added roll about the optical axis, degrees.")
-    tilt_deg: float = Field(0.0, description="Added tilt about the image's horizontal axis, degrees.")
-    focal_scale: PositiveFloat = Field(1.0, description="New focal length / old.")
+    roll_deg: float = Field(0.0, ge=-360, le=360, description="Added roll about the optical axis, degrees.")
+    tilt_deg: float = Field(0.0, ge=-90, le=90, description="Added tilt about the image's horizontal axis, degrees.")
+    focal_scale: float = Field(1.0, gt=0, le=10, description="New focal length / old.")
 
     def apply(self, cell: Workcell) -> None:
         cam = cell.sensor
@@ -383,9 +418,9 @@ class PayloadChange(Config):
 
     kind: Literal["payload"]
     at: int = Field(0, ge=0, description="After this many simulated seconds.")
-    mass: float | None = Field(None, description="Mass added to the hand, kg (negative: let go).")
+    mass: float | None = Field(None, ge=-1000, le=1000, description="Mass added to the hand, kg (negative: let go).")
     forearm_fraction: float | None = Field(
-        None, description="The same, as a fraction of the forearm's mass (0.2: a fifth of it)."
+        None, ge=-100, le=100, description="The same, as a fraction of the forearm's mass (0.2: a fifth of it)."
     )
 
     @model_validator(mode="after")
@@ -403,8 +438,11 @@ class PayloadChange(Config):
     def problem(self, plant: Config) -> str | None:
         if not isinstance(plant, Arm3DynamicsConfig):
             return "a payload perturbation needs a plant with dynamics (arm3-dynamics)"
-        if self.mass is not None and plant.payload + self.mass < 0:
-            return f"mass {self.mass:g} kg would make the payload negative (it starts at {plant.payload:g} kg)"
+        forearm = (default_links(plant.l1, plant.l2, plant.l3) if plant.links is None else plant.links)[2].m
+        kg = self.mass if self.mass is not None else self.forearm_fraction * forearm
+        given = f"mass {self.mass:g} kg" if self.mass is not None else f"forearm_fraction {self.forearm_fraction:g}"
+        if plant.payload + kg < 0:
+            return f"{given} would make the payload negative ({plant.payload:g} + {kg:g} kg)"
         return None
 
 
