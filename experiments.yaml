@@ -90,6 +90,7 @@ experiments:
     set:
       method.init_gain: 0.01
       expect: {collapse_spread_ratio: {lt: 0.1}}
+      expect_status: collapsed
   # -- hybrid: general first, then specialised, at the default budget and at 100,000 calls
   - config: configs/ffn-hybrid-planar.yaml
     set:
@@ -220,10 +221,11 @@ experiments:
   - config: configs/som-jacobian.yaml
     name: som-jacobian-noise-1px
     set: {plant.sensor.noise_px: 1.0, expect: {pos_err_pct_L: {le: 0.3}}}
-  # -- the book's rule without exploration: A at zero learns nothing
+  # -- the book's rule without exploration: A at zero learns nothing, and theta* = theta_k, so
+  #    the neighbourhoods pull every posture onto one: a collapse, detected and reported
   - config: configs/som-jacobian.yaml
     name: som-jacobian-book-rule-6000
-    set: {budget.trials: 6000, method.explore: [0.0, 0.0], expect: {}}
+    set: {budget.trials: 6000, method.explore: [0.0, 0.0], expect: {}, expect_status: collapsed}
   # -- no failed run over 10 seeds
   - config: configs/som-jacobian.yaml
     name: som-jacobian-seed-2

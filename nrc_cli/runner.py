@@ -98,10 +98,10 @@ def run(spec: ExperimentSpec, *, quick: bool = False, progress: Progress | None 
             plant.apply_due(everything=True)  # the world as it ends up, for whatever did not learn
             metrics = {k: float(v) for k, v in method.evaluate(plant, rng.evaluate, spec.evaluate.n_targets).items()}
         bad = sorted(k for k, v in metrics.items() if not math.isfinite(v))
-        if bad:
-            raise Diverged(f"non-finite metrics: {', '.join(bad)}")
-        if method.collapsed_:
+        if method.collapsed_:  # a collapsed learner's metrics may be undefined (no reach succeeded)
             status, error = "collapsed", method.collapsed_
+        elif bad:
+            raise Diverged(f"non-finite metrics: {', '.join(bad)}")
     except Stalled as exc:
         status, error = "stalled", str(exc)
     except (Diverged, FloatingPointError, OverflowError, ZeroDivisionError, np.linalg.LinAlgError) as exc:

@@ -118,10 +118,10 @@ class ExperimentSpec(Config):
     expect: dict[str, Bound] = Field(
         default_factory=dict, description="Claims: metric -> {lt|le|gt|ge: value}; the exit code says if they held."
     )
-    expect_status: Literal["ok", "diverged"] = Field(
+    expect_status: Literal["ok", "diverged", "collapsed"] = Field(
         "ok",
         description="The outcome claimed: 'diverged' for an experiment showing that a divergence is detected "
-        "and reported (it then passes only if the run diverges).",
+        "and reported, 'collapsed' for one showing a learner collapse (it then passes only if the run does).",
     )
 
     def refs(self) -> list[tuple[str, Ref]]:

@@ -13,7 +13,7 @@ from nrc_cli.spec import validate_spec
 RING = {"kind": "planar-arm", "workspace": {"kind": "ring"}}
 
 
-def run(method: dict, trials: int, plant: dict = RING, seed: int = 1, **extra):
+def run(method: dict, trials: int, plant: dict = RING, seed: int = 1, status: str = "ok", **extra):
     spec = validate_spec(
         {
             "name": "t",
@@ -27,7 +27,7 @@ def run(method: dict, trials: int, plant: dict = RING, seed: int = 1, **extra):
         "<t>",
     )
     result = runner.run(spec)
-    assert result.status == "ok", result.error
+    assert result.status == status, result.error
     return result
 
 
@@ -52,8 +52,9 @@ def test_finite_difference_jacobian_costs_dof_extra_calls_and_matches_the_analyt
 
 def test_indirect_learning_collapses_from_a_near_constant_start_only():
     healthy = run({"kind": "ffn-indirect", "hidden": [32, 32]}, 30_000)
-    collapsed = run({"kind": "ffn-indirect", "hidden": [32, 32], "init_gain": 0.01}, 30_000)
+    collapsed = run({"kind": "ffn-indirect", "hidden": [32, 32], "init_gain": 0.01}, 30_000, status="collapsed")
     assert collapsed.metrics["collapse_spread_ratio"] < 0.1 < 0.5 < healthy.metrics["collapse_spread_ratio"]
+    assert "collapse_spread_ratio" in collapsed.error and collapsed.metrics  # reported, metrics kept
     assert collapsed.metrics["pos_err_mean_mm"] > 5 * healthy.metrics["pos_err_mean_mm"]
 
 

@@ -77,5 +77,5 @@ def test_history_round_trips(tmp_path):
     for k, v in result.history.items():
         assert np.array_equal(back.history[k], v)
     assert (folder / "learning_curve.png").exists()
-    with pytest.raises(RunFolderError, match="result.json: is missing"):
+    with pytest.raises(RunFolderError, match=r"result\.json: is missing"):
         artifacts.read_run(tmp_path)

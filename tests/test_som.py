@@ -15,7 +15,7 @@ PLANT = {
 }
 
 
-def run(method: dict, trials: int, seed: int = 1, **extra):
+def run(method: dict, trials: int, seed: int = 1, status: str = "ok", **extra):
     spec = validate_spec(
         {
             "name": "t",
@@ -29,7 +29,7 @@ def run(method: dict, trials: int, seed: int = 1, **extra):
         "<t>",
     )
     r = runner.run(spec)
-    assert r.status == "ok", r.error
+    assert r.status == status, r.error
     return r
 
 
@@ -67,10 +67,12 @@ def test_the_map_learns_and_reports_its_limit():
 
 
 def test_zero_jacobians_learn_nothing_without_exploration():
-    book = run({"shape": [4, 6, 2], "explore": [0.0, 0.0]}, 1000).metrics
+    # with A = 0 and no exploration theta* = theta_k: the neighbourhoods pull every posture to one
+    book = run({"shape": [4, 6, 2], "explore": [0.0, 0.0]}, 1000, status="collapsed").metrics
     ours = run({"shape": [4, 6, 2]}, 1000).metrics
     assert book["rank_deficient_fraction"] == 1.0 and ours["rank_deficient_fraction"] == 0.0
     assert ours["pos_err_pct_L"] < 0.2 * book["pos_err_pct_L"]
+    assert book["collapse_spread_ratio"] < 0.05 < ours["collapse_spread_ratio"]
 
 
 def test_without_neighbourhood_units_stay_dead():

@@ -189,7 +189,7 @@ METHODS: Registry[MethodEntry] = Registry(
             factory=EyeInHand,
             summary="eye-in-hand learner: teach ((x - R x', theta), delta_theta) from its own moves, online",
             reference="ch. 8.1.1 (six steps); van der Smagt & Kröse 1991",
-            **EYE,
+            **{**EYE, "metrics": (*EYE_METRICS, "saturated_fraction")},
             learns=True,
         ),
         MethodEntry(

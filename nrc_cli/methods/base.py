@@ -52,6 +52,27 @@ def ik_memory(spec: Any) -> list[tuple[float, str]]:
     return targets_memory(spec, 1000.0)
 
 
+#: Below this collapse_spread_ratio the learner's postures have collapsed onto a point or a
+#: curve; at or above this saturated_fraction its hidden layer has stopped learning.
+COLLAPSED_SPREAD, SATURATED = 0.05, 0.9
+
+
+def collapse_reason(spread: float | None = None, saturated: float | None = None) -> str | None:
+    """Why a learner counts as collapsed (None if it does not): its outputs nearly constant
+    over the targets, or its hidden units saturated."""
+    if spread is not None and np.isfinite(spread) and spread < COLLAPSED_SPREAD:
+        return (
+            f"the postures have collapsed (collapse_spread_ratio {spread:.3g} < {COLLAPSED_SPREAD}): the "
+            "controller gives nearly the same answer whatever the target"
+        )
+    if saturated is not None and saturated >= SATURATED:
+        return (
+            f"{100 * saturated:.0f}% of the hidden units are saturated (saturated_fraction >= {SATURATED}): "
+            "learning has stopped; lower method.lr"
+        )
+    return None
+
+
 #: The metrics :func:`positioning_metrics` returns, for the registry entries that use it.
 POSITIONING_METRICS = (
     "pos_err_mean_mm",
@@ -60,6 +81,8 @@ POSITIONING_METRICS = (
     "pos_err_mean_pct_reach",
     "success_rate",
     "unreachable_targets",
+    "unreachable_err_mean_mm",
+    "unreachable_floor_mm",
     "unsolved_targets",
     "unseen_targets",
 )
@@ -98,24 +121,56 @@ def positioning_metrics(
     """The positioning report shared by every reaching method.
 
     ``reached`` holds where the hand went, NaN for targets the controller declined to move to
-    (it found no solution, or its sensor did not see the target). Errors are over the targets
-    it moved to; ``success_rate`` is the
-    fraction of the reachable targets it reached within ``tolerance_mm``, so declining a
-    reachable target counts against it and declining an unreachable one does not.
+    (it found no solution, or its sensor did not see the target). The errors (``pos_err_*``) are
+    over the reachable targets it moved to, so that a workspace poking outside the arm's reach
+    does not dominate them (a learned controller always moves; analytic-ik declines an
+    unreachable target); the unreachable targets it moved to are reported apart
+    (``unreachable_err_mean_mm``) beside the least error any controller can have on them, their
+    distance to the nearest point the arm reaches (``unreachable_floor_mm``); both 0 when every
+    target is reachable. ``success_rate`` is the fraction of the reachable targets it reached
+    within ``tolerance_mm``, so declining a reachable target counts against it and declining an
+    unreachable one does not.
     """
     reachable = np.asarray(plant.arm.reachable(targets))
     moved = ~np.isnan(reached).any(axis=1)
     err_all = 1000.0 * np.linalg.norm(reached - targets, axis=1)  # NaN where not moved
-    err_mm = err_all[moved] if moved.any() else np.array([np.nan])
-    hit = moved & (err_all <= tolerance_mm)
+    counted = moved & reachable
+    err_mm = err_all[counted] if counted.any() else np.array([np.nan])
+    hit = counted & (err_all <= tolerance_mm)
     n_reachable = int(reachable.sum())
+    out_moved = moved & ~reachable
     return {
         "pos_err_mean_mm": float(np.mean(err_mm)),
         "pos_err_p95_mm": float(np.percentile(err_mm, 95)),
         "pos_err_max_mm": float(np.max(err_mm)),
         "pos_err_mean_pct_reach": float(np.mean(err_mm) / (10.0 * plant.arm.reach)),
-        "success_rate": float((hit & reachable).sum() / n_reachable) if n_reachable else float("nan"),
+        "success_rate": float(hit.sum() / n_reachable) if n_reachable else float("nan"),
         "unreachable_targets": float(len(targets) - n_reachable),
+        "unreachable_err_mean_mm": float(err_all[out_moved].mean()) if out_moved.any() else 0.0,
+        "unreachable_floor_mm": float(reach_floor_mm(plant.arm, targets[~reachable]).mean())
+        if n_reachable < len(targets)
+        else 0.0,
         "unsolved_targets": float((reachable & ~moved).sum()),
         "unseen_targets": float((~np.asarray(plant.sensor.in_view(targets))).sum()),
     }
+
+
+def reach_floor_mm(arm, x: np.ndarray, starts: int = 8, iterations: int = 60) -> np.ndarray:
+    """Distance from each target x (N, dim) to the nearest point the arm can reach, mm: the
+    least error any controller can have on it. Damped Gauss-Newton steps on |x - fk(q)|^2,
+    clipped to 0.5 rad and projected into the joint limits, from the home posture and ``starts``
+    postures drawn with a fixed generator (so it is deterministic); the least residual wins."""
+    rng = np.random.default_rng(0)
+    best = np.full(len(x), np.inf)
+    eye = np.eye(arm.dim)
+    for k in range(starts + 1):
+        q = np.tile(arm.home(), (len(x), 1)) if k == 0 else arm.sample_joints(len(x), rng)
+        for _ in range(iterations):
+            e = x - arm.fk(q)
+            J = arm.jacobian(q)
+            Jt = np.swapaxes(J, 1, 2)
+            dq = (Jt @ np.linalg.solve(J @ Jt + 1e-4 * eye, e[..., None]))[..., 0]
+            dq *= np.minimum(1.0, 0.5 / np.maximum(np.linalg.norm(dq, axis=1), 1e-300))[:, None]
+            q = np.clip(q + dq, arm.lower, arm.upper)
+        best = np.minimum(best, np.linalg.norm(x - arm.fk(q), axis=1))
+    return 1000.0 * best

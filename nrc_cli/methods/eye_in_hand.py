@@ -41,6 +41,7 @@ import numpy as np
 from pydantic import Field, PositiveFloat
 
 from nrc_cli.methods.eye_in_hand_base import EyeInHandMethod, Outcome, TrialConfig
+from nrc_cli.methods.base import collapse_reason
 from nrc_cli.methods.ffn_base import Width
 from nrc_cli.nets import MLP, Adam
 from nrc_cli.plants.workcell import Workcell
@@ -149,6 +150,15 @@ class EyeInHand(EyeInHandMethod):
                 self.teach(rng)
             theta, s = theta_new, s_new
         return self.outcome(plant, obj, theta, s, cfg.max_steps, self.seen_and_done(cam, s))
+
+    def evaluate(self, plant: Workcell, rng: np.random.Generator, n: int) -> dict[str, float]:
+        """The trial record's metrics, and whether the network's hidden units have saturated on
+        the pairs it was last taught."""
+        metrics = super().evaluate(plant, rng, n)
+        taught = self.inputs_[: min(self.stored_, self.config.buffer)]
+        metrics["saturated_fraction"] = self.net_.saturated_fraction(taught) if len(taught) else 0.0
+        self.collapsed_ = collapse_reason(saturated=metrics["saturated_fraction"])
+        return metrics
 
     @staticmethod
     def image_rotation(d_theta1: float) -> np.ndarray:

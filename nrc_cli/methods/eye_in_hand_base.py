@@ -81,6 +81,7 @@ class Outcome:
     lost: bool
     img_err_px: float
     hand_err_mm: float
+    theta: np.ndarray  # the posture the reach ended in
 
 
 class EyeInHandMethod(Method):
@@ -93,16 +94,24 @@ class EyeInHandMethod(Method):
         self.setup(plant, rng)
         self.trials_: list[Outcome] = []
         self.perturbed_at_: int | None = None
+        objects, starts = [], []
         for k in range(1, trials + 1):
             if plant.due(k - 1):  # "at: T" happens after T trials
                 plant.apply_due(k - 1)
                 self.perturbed_at_ = self.perturbed_at_ or k
             obj = plant.targets(1, rng)[0]
             theta = start_posture(plant, self.model_, obj, self.config, rng)
+            objects.append(obj)
+            starts.append(theta)
             self.trials_.append(self.reach(plant, obj, theta, rng, k))
             if progress:
                 progress(k, trials)
         self.plant_calls_ = plant.moves
+        self.arrays_ = {  # every reach: where the object was, where the arm started and ended
+            "objects": np.reshape(objects, (-1, 3)),
+            "start_postures": np.reshape(starts, (-1, 3)),
+            "final_postures": np.reshape([o.theta for o in self.trials_], (-1, 3)),
+        }
         return self
 
     def setup(self, plant: Workcell, rng: np.random.Generator) -> None:
@@ -148,7 +157,7 @@ class EyeInHandMethod(Method):
         img = float("nan") if lost else float(np.linalg.norm(s[:2] - cam.centre))
         goal = obj + np.array([0.0, 0.0, cam.goal_depth])
         hand_err = float(1000.0 * np.linalg.norm(plant.hand(theta) - goal))
-        return Outcome(success, steps, lost, img, hand_err)
+        return Outcome(success, steps, lost, img, hand_err, np.array(theta, dtype=float))
 
     # -- measurement ---------------------------------------------------------------------------
     def evaluate(self, plant: Workcell, rng: np.random.Generator, n: int) -> dict[str, float]:

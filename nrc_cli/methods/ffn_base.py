@@ -23,6 +23,7 @@ from nrc_cli.errors import Diverged, SpecError, Stalled
 from nrc_cli.methods.base import (
     POSITIONING_METRICS,
     Method,
+    collapse_reason,
     Progress,
     positioning_metrics,
     recovery_metrics,
@@ -39,7 +40,14 @@ STALL_UPDATES = 1000
 Width = Annotated[int, Field(ge=1, le=4096)]
 
 #: Metrics every feed-forward controller reports.
-FFN_METRICS = (*POSITIONING_METRICS, "plant_calls", "elbow_up_fraction", "collapse_spread_ratio", "elbow_bend_ratio")
+FFN_METRICS = (
+    *POSITIONING_METRICS,
+    "plant_calls",
+    "elbow_up_fraction",
+    "collapse_spread_ratio",
+    "saturated_fraction",
+    "elbow_bend_ratio",
+)
 
 
 class FFNConfig(Config):
@@ -241,7 +249,7 @@ class FFNMethod(Method):
         theta = self.controller_(x_obs)
         reached = plant.hand(theta)
         err = 1000.0 * np.linalg.norm(reached - self.curve_x_, axis=1)
-        err = err[np.isfinite(err)]
+        err = err[np.isfinite(err) & np.asarray(plant.arm.reachable(self.curve_x_))]  # as positioning_metrics
         c = self.curve_
         c["plant_calls"].append(plant.moves)
         c["pos_err_mean_mm"].append(float(err.mean()) if err.size else np.nan)
@@ -278,6 +286,8 @@ class FFNMethod(Method):
         metrics["elbow_up_fraction"] = float(np.mean(plant.arm.elbow_up(theta[seen])))
         true = true_inverse(plant, targets[seen], self.config.branch)
         metrics["collapse_spread_ratio"] = collapse_spread_ratio(theta[seen], true)
+        metrics["saturated_fraction"] = self.controller_.saturated_fraction(x_obs[seen])
+        self.collapsed_ = collapse_reason(metrics["collapse_spread_ratio"], metrics["saturated_fraction"])
         e = plant.arm.ELBOW
         ok = np.isfinite(true).all(axis=1)
         metrics["elbow_bend_ratio"] = float(np.mean(np.abs(theta[seen][ok, e])) / np.mean(np.abs(true[ok, e])))

@@ -40,6 +40,11 @@ class FFNSpecialisedConfig(FFNConfig):
         "least-squares joint correction J^T (J J^T + damping^2 I)^-1 eps.",
     )
     damping: PositiveFloat = Field(0.01, description="Damping of the damped inverse, m.")
+    max_step: PositiveFloat = Field(
+        0.05,
+        description="damped-inverse: the largest joint correction sent back per sample (2-norm), rad; it bounds "
+        "what an unreachable target (for which no correction removes eps) can ask of the network.",
+    )
 
 
 class FFNSpecialised(FFNMethod):
@@ -66,11 +71,13 @@ def specialised_step(method: FFNMethod, plant: Workcell, rng: np.random.Generato
         J = measured_jacobian(plant, rng, theta, x_hand, cfg.h)
     ok = np.isfinite(eps).all(axis=1) & np.isfinite(J).all(axis=(1, 2))
     dL_dtheta = np.zeros_like(theta)
-    dL_dtheta[ok] = error_through_plant(J[ok], eps[ok], cfg.through, cfg.damping)
+    dL_dtheta[ok] = error_through_plant(J[ok], eps[ok], cfg.through, cfg.damping, cfg.max_step)
     method.step(trace, dL_dtheta, lr)
 
 
-def error_through_plant(J: np.ndarray, eps: np.ndarray, through: str, damping: float) -> np.ndarray:
+def error_through_plant(
+    J: np.ndarray, eps: np.ndarray, through: str, damping: float, max_step: float = np.inf
+) -> np.ndarray:
     """dL/dtheta at the plant's input for the error eps at its output, (N, dof).
 
     ``transpose``: the book's rule, the plant as one more layer of the network: with
@@ -79,12 +86,19 @@ def error_through_plant(J: np.ndarray, eps: np.ndarray, through: str, damping: f
     -J^T (J J^T + damping^2 I)^-1 eps (damped least squares, as ``dls-ik``). It is no longer
     the gradient of |eps|^2 but of |theta - (theta + delta_theta)|^2 / 2 for the corrective move
     delta_theta; it weighs the workspace evenly where J^T eps is weak (near the base, where a
-    joint turn moves the hand little) and is bounded near a singularity by the damping.
+    joint turn moves the hand little). Near a singularity the damping bounds it by
+    |eps| / (2 damping), which for a target the arm cannot reach (inside its inner radius, where it
+    folds up singular) is several radians: the network is pushed to the corner of its joint box
+    and its tanh outputs saturate for good. So each sample's correction is also clipped to
+    ``max_step`` rad (as dls-ik clips its steps); for a reachable target near the end of
+    learning it is far below that.
     """
     if through == "transpose":
         return -np.einsum("nij,ni->nj", J, eps)
     A = J @ np.swapaxes(J, 1, 2) + damping**2 * np.eye(J.shape[1])
-    return -np.einsum("nij,ni->nj", J, np.linalg.solve(A, eps[..., None])[..., 0])
+    step = np.einsum("nij,ni->nj", J, np.linalg.solve(A, eps[..., None])[..., 0])
+    norm = np.linalg.norm(step, axis=1, keepdims=True)
+    return -step * np.minimum(1.0, max_step / np.maximum(norm, 1e-300))
 
 
 def measured_jacobian(

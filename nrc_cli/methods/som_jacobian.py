@@ -33,7 +33,9 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import Field, model_validator
 
-from nrc_cli.methods.base import Method, Progress, recovery_metrics, targets_memory
+from nrc_cli.errors import Diverged
+from nrc_cli.methods.base import Method, Progress, collapse_reason, recovery_metrics, targets_memory
+from nrc_cli.methods.ffn_base import collapse_spread_ratio, true_inverse
 from nrc_cli.nets.som import JacobianLattice, exponential
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import Config
@@ -53,6 +55,7 @@ SOM_METRICS = (
     "untrained_winner_fraction",
     "dead_unit_fraction",
     "rank_deficient_fraction",
+    "collapse_spread_ratio",
     "plant_calls",
 )
 
@@ -184,6 +187,12 @@ class SOMJacobian(Method):
         return cams.observe(plant.targets(trials, rng), rng)
 
     # -- using the map -----------------------------------------------------------------------------
+    def postures(self, U: np.ndarray) -> np.ndarray:
+        """The fine move's posture for each retinal target (N, 4): theta_k + A_k (x - w_k) (eq. 8.7)."""
+        lat = self.lattice_
+        k = lat.winners(U)
+        return lat.theta[k] + np.einsum("nij,nj->ni", lat.A[k], U - lat.w[k])
+
     def reach(self, plant: Workcell, U: np.ndarray, extra: int = 0) -> tuple[np.ndarray, np.ndarray]:
         """Gross and fine move for each retinal target (N, 4), then ``extra`` corrective fine
         moves theta += A_k (x - x_f); returns (hand positions after the fine move, after the
@@ -200,9 +209,17 @@ class SOMJacobian(Method):
         return first, hand
 
     def record(self, plant: Workcell, trial: int) -> int:
+        """A learning-curve point, after checking that the lattice is sane; returns its index."""
+        size = max(float(np.max(np.abs(self.lattice_.theta))), float(np.max(np.abs(self.lattice_.A))))
+        if not np.isfinite(size) or size > 1e6:
+            raise Diverged(
+                f"the lattice's postures or Jacobians exploded (max |theta|, |A| = {size:.3g}) by trial {trial}; "
+                "lower method.gamma_out"
+            )
         U = plant.sensor.observe(self.curve_x_, self.curve_rng_)
         first, _ = self.reach(plant, U)
         err = 1000.0 * np.linalg.norm(first - self.curve_x_, axis=1)
+        err = err[np.asarray(plant.arm.reachable(self.curve_x_))]  # over the reachable targets
         c = self.curve_
         c["trial"].append(trial)
         c["plant_calls"].append(plant.moves)
@@ -219,8 +236,9 @@ class SOMJacobian(Method):
         targets, U = targets[seen], U[seen]
         first, last = self.reach(plant, U, cfg.extra_moves)
         plant.moves += 2 * len(U)  # the gross and fine move of each held-out reach
-        err = 1000.0 * np.linalg.norm(first - targets, axis=1)
-        err_extra = 1000.0 * np.linalg.norm(last - targets, axis=1)
+        reachable = np.asarray(plant.arm.reachable(targets))  # errors over these, as positioning_metrics
+        err = 1000.0 * np.linalg.norm(first - targets, axis=1)[reachable]
+        err_extra = 1000.0 * np.linalg.norm(last - targets, axis=1)[reachable]
         k = lat.winners(U)
         limit = self.lattice_limit(plant, rng)
         mean_pct = float(err.mean() / (10.0 * self.L_))
@@ -235,8 +253,10 @@ class SOMJacobian(Method):
             "untrained_winner_fraction": float(np.mean(lat.wins[k] == 0)),
             "dead_unit_fraction": float(np.mean(lat.wins == 0)),
             "rank_deficient_fraction": float(np.mean(sv[:, -1] <= 1e-3 * sv[:, 0])),
+            "collapse_spread_ratio": collapse_spread_ratio(self.postures(U), true_inverse(plant, targets, "elbow-up")),
             "plant_calls": float(self.plant_calls_),
         }
+        self.collapsed_ = collapse_reason(metrics["collapse_spread_ratio"])
         if self.events_:
             metrics.update(recovery_metrics(self.curve_["trial"], self.curve_["pos_err_mean_mm"], *self.events_[0]))
         self.history_ = {k: np.asarray(v, dtype=float) for k, v in self.curve_.items()}

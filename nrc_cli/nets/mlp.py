@@ -107,6 +107,19 @@ class MLP:
             acts.append(a)
         return self.out_mid + self.out_half * a, Trace(acts)
 
+    def saturated_fraction(self, x: np.ndarray) -> float:
+        """The fraction of hidden units that are saturated (F'(s) below 1% of its peak, |tanh| >
+        0.995) on at least 95% of the inputs x: units that pass almost no gradient any more, so
+        learning has stopped for them."""
+        _, trace = self.forward(x)
+        hidden = trace.activations[1:-1]
+        if not hidden:
+            return 0.0
+        peak = 1.0 if self.hidden == "tanh" else 0.25
+        dF = ACTIVATIONS[self.hidden][1]
+        stuck = [np.mean(dF(a) < 0.01 * peak, axis=0) >= 0.95 for a in hidden] if self.hidden != "linear" else []
+        return float(np.mean(np.concatenate(stuck))) if stuck else 0.0
+
     def __call__(self, x: np.ndarray) -> np.ndarray:
         return self.forward(x)[0]
 
