@@ -85,4 +85,4 @@ class ComputedTorque(Method, Controller):
         return step
 
     def evaluate(self, plant: DynamicWorkcell, rng: np.random.Generator, n: int) -> dict[str, float]:
-        return steady_and_tests(plant, self, self.config)
+        return steady_and_tests(plant, self, self.config, rng)

@@ -285,7 +285,7 @@ class FeedbackError(Method, Controller):
     def _prepare(self, plant: DynamicWorkcell, seconds: int, rng: np.random.Generator):
         """The training trajectory, and from up to its first 120 s (at 5 ms) the basis and the
         subsystems' transform; returns the trajectory."""
-        traj = self.config.trajectory.build(seconds)
+        traj = self.config.trajectory.build(seconds, rng)
         self.sample_ = traj(np.arange(0.0, min(seconds, 120), 0.005))
         self.basis_ = self._basis(plant, self.sample_, rng)
         self.transform_, self.rms_ = self._transform(self.basis_.features(*self.sample_))
@@ -440,8 +440,9 @@ class FeedbackError(Method, Controller):
         cfg = self.config
         self.learning_ = False
         out = dict(self.online_)
-        out |= frozen_tests(plant, self, cfg)
-        out |= self._model_errors(plant)
+        tests = test_trajectories(cfg, rng)
+        out |= frozen_tests(plant, self, cfg, tests)
+        out |= self._model_errors(plant, tests)
         if isinstance(self.basis_, TableBasis):
             out |= self._weights(plant)
         if plant.pending or plant.happened:
@@ -452,12 +453,12 @@ class FeedbackError(Method, Controller):
         """w_lk in the units of table 8.1 (the transform undone): (3, L)."""
         return np.einsum("kij,ki->kj", self.transform_, self.W_)
 
-    def _model_errors(self, plant: DynamicWorkcell) -> dict[str, float]:
+    def _model_errors(self, plant: DynamicWorkcell, tests) -> dict[str, float]:
         """How far the frozen neurons' torque on each test trajectory (at 5 ms samples) is from the
         arm's inverse dynamics along it: RMS difference / RMS torque, worst joint, %."""
         out = {}
-        for name, traj_config in test_trajectories(self.config):
-            Q, V, A = traj_config.build(self.config.test_s)(np.arange(1.0, self.config.test_s, 0.005))
+        for name, traj in tests:
+            Q, V, A = traj(np.arange(1.0, self.config.test_s, 0.005))
             tau = plant.dyn.inverse_dynamics(Q, V, A)
             net = np.einsum("nkl,kl->nk", self.features(Q, V, A), self.W_)
             err = np.sqrt(np.mean((net - tau) ** 2, axis=0) / np.mean(tau**2, axis=0))

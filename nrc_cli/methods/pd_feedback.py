@@ -11,7 +11,14 @@ from typing import Literal
 import numpy as np
 
 from nrc_cli.methods.base import Method
-from nrc_cli.methods.tracking_base import Controller, PDOnly, TrackingConfig, frozen_tests, track
+from nrc_cli.methods.tracking_base import (
+    Controller,
+    PDOnly,
+    TrackingConfig,
+    frozen_tests,
+    test_trajectories,
+    track,
+)
 from nrc_cli.plants.workcell import DynamicWorkcell
 
 
@@ -21,11 +28,16 @@ class PDFeedbackConfig(TrackingConfig):
     kind: Literal["pd-feedback"]
 
 
-def steady_and_tests(plant: DynamicWorkcell, controller: Controller, config: TrackingConfig) -> dict[str, float]:
+def steady_and_tests(
+    plant: DynamicWorkcell, controller: Controller, config: TrackingConfig, rng: np.random.Generator
+) -> dict[str, float]:
     """A controller that does not learn: its 'online' metrics are over ``window_s`` seconds of
-    the training trajectory after a first second, then the frozen tests."""
-    run = track(plant, config.trajectory.build(config.window_s + 1), config.window_s + 1, controller, config)
-    return run.window(1, config.window_s + 1) | frozen_tests(plant, controller, config)
+    the training trajectory after a first second, then the frozen tests (built first, so their
+    moves are those of any other method run with the same seed)."""
+    tests = test_trajectories(config, rng)
+    seconds = config.window_s + 1
+    run = track(plant, config.trajectory.build(seconds, rng), seconds, controller, config)
+    return run.window(1, seconds) | frozen_tests(plant, controller, config, tests)
 
 
 class PDFeedback(Method):
@@ -33,4 +45,4 @@ class PDFeedback(Method):
         return self
 
     def evaluate(self, plant: DynamicWorkcell, rng: np.random.Generator, n: int) -> dict[str, float]:
-        return steady_and_tests(plant, PDOnly(), self.config)
+        return steady_and_tests(plant, PDOnly(), self.config, rng)

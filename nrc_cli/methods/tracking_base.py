@@ -63,7 +63,7 @@ class KawatoPatternConfig(Config):
         2.0, description="omega_1, rad/s (omega_2 = sqrt 2 omega_1, omega_3 = sqrt 3 omega_1)."
     )
 
-    def build(self, seconds: float):
+    def build(self, seconds: float, rng: np.random.Generator):
         return kawato_pattern(self.offset, self.amplitude, self.omega1)
 
 
@@ -86,7 +86,7 @@ class SinusoidsConfig(Config):
             raise ValueError("every joint needs the same, non-zero number of sinusoids in amplitude, omega and phase")
         return self
 
-    def build(self, seconds: float) -> Sinusoids:
+    def build(self, seconds: float, rng: np.random.Generator) -> Sinusoids:
         a = np.asarray(self.amplitude, float)
         phase = np.zeros_like(a) if self.phase is None else np.asarray(self.phase, float)
         return Sinusoids(np.asarray(self.offset, float), a, np.asarray(self.omega, float), phase)
@@ -100,7 +100,12 @@ class MovesConfig(Config):
     lower: Vec3 = Field((-1.0, 0.2, -1.8), description="Lower corner of the joint box, rad.")
     upper: Vec3 = Field((1.0, 1.0, -0.6), description="Upper corner of the joint box, rad.")
     duration: PositiveFloat = Field(1.0, description="Duration of each move, s.")
-    seed: int = Field(1, ge=0, description="The moves' own seed: the trajectory is part of the experiment.")
+    seed: int | None = Field(
+        None,
+        ge=0,
+        lt=2**63,
+        description="The moves' own seed, to fix them whatever the run's seed; default drawn from the run's seed.",
+    )
 
     @model_validator(mode="after")
     def _box(self) -> MovesConfig:
@@ -108,8 +113,17 @@ class MovesConfig(Config):
             raise ValueError("every lower joint angle must be below its upper one")
         return self
 
-    def build(self, seconds: float):
-        return random_moves(self.lower, self.upper, self.duration, seconds, np.random.default_rng(self.seed))
+    def build(self, seconds: float, rng: np.random.Generator):
+        """The moves, from the spec's own seed if it gives one, else from one draw of ``rng``
+        (the run's stream), so a run's seed changes them and two methods with one seed share them."""
+        draw = rng.integers(2**63)
+        return random_moves(
+            self.lower,
+            self.upper,
+            self.duration,
+            seconds,
+            np.random.default_rng(draw if self.seed is None else self.seed),
+        )
 
 
 class ViaPointsConfig(Config):
@@ -125,7 +139,7 @@ class ViaPointsConfig(Config):
             raise ValueError(f"needs one duration per move: {len(self.points) - 1}, got {len(self.durations)}")
         return self
 
-    def build(self, seconds: float) -> ViaPoints:
+    def build(self, seconds: float, rng: np.random.Generator) -> ViaPoints:
         return ViaPoints(self.points, self.durations)
 
 
@@ -139,7 +153,7 @@ class TrapezoidConfig(Config):
     speed: PositiveFloat = Field(1.0, description="Glide speed of the joint that moves farthest, rad/s.")
     accel: PositiveFloat = Field(2.0, description="Acceleration and deceleration, rad/s^2.")
 
-    def build(self, seconds: float) -> Trapezoid:
+    def build(self, seconds: float, rng: np.random.Generator) -> Trapezoid:
         return Trapezoid(np.array(self.start), np.array(self.end), self.speed, self.accel)
 
 
@@ -188,9 +202,11 @@ class TrackingConfig(Config):
     )
 
 
-def test_trajectories(config: TrackingConfig) -> list[tuple[str, TrajectoryConfig]]:
-    """The frozen tests' names and trajectories: the training one, the fast one, the moves."""
-    return list(zip(TESTS, (config.trajectory, config.fast, config.moves), strict=True))
+def test_trajectories(config: TrackingConfig, rng: np.random.Generator) -> list[tuple[str, Callable]]:
+    """The frozen tests' names and trajectories (built for test_s seconds, the moves drawn from
+    ``rng``): the training one, the fast one, the moves."""
+    configs = (config.trajectory, config.fast, config.moves)
+    return [(name, c.build(config.test_s, rng)) for name, c in zip(TESTS, configs, strict=True)]
 
 
 def tracking_check(plant_config, method_config) -> str | None:
@@ -339,13 +355,15 @@ def track(
     return Tracking(sums[:, 0:3], sums[:, 3:6], sums[:, 6:9], n, np.array(record))
 
 
-def frozen_tests(cell: DynamicWorkcell, controller: Controller, config: TrackingConfig) -> dict[str, float]:
+def frozen_tests(
+    cell: DynamicWorkcell, controller: Controller, config: TrackingConfig, tests: list[tuple[str, Callable]]
+) -> dict[str, float]:
     """Fresh runs of ``config.test_s`` seconds with the controller as it is (nothing learns) on
-    the training, the fast and the point-to-point trajectories; the first second (the start-up
-    transient) is not scored."""
+    the ``tests`` (:func:`test_trajectories`): the training, the fast and the point-to-point
+    trajectories; the first second (the start-up transient) is not scored."""
     out = {}
-    for name, traj_config in test_trajectories(config):
-        run = track(cell, traj_config.build(config.test_s), config.test_s, controller, config)
+    for name, traj in tests:
+        run = track(cell, traj, config.test_s, controller, config)
         out |= run.window(1, config.test_s, name)
     return out
 
