@@ -52,8 +52,15 @@ FormatOpt = Annotated[Format, typer.Option("--format", "-f", help="Output format
 DebugOpt = Annotated[bool, typer.Option("--debug", help="Show tracebacks instead of one-line errors.")]
 
 
+class _Stdout(Console):
+    """stdout's console: a closed pipe is left to :func:`_write_out` (rich would exit 1)."""
+
+    def on_broken_pipe(self) -> None:
+        raise BrokenPipeError
+
+
 def _out() -> Console:
-    console = Console(soft_wrap=False)
+    console = _Stdout(soft_wrap=False)
     if not console.is_terminal:
         console.width = 160
     return console
@@ -277,10 +284,10 @@ def run(
 
 def _resolved(spec: ExperimentSpec, quick: bool) -> ExperimentSpec:
     """The spec as it will run (seed drawn and said if absent, budget filled in)."""
+    resolved = runner.resolve(spec, quick=quick)
     if spec.seed is None:
-        spec = runner.resolve(spec, quick=quick)
-        _say(f"{spec.name}: no seed given; drew seed {spec.seed} (recorded in the run folder)")
-    return spec
+        _say(f"{spec.name}: no seed given; drew seed {resolved.seed} (recorded in the run folder)")
+    return resolved
 
 
 def _save(result, out: Path, command: str) -> bool:

@@ -491,6 +491,8 @@ def format_errors(exc: ValidationError, root: type[BaseModel]) -> list[str]:
     lines = []
     for err in exc.errors(include_url=False):
         loc = tuple(err["loc"])
+        if "float" in loc and isinstance(err.get("input"), dict):
+            continue  # a number-or-reference bound given a mapping: only the reference's errors matter
         display, node = _walk(root, loc)
         where = ".".join(display) or "top level"
         lines.append(f"{where}: {_sentence(err, node, root, loc)}")

@@ -159,7 +159,9 @@ def reach_floor_mm(arm, x: np.ndarray, starts: int = 8, iterations: int = 60) ->
     """Distance from each target x (N, dim) to the nearest point the arm can reach, mm: the
     least error any controller can have on it. Damped Gauss-Newton steps on |x - fk(q)|^2,
     clipped to 0.5 rad and projected into the joint limits, from the home posture and ``starts``
-    postures drawn with a fixed generator (so it is deterministic); the least residual wins."""
+    postures drawn with a fixed generator (so it is deterministic); the least residual wins.
+    Near the singular stretched or folded arm the steps converge slowly: the floor is good to
+    about a millimetre, an upper bound of the true distance."""
     rng = np.random.default_rng(0)
     best = np.full(len(x), np.inf)
     eye = np.eye(arm.dim)

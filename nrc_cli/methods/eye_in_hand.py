@@ -40,8 +40,8 @@ from typing import Literal
 import numpy as np
 from pydantic import Field, PositiveFloat
 
-from nrc_cli.methods.eye_in_hand_base import EyeInHandMethod, Outcome, TrialConfig
 from nrc_cli.methods.base import collapse_reason
+from nrc_cli.methods.eye_in_hand_base import EyeInHandMethod, Outcome, TrialConfig
 from nrc_cli.methods.ffn_base import Width
 from nrc_cli.nets import MLP, Adam
 from nrc_cli.plants.workcell import Workcell

@@ -299,7 +299,7 @@ class FeedbackError(Method, Controller):
         self.learning_, self.dt_ = True, plant.dt
         start = time.perf_counter()
         try:
-            run = track(plant, traj, seconds, self, cfg, wear=True)
+            run = track(plant, traj, seconds, self, cfg, wear=True, progress=progress)
         except Diverged as exc:
             raise Diverged(
                 f"feedback-error learning diverged with lr = {cfg.lr:g} (1/gamma): {exc}; "

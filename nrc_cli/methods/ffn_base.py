@@ -23,8 +23,8 @@ from nrc_cli.errors import Diverged, SpecError, Stalled
 from nrc_cli.methods.base import (
     POSITIONING_METRICS,
     Method,
-    collapse_reason,
     Progress,
+    collapse_reason,
     positioning_metrics,
     recovery_metrics,
     targets_memory,

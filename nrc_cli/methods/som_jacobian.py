@@ -33,7 +33,7 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import Field, model_validator
 
-from nrc_cli.errors import Diverged
+from nrc_cli.errors import Diverged, Stalled
 from nrc_cli.methods.base import Method, Progress, collapse_reason, recovery_metrics, targets_memory
 from nrc_cli.methods.ffn_base import collapse_spread_ratio, true_inverse
 from nrc_cli.nets.som import JacobianLattice, exponential
@@ -157,6 +157,8 @@ class SOMJacobian(Method):
             lat.learn_output(theta_star, A_star, lat.neighbourhood(k, sig_out), exponential(*cfg.gamma_out, frac))
         self.record(plant, trials)
         self.plant_calls_ = plant.moves
+        if trials and not np.isfinite(seen_targets).all(axis=1).any():
+            raise Stalled(f"none of the {trials} trials' targets was seen by both cameras: nothing was learned")
         return self
 
     def setup(self, plant: Workcell, rng: np.random.Generator, trials: int) -> np.ndarray:

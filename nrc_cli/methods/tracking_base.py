@@ -297,11 +297,13 @@ def track(
     config: TrackingConfig,
     record_every: int = 20,
     wear: bool = False,
+    progress: Callable[[int, int], None] | None = None,
 ) -> Tracking:
     """Follow ``traj`` for ``seconds`` from its start state, one step of ``cell.dt`` at a time:
     T_f from the gains, the controller's torque, the arm simulated under it. With ``wear``, the
     cell's perturbations (a payload) are applied when their second comes. A tracking error above
-    ``config.diverge_rad`` (or a non-finite state) raises :class:`Diverged`."""
+    ``config.diverge_rad`` (or a non-finite state) raises :class:`Diverged`. ``progress(s,
+    seconds)`` is told each simulated second."""
     dt = cell.dt
     n = round(1.0 / dt)
     step = stepper(cell.dyn.p, dt, cell.integrator)
@@ -352,6 +354,8 @@ def track(
                 record.append((t[i], Q1[i], Q2[i], Q3[i], q1, q2, q3))
             x = step(q1, q2, q3, v1, v2, v3, t1, t2, t3)
         sums[s] = se1, se2, se3, sf1, sf2, sf3, st1, st2, st3
+        if progress:
+            progress(s + 1, seconds)
     return Tracking(sums[:, 0:3], sums[:, 3:6], sums[:, 6:9], n, np.array(record))
 
 
