@@ -535,10 +535,11 @@ def _fuzz_case(draw_config: int, draw_path: int, draw_value: int) -> tuple[Path,
     keys = [k for k in _paths(resolved) if k[0] not in ("name", "description")]
     key = ".".join(keys[draw_path % len(keys)])
     value = HOSTILE[draw_value % len(HOSTILE)]
-    return (
-        path,
-        f"{key}={json.dumps(value) if not isinstance(value, float) or np.isfinite(value) else repr(value).replace('nan', '.nan').replace('inf', '.inf')}",
-    )
+    if isinstance(value, float) and not np.isfinite(value):
+        text = {True: ".nan"}.get(bool(np.isnan(value)), ".inf" if value > 0 else "-.inf")
+    else:
+        text = json.dumps(value)
+    return path, f"{key}={text}"
 
 
 def test_mutated_specs_run_quick_without_crash_or_hang():
