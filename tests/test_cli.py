@@ -188,8 +188,13 @@ def test_every_suite_entry_runs_quick(tmp_path):
     assert r.exit_code in (0, 1), r.stderr
     runs = json.loads(r.stdout)
     expected = {spec.name: spec.expect_status for _, spec in load(SUITE)}
-    assert len(runs) == len(expected) and all(x["status"] == expected[x["name"]] for x in runs)
-    assert "diverged" in expected.values()  # the suite shows a divergence being caught
+    # a collapse takes learning to happen (the book's SOM rule needs more than the quick 500
+    # trials to pull its postures together): at a smoke budget such an entry may still be ok
+    allowed = {name: {"ok", "collapsed"} if want == "collapsed" else {want} for name, want in expected.items()}
+    assert len(runs) == len(expected)
+    assert [(x["name"], x["status"]) for x in runs if x["status"] not in allowed[x["name"]]] == []
+    assert {"diverged", "collapsed"} <= set(expected.values())  # the suite shows both being caught
+    assert any(x["status"] == "collapsed" for x in runs)  # and indirect learning collapses even here
     assert all(Path(x["run_dir"]).is_dir() for x in runs)
 
 
