@@ -112,7 +112,7 @@ def ffn_memory(spec) -> list[tuple[float, str]]:
     every = cfg.eval_every or max(1, spec.budget.trials // 200)
     points = spec.budget.trials // every + 2
     return [
-        *targets_memory(spec, 8.0 * (1.7 * width + 40)),
+        *targets_memory(spec, 8.0 * (2.2 * width + 60)),
         (cfg.curve_targets * 8.0 * 3 * width, f"method.curve_targets = {cfg.curve_targets:,}"),
         (points * 4 * 40.0, f"a learning curve of {points:,} points (method.eval_every)"),
     ]
