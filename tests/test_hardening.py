@@ -205,6 +205,15 @@ def test_an_empty_budget_runs_with_the_methods_own(tmp_path):
     assert r.exit_code in (0, 1) and json.loads(r.stdout)[0]["metrics"]["plant_calls"] > 0
 
 
+def test_a_long_run_off_a_terminal_still_says_how_far_it_is(monkeypatch):
+    """No progress bar when stderr is not a terminal, but a line every HEARTBEAT_S seconds."""
+    from nrc_cli import cli as nrc_cli_module
+
+    monkeypatch.setattr(nrc_cli_module, "HEARTBEAT_S", 0.0)
+    r = nrc("run", CONFIGS / "ffn-specialised-planar.yaml", "--quick", "--no-save")
+    assert "ffn-specialised-planar: " in r.stderr and "of 4,000 plant calls" in r.stderr
+
+
 # -- 7. an interrupted suite: a claim on a run not finished is pending --------------------------------
 REF_SUITE = """
 experiments:
