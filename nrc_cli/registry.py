@@ -6,10 +6,9 @@ registration magic, so reading that list tells you everything that exists.
 
 from __future__ import annotations
 
-import types
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
-from typing import Any, Generic, TypeVar, Union, get_args, get_origin
+from typing import Any, Generic, TypeVar, get_args
 
 from pydantic import BaseModel, ConfigDict, model_validator
 
@@ -17,18 +16,15 @@ from nrc_cli.errors import UnknownName
 
 
 def _numeric_not_bool(annotation: Any) -> bool:
-    """Whether a field's type takes numbers (somewhere inside) but not booleans."""
+    """Whether a field's type takes numbers (anywhere inside: Optional, tuple, list, Annotated)
+    but not booleans."""
     found: set[type] = set()
 
     def walk(tp: Any) -> None:
         if tp in (int, float, bool):
             found.add(tp)
-        elif get_origin(tp) is not None or isinstance(tp, types.UnionType):
-            for arg in get_args(tp):
-                walk(arg)
-        elif hasattr(tp, "__origin__") or get_origin(tp) is Union:
-            for arg in get_args(tp):
-                walk(arg)
+        for arg in get_args(tp):
+            walk(arg)
 
     walk(annotation)
     return bool(found) and bool not in found
