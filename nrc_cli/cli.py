@@ -416,6 +416,7 @@ def list_methods(fmt: FormatOpt = Format.table) -> None:
             "name": e.name,
             "plants": list(e.plants),
             "learns": e.learns,
+            "budget": e.budget_unit if e.default_trials else "-",
             "summary": e.summary,
             "seed_draws": e.seeded,
             "reference": e.reference,

@@ -6,7 +6,7 @@ registration magic, so reading that list tells you everything that exists.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from typing import Any, Generic, TypeVar, get_args
 
@@ -68,50 +68,12 @@ class PlantEntry:
     reference: str
 
 
-@dataclass(frozen=True)
-class MethodEntry:
-    """A method: config model, factory, the plant kinds it accepts, its budgets and metrics.
-
-    ``default_trials``/``quick_trials`` are its budget in trials (plant calls for the
-    feed-forward controllers, reaches for the eye-in-hand ones; 0 for a method with no trials);
-    ``learns`` says whether it learns; ``metrics`` names every metric its ``evaluate``
-    returns, so a spec's claims can be checked before anything runs; ``perturb_metrics`` are
-    added when the spec perturbs the plant; ``sensors`` are the plant sensor kinds it can use;
-    ``example_plant`` is what its smoke runs add to a default plant config; ``check(plant, method)`` may
-    refuse a pair of configs it cannot work with, in a sentence; ``config_metrics(method)`` names
-    the metrics only some of its settings report; ``quick_caps`` are method settings a
-    ``--quick`` run caps (such as the length of a test run), as the budget is capped;
-    ``budget_unit`` says what a trial is; ``memory(spec)`` estimates the memory a run of a
-    resolved spec needs, as (bytes, what for) terms, so that a run too large for the machine is
-    refused before it starts; ``seeded`` says what the seed draws in a run of the method.
-    """
-
-    name: str
-    config: type[Config]
-    factory: Callable[[Any], Any]
-    plants: tuple[str, ...]
-    summary: str
-    reference: str
-    metrics: tuple[str, ...]
-    default_trials: int = 0
-    quick_trials: int = 0
-    check: Callable[[Any, Any], str | None] | None = None
-    sensors: tuple[str, ...] = ("direct", "stereo")
-    perturb_metrics: tuple[str, ...] = ()
-    learns: bool = False
-    example_plant: dict[str, Any] | None = None
-    config_metrics: Callable[[Any], tuple[str, ...]] | None = None
-    quick_caps: dict[str, int] | None = None
-    budget_unit: str = "trials"
-    memory: Callable[[Any], list[tuple[float, str]]] = lambda spec: []
-    seeded: str = ""
-
-
-E = TypeVar("E", PlantEntry, MethodEntry)
+E = TypeVar("E")
 
 
 class Registry(Generic[E]):
-    """An ordered mapping of name -> entry with a did-you-mean lookup."""
+    """An ordered mapping of name -> entry (anything with a ``name``: a plant entry, a method
+    class) with a did-you-mean lookup."""
 
     def __init__(self, family: str, entries: Iterable[E]) -> None:
         self.family = family

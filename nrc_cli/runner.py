@@ -38,7 +38,7 @@ def resolve(spec: ExperimentSpec, *, quick: bool = False) -> ExperimentSpec:
     method, evaluate = spec.method, spec.evaluate
     if quick:
         trials = min(trials, entry.quick_trials)
-        caps = {k: min(getattr(method, k), v) for k, v in (entry.quick_caps or {}).items()}
+        caps = {k: min(getattr(method, k), v) for k, v in entry.quick_caps.items()}
         method = method.model_copy(update=caps)
         evaluate = evaluate.model_copy(update={"n_targets": min(evaluate.n_targets, QUICK_TARGETS)})
     seed = draw_seed() if spec.seed is None else spec.seed
@@ -89,7 +89,7 @@ def run(spec: ExperimentSpec, *, quick: bool = False, progress: Progress | None 
     entry = METHODS.get(spec.method.kind)
     rng = streams(spec.seed)
     plant = spec.plant.build(spec.perturb)
-    method = entry.factory(spec.method)
+    method = entry(spec.method)
     start = time.perf_counter()
     status, error, metrics = "ok", None, {}
     try:

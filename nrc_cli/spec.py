@@ -27,7 +27,7 @@ from nrc_cli.plants.configs import PerturbConfig
 from nrc_cli.registry import Config
 
 PlantConfig = Annotated[Union[tuple(e.config for e in PLANTS)], Field(discriminator="kind")]  # noqa: UP007
-MethodConfig = Annotated[Union[tuple(e.config for e in METHODS)], Field(discriminator="kind")]  # noqa: UP007
+MethodConfig = Annotated[Union[tuple(m.config_model for m in METHODS)], Field(discriminator="kind")]  # noqa: UP007
 
 OPS = {"lt": "<", "le": "<=", "gt": ">", "ge": ">="}
 
@@ -105,7 +105,7 @@ class ExperimentSpec(Config):
         default_factory=lambda: PLANTS.get("arm3").config(kind="arm3"), description="What is controlled."
     )
     method: MethodConfig = Field(
-        default_factory=lambda: METHODS.get("analytic-ik").config(kind="analytic-ik"),
+        default_factory=lambda: METHODS.get("analytic-ik").config_model(kind="analytic-ik"),
         description="How it is controlled.",
     )
     budget: Budget = Field(default_factory=Budget, description="Learning budget.")
@@ -328,7 +328,7 @@ def reported_metrics(spec: ExperimentSpec) -> tuple[str, ...]:
     """The metrics a run of ``spec`` reports: its method's, those of its method settings, plus
     its recovery metrics when the plant meets wear and tear."""
     entry = METHODS.get(spec.method.kind)
-    by_config = entry.config_metrics(spec.method) if entry.config_metrics else ()
+    by_config = entry.config_metrics(spec.method)
     return entry.metrics + by_config + (entry.perturb_metrics if spec.perturb else ())
 
 
@@ -347,7 +347,7 @@ def semantic_problems(spec: ExperimentSpec) -> list[str]:
             f"plant.sensor.kind: method {entry.name!r} does not work with the {sensor!r} sensor; "
             f"it works with: {', '.join(entry.sensors)}"
         )
-    elif entry.check is not None and (why := entry.check(spec.plant, spec.method)):
+    elif why := entry.check(spec.plant, spec.method):
         problems.append(why)
     if not problems and hasattr(spec.plant, "problems"):
         problems.extend(spec.plant.problems())

@@ -15,8 +15,9 @@ import numpy as np
 
 from nrc_cli import artifacts, runner
 from nrc_cli.methods import METHODS
+from nrc_cli.methods.base import Method
 from nrc_cli.plants import PLANTS
-from nrc_cli.registry import MethodEntry, PlantEntry
+from nrc_cli.registry import PlantEntry
 from nrc_cli.spec import ExperimentSpec, parse_yaml, reported_metrics, validate_spec
 
 
@@ -108,7 +109,7 @@ PLANT_CHECKS: dict[str, Callable[[PlantEntry], None]] = {
 
 
 # -- methods ---------------------------------------------------------------------------------------
-def smoke_spec(method: MethodEntry, plant: str, seed: int = 7, n_targets: int = 200) -> ExperimentSpec:
+def smoke_spec(method: type[Method], plant: str, seed: int = 7, n_targets: int = 200) -> ExperimentSpec:
     """The smallest spec that runs ``method`` on the default ``plant`` (with the method's
     ``example_plant`` settings, such as the sensor it needs)."""
     data = {
@@ -121,14 +122,14 @@ def smoke_spec(method: MethodEntry, plant: str, seed: int = 7, n_targets: int = 
     return validate_spec(data, "<conformance>")
 
 
-def check_spec_roundtrip(method: MethodEntry, plant: str) -> None:
+def check_spec_roundtrip(method: type[Method], plant: str) -> None:
     """A resolved spec written as YAML and read back is the same spec."""
     spec = runner.resolve(smoke_spec(method, plant), quick=True)
     again = validate_spec(parse_yaml(artifacts.spec_yaml(spec), "<roundtrip>"), "<roundtrip>")
     assert again == spec, f"{method.name}: spec changed on a YAML round trip:\n{spec}\n{again}"
 
 
-def check_determinism(method: MethodEntry, plant: str) -> None:
+def check_determinism(method: type[Method], plant: str) -> None:
     """The same spec and seed give identical metrics (compared as the JSON that is saved)."""
     spec = smoke_spec(method, plant)
     a, b = runner.run(spec, quick=True), runner.run(spec, quick=True)
@@ -136,7 +137,7 @@ def check_determinism(method: MethodEntry, plant: str) -> None:
     assert artifacts.to_json(a.metrics) == artifacts.to_json(b.metrics), f"{method.name}: metrics differ between runs"
 
 
-def check_metrics(method: MethodEntry, plant: str) -> None:
+def check_metrics(method: type[Method], plant: str) -> None:
     """A smoke run reports exactly the metrics the registry declares, all finite."""
     spec = smoke_spec(method, plant)
     result = runner.run(spec, quick=True)
@@ -149,7 +150,7 @@ def check_metrics(method: MethodEntry, plant: str) -> None:
     assert not bad, f"{method.name}: non-finite metrics {bad}"
 
 
-def check_quick_budget(method: MethodEntry, plant: str) -> None:
+def check_quick_budget(method: type[Method], plant: str) -> None:
     """--quick resolves to the method's quick budget, never above its default; a learning
     method's quick budget is a real reduction."""
     spec = runner.resolve(smoke_spec(method, plant), quick=True)
@@ -157,11 +158,11 @@ def check_quick_budget(method: MethodEntry, plant: str) -> None:
     assert method.quick_trials <= method.default_trials
     if method.learns:
         assert 0 < method.quick_trials < method.default_trials, f"{method.name}: quick budget is not smaller"
-    for name, cap in (method.quick_caps or {}).items():
+    for name, cap in method.quick_caps.items():
         assert getattr(spec.method, name) <= cap, f"{method.name}: --quick did not cap method.{name} at {cap}"
 
 
-METHOD_CHECKS: dict[str, Callable[[MethodEntry, str], None]] = {
+METHOD_CHECKS: dict[str, Callable[[type[Method], str], None]] = {
     "spec-roundtrip": check_spec_roundtrip,
     "determinism": check_determinism,
     "metrics": check_metrics,

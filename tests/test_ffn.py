@@ -87,7 +87,7 @@ def test_hybrid_switches_after_its_general_share():
     )
     from nrc_cli.methods import METHODS
 
-    method = METHODS.get("ffn-hybrid").factory(spec.method)
+    method = METHODS.get("ffn-hybrid")(spec.method)
     cell = spec.plant.build()
     method.fit(cell, np.random.default_rng(0), 10_000)
     assert method.switch_ == 3_000 and cell.moves == 10_000

@@ -18,7 +18,7 @@ from typing import Literal
 import numpy as np
 from pydantic import Field, PositiveFloat
 
-from nrc_cli.methods.base import Method, Progress, positioning_metrics
+from nrc_cli.methods.base import POSITIONING_METRICS, IKMethod, Progress, needs_closed_form, positioning_metrics
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import Config
 
@@ -49,7 +49,14 @@ def choose_solution(solutions: np.ndarray, valid: np.ndarray, allowed: tuple[int
     return q
 
 
-class AnalyticIK(Method):
+class AnalyticIK(IKMethod):
+    name = "analytic-ik"
+    config_model = AnalyticIKConfig
+    summary = "the perfect controller R: locate the target, closed-form IK on the factory model, move"
+    reference = "ch. 8.1, eq. 8.2; Craig 1989"
+    metrics = (*POSITIONING_METRICS, "target_est_err_mean_mm")
+    check = staticmethod(needs_closed_form)
+
     def fit(
         self, plant: Workcell, rng: np.random.Generator, trials: int, progress: Progress | None = None
     ) -> AnalyticIK:

@@ -9,7 +9,7 @@ learned by ``fit`` ends in ``_``. The runner owns the seed, the clock and the bu
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -19,7 +19,52 @@ Progress = Callable[[int, int], None]
 
 
 class Method:
-    """Base class: stores the config and holds what a run reports besides its metrics."""
+    """Base class: stores the config and holds what a run reports besides its metrics.
+
+    What the program must know about a method is declared on its class (``nrc list-methods``,
+    spec validation and the runner read it; ``METHODS`` is a plain list of the classes):
+
+    - ``name``, ``config_model`` (its pydantic model, whose ``kind`` is ``name``), ``summary``,
+      ``reference`` (book section, paper);
+    - ``plants`` and ``sensors``: the plant and sensor kinds it works with; ``example_plant``:
+      what a smoke run adds to a default plant config (the sensor it needs, a workspace);
+    - ``metrics``: every metric ``evaluate`` returns; ``perturb_metrics``: those added when the
+      spec perturbs the plant; ``config_metrics(config)``: those only some settings report;
+    - ``learns``; ``budget_unit`` (what a trial is: plant calls, reaches, simulated seconds);
+      ``default_trials`` and ``quick_trials`` (its budget and its smoke budget; 0 for a method
+      with no trials); ``quick_caps``: method settings a ``--quick`` run caps too;
+    - ``seeded``: what the run's seed draws in it;
+    - ``check(plant_config, config)``: a sentence refusing a pair it cannot work with, or None;
+    - ``memory(spec)``: the memory a run of a resolved spec needs, as (bytes, what for) terms.
+    """
+
+    name: ClassVar[str]
+    config_model: ClassVar[type]
+    summary: ClassVar[str]
+    reference: ClassVar[str]
+    plants: ClassVar[tuple[str, ...]]
+    sensors: ClassVar[tuple[str, ...]] = ("direct", "stereo")
+    example_plant: ClassVar[dict[str, Any] | None] = None
+    metrics: ClassVar[tuple[str, ...]]
+    perturb_metrics: ClassVar[tuple[str, ...]] = ()
+    learns: ClassVar[bool] = False
+    budget_unit: ClassVar[str] = "trials"
+    default_trials: ClassVar[int] = 0
+    quick_trials: ClassVar[int] = 0
+    quick_caps: ClassVar[dict[str, int]] = {}
+    seeded: ClassVar[str] = ""
+
+    @classmethod
+    def check(cls, plant_config: Any, config: Any) -> str | None:
+        return None
+
+    @classmethod
+    def config_metrics(cls, config: Any) -> tuple[str, ...]:
+        return ()
+
+    @classmethod
+    def memory(cls, spec: Any) -> list[tuple[float, str]]:
+        return []
 
     def __init__(self, config: Any) -> None:
         self.config = config
@@ -47,9 +92,20 @@ def targets_memory(spec: Any, per_target: float) -> list[tuple[float, str]]:
     return [(n * per_target, f"evaluate.n_targets = {n:,} held-out targets")]
 
 
-def ik_memory(spec: Any) -> list[tuple[float, str]]:
-    """analytic-ik and dls-ik: every target's solutions, postures and hand at once."""
-    return targets_memory(spec, 1000.0)
+def dof(plant_config: Any) -> int:
+    """The joint count of an arm plant's config."""
+    return len(plant_config.lengths) if plant_config.kind == "planar-arm" else 3
+
+
+def needs_closed_form(plant_config: Any, method_config: Any) -> str | None:
+    """The method (or its measurements) needs closed-form IK of the arm."""
+    if plant_config.kind == "planar-arm" and len(plant_config.lengths) != 2:
+        return (
+            f"plant: {method_config.kind} needs closed-form inverse kinematics, which a "
+            f"{len(plant_config.lengths)}-link planar arm does not have (it is redundant for a 2-D target); "
+            "use dls-ik, or 2 links"
+        )
+    return None
 
 
 #: Below this collapse_spread_ratio the learner's postures have collapsed onto a point or a
@@ -176,3 +232,16 @@ def reach_floor_mm(arm, x: np.ndarray, starts: int = 8, iterations: int = 60) ->
             q = np.clip(q + dq, arm.lower, arm.upper)
         best = np.minimum(best, np.linalg.norm(x - arm.fk(q), axis=1))
     return 1000.0 * best
+
+
+class IKMethod(Method):
+    """What the inverse-kinematics baselines share: the arms, every target solved at once."""
+
+    plants = ("planar-arm", "arm3")
+    metrics = POSITIONING_METRICS
+    seeded = "targets, sensor noise"
+
+    @classmethod
+    def memory(cls, spec: Any) -> list[tuple[float, str]]:
+        """Every target's solutions, postures and hand at once."""
+        return targets_memory(spec, 1000.0)

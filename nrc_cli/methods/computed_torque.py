@@ -21,9 +21,8 @@ from typing import Literal
 import numpy as np
 from pydantic import Field
 
-from nrc_cli.methods.base import Method
 from nrc_cli.methods.pd_feedback import steady_and_tests
-from nrc_cli.methods.tracking_base import Controller, Step, TrackingConfig
+from nrc_cli.methods.tracking_base import Controller, Step, TrackingConfig, TrackingMethod
 from nrc_cli.plants.arm3_dynamics import Lumped, bias_entries, mass_entries, torques
 from nrc_cli.plants.workcell import DynamicWorkcell
 
@@ -45,7 +44,13 @@ class ComputedTorqueConfig(TrackingConfig):
     )
 
 
-class ComputedTorque(Method, Controller):
+class ComputedTorque(TrackingMethod, Controller):
+    name = "computed-torque"
+    config_model = ComputedTorqueConfig
+    summary = "computed-torque control with the exact model or one whose parameters are off"
+    reference = "ch. 8 introduction (dynamics); Craig 1989, ch. 10"
+    seeded = f"the signs of the model's errors; {TrackingMethod.seeded}"
+
     def fit(self, plant: DynamicWorkcell, rng: np.random.Generator, trials: int, progress=None) -> ComputedTorque:
         p = plant.dyn.p
         signs = rng.choice([-1.0, 1.0], size=len(MODEL_PARAMETERS))

@@ -27,7 +27,7 @@ import numpy as np
 from pydantic import Field, PositiveFloat
 
 from nrc_cli.arrays import wrap_into
-from nrc_cli.methods.base import Method, Progress, positioning_metrics
+from nrc_cli.methods.base import POSITIONING_METRICS, IKMethod, Progress, positioning_metrics
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import Config
 
@@ -49,7 +49,14 @@ class DLSIKConfig(Config):
     tolerance_mm: PositiveFloat = Field(1.0, description="A target counts as reached within this distance, mm.")
 
 
-class DLSIK(Method):
+class DLSIK(IKMethod):
+    name = "dls-ik"
+    config_model = DLSIKConfig
+    summary = "damped-least-squares (Levenberg-Marquardt) iterative IK with random restarts"
+    reference = "ch. 8 introduction (inverse kinematics), eq. 8.5; Wampler 1986, Nakamura & Hanafusa 1986"
+    metrics = (*POSITIONING_METRICS, "iterations_mean", "iterations_max")
+    seeded = "targets, sensor noise, restart postures"
+
     def fit(self, plant: Workcell, rng: np.random.Generator, trials: int, progress: Progress | None = None) -> DLSIK:
         """Nothing to learn: take the factory model of the arm."""
         self.model_ = plant.arm.copy()

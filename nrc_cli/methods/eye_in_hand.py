@@ -68,6 +68,14 @@ class EyeInHandConfig(TrialConfig):
 
 
 class EyeInHand(EyeInHandMethod):
+    name = "ffn-eye-in-hand"
+    config_model = EyeInHandConfig
+    summary = "eye-in-hand learner: teach ((x - R x', theta), delta_theta) from its own moves, online"
+    reference = "ch. 8.1.1 (six steps); van der Smagt & Kröse 1991"
+    metrics = (*EyeInHandMethod.metrics, "saturated_fraction")
+    learns = True
+    seeded = "objects, start postures, pixel noise, initial weights, exploration, replay minibatches"
+
     def setup(self, plant: Workcell, rng: np.random.Generator) -> None:
         cfg, cam = self.config, plant.sensor
         if cfg.features == "camera":

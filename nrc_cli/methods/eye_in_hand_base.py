@@ -50,13 +50,6 @@ EYE_PERTURB_METRICS = (
 )
 
 
-def eye_memory(spec) -> list[tuple[float, str]]:
-    """A record of every reach is kept (the learning curve is the trial record)."""
-    trials = spec.budget.trials
-    buffer = getattr(spec.method, "buffer", 0)
-    return [(trials * 600.0, f"budget.trials = {trials:,} reaches recorded"), (buffer * 80.0, "method.buffer")]
-
-
 class TrialConfig(Config):
     """The reaching protocol shared by the eye-in-hand controllers."""
 
@@ -84,8 +77,50 @@ class Outcome:
     theta: np.ndarray  # the posture the reach ended in
 
 
+#: A camera in the hand and a table of objects within comfortable reach below it.
+EYE_IN_HAND_PLANT = {
+    "sensor": {"kind": "hand-camera"},
+    "workspace": {"kind": "box", "lo": [0.4, -0.3, 0.0], "hi": [0.7, 0.3, 0.05]},
+}
+
+
 class EyeInHandMethod(Method):
     """Runs the trials; subclasses implement ``reach``."""
+
+    plants = ("arm3",)
+    sensors = ("hand-camera",)
+    example_plant = EYE_IN_HAND_PLANT
+    metrics = EYE_METRICS
+    perturb_metrics = EYE_PERTURB_METRICS
+    budget_unit = "reaches"
+    default_trials = 100
+    quick_trials = 8
+    seeded = "objects, start postures, pixel noise"
+
+    @classmethod
+    def check(cls, plant_config, config) -> str | None:
+        """A reach starts with the hand above the object, higher than the goal depth by
+        start_depth: some such hand positions must be within the arm's reach."""
+        if plant_config.sensor.kind != "hand-camera":
+            return None
+        cell = plant_config.build()
+        objects = cell.targets(256, np.random.default_rng(0))
+        lift = plant_config.sensor.goal_depth + np.array(config.start_depth)
+        hands = np.concatenate([objects + np.array([0.0, 0.0, z]) for z in lift])
+        if not np.asarray(cell.arm.reachable(hands)).any():
+            return (
+                "plant.workspace: the arm cannot reach above any object of this workspace at the start heights "
+                f"(goal_depth + start_depth = {lift[0]:g}..{lift[1]:g} m): no reach could start; move the "
+                "workspace within reach"
+            )
+        return None
+
+    @classmethod
+    def memory(cls, spec) -> list[tuple[float, str]]:
+        """A record of every reach is kept (the learning curve is the trial record)."""
+        trials = spec.budget.trials
+        buffer = getattr(spec.method, "buffer", 0)
+        return [(trials * 600.0, f"budget.trials = {trials:,} reaches recorded"), (buffer * 80.0, "method.buffer")]
 
     def fit(self, plant: Workcell, rng: np.random.Generator, trials: int, progress: Progress | None = None):
         if not isinstance(plant.sensor, HandCamera):

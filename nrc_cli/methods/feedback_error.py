@@ -33,13 +33,13 @@ import numpy as np
 from pydantic import Field, PositiveFloat
 
 from nrc_cli.errors import Diverged
-from nrc_cli.methods.base import Method
 from nrc_cli.methods.tracking_base import (
     TRACK_METRICS,
     Controller,
     Step,
     Tracking,
     TrackingConfig,
+    TrackingMethod,
     frozen_tests,
     history,
     test_trajectories,
@@ -264,23 +264,33 @@ RECOVERY_WINDOW = 5
 PAYLOAD_METRICS = ("payload_share_peak", "payload_recover_s", "payload_recovered")
 
 
-def feedback_error_metrics(config: FeedbackErrorConfig) -> tuple[str, ...]:
-    """The weight comparison exists only for the hand-chosen subsystems."""
-    return () if config.basis == "random-features" else WEIGHT_METRICS
-
-
-def feedback_error_memory(spec) -> list[tuple[float, str]]:
-    """The tracking loop's record, plus the subsystems of the first 120 s of training at 5 ms
-    (for their scaling) and of each test trajectory, all at once."""
-    cfg = spec.method
-    size = cfg.features if cfg.basis == "random-features" else 34
-    sample = min(spec.budget.trials, 120) / 0.005 * 3 * size * 8.0 * 3
-    return [*tracking_memory(spec, size), (sample, f"the subsystems of the training sample ({size} per joint)")]
-
-
-class FeedbackError(Method, Controller):
+class FeedbackError(TrackingMethod, Controller):
     """fit: learn online along the training trajectory for ``trials`` simulated seconds;
     evaluate: frozen runs on the three test trajectories and the learned weights."""
+
+    name = "feedback-error"
+    config_model = FeedbackErrorConfig
+    summary = "neurons over nonlinear subsystems of theta_d, trained online by the feedback torque (delta rule)"
+    reference = "ch. 8.2, figs. 8.5-8.7, table 8.1, eqs. 8.10-8.11; Kawato, Furukawa & Suzuki 1987"
+    metrics = FEEDBACK_ERROR_METRICS
+    perturb_metrics = PAYLOAD_METRICS
+    learns = True
+    default_trials = 1200
+    quick_trials = 20
+
+    @classmethod
+    def config_metrics(cls, config: FeedbackErrorConfig) -> tuple[str, ...]:
+        """The weight comparison exists only for the hand-chosen subsystems."""
+        return () if config.basis == "random-features" else WEIGHT_METRICS
+
+    @classmethod
+    def memory(cls, spec) -> list[tuple[float, str]]:
+        """The tracking loop's record, plus the subsystems of the first 120 s of training at 5 ms
+        (for their scaling) and of each test trajectory, all at once."""
+        cfg = spec.method
+        size = cfg.features if cfg.basis == "random-features" else 34
+        sample = min(spec.budget.trials, 120) / 0.005 * 3 * size * 8.0 * 3
+        return [*tracking_memory(spec, size), (sample, f"the subsystems of the training sample ({size} per joint)")]
 
     def _prepare(self, plant: DynamicWorkcell, seconds: int, rng: np.random.Generator):
         """The training trajectory, and from up to its first 120 s (at 5 ms) the basis and the

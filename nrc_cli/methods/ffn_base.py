@@ -21,10 +21,13 @@ from pydantic import Field, PositiveFloat, PositiveInt, model_validator
 
 from nrc_cli.errors import Diverged, SpecError, Stalled
 from nrc_cli.methods.base import (
+    PERTURB_METRICS,
     POSITIONING_METRICS,
     Method,
     Progress,
     collapse_reason,
+    dof,
+    needs_closed_form,
     positioning_metrics,
     recovery_metrics,
     targets_memory,
@@ -104,23 +107,45 @@ class FFNConfig(Config):
         return self
 
 
-def ffn_memory(spec) -> list[tuple[float, str]]:
-    """The held-out evaluation pushes every target through the network at once (each layer's
-    activations kept for the trace), and the learning curve keeps a point per eval_every."""
-    cfg = spec.method
-    width = 3 + sum(cfg.hidden) + 3
-    every = cfg.eval_every or max(1, spec.budget.trials // 200)
-    points = spec.budget.trials // every + 2
-    return [
-        *targets_memory(spec, 8.0 * (2.2 * width + 60)),
-        (cfg.curve_targets * 8.0 * 3 * width, f"method.curve_targets = {cfg.curve_targets:,}"),
-        (points * 4 * 40.0, f"a learning curve of {points:,} points (method.eval_every)"),
-    ]
-
-
 class FFNMethod(Method):
     """The training loop and the measurements; subclasses define ``learn(plant, rng, n, lr)``:
     one weight update from ``n`` samples, returning the plant calls it made."""
+
+    plants = ("planar-arm", "arm3")
+    metrics = FFN_METRICS
+    perturb_metrics = PERTURB_METRICS
+    learns = True
+    budget_unit = "plant calls"
+    default_trials = 500_000
+    quick_trials = 4_000
+    seeded = "targets, initial weights, training samples, sensor noise"
+
+    @classmethod
+    def check(cls, plant_config, config) -> str | None:
+        """Closed-form IK for the measurements, and joint boxes with one value per joint."""
+        if why := needs_closed_form(plant_config, config):
+            return why
+        n = dof(plant_config)
+        for name in ("joint_lower", "joint_upper", "sample_lower", "sample_upper"):
+            value = getattr(config, name, None)
+            if value is not None and len(value) != n:
+                return f"method.{name}: needs {n} values, one per joint, got {len(value)}"
+        return None
+
+    @classmethod
+    def memory(cls, spec) -> list[tuple[float, str]]:
+        """The held-out evaluation pushes every target through the network at once (each
+        layer's activations kept for the trace), and the learning curve keeps a point per
+        eval_every."""
+        cfg = spec.method
+        width = 3 + sum(cfg.hidden) + 3
+        every = cfg.eval_every or max(1, spec.budget.trials // 200)
+        points = spec.budget.trials // every + 2
+        return [
+            *targets_memory(spec, 8.0 * (2.2 * width + 60)),
+            (cfg.curve_targets * 8.0 * 3 * width, f"method.curve_targets = {cfg.curve_targets:,}"),
+            (points * 4 * 40.0, f"a learning curve of {points:,} points (method.eval_every)"),
+        ]
 
     #: Plant calls one training sample costs (the finite-difference Jacobian raises it).
     def calls_per_sample(self, plant: Workcell) -> int:
@@ -131,10 +156,8 @@ class FFNMethod(Method):
         """The box the network's outputs span: the configured box or the joint limits, with the
         elbow's range halved to the chosen branch."""
         arm, cfg = plant.arm, self.config
-        lo = np.array(arm.lower if cfg.joint_lower is None else cfg.joint_lower, dtype=float)
+        lo = np.array(arm.lower if cfg.joint_lower is None else cfg.joint_lower, dtype=float)  # lengths: check()
         hi = np.array(arm.upper if cfg.joint_upper is None else cfg.joint_upper, dtype=float)
-        if lo.shape != (arm.dof,) or hi.shape != (arm.dof,):
-            raise SpecError([f"method.joint_lower/joint_upper: need {arm.dof} values, one per joint"])
         e = arm.ELBOW
         if cfg.branch == "elbow-up":
             hi[e] = min(hi[e], 0.0)
@@ -291,7 +314,7 @@ class FFNMethod(Method):
         e = plant.arm.ELBOW
         ok = np.isfinite(true).all(axis=1)
         metrics["elbow_bend_ratio"] = float(np.mean(np.abs(theta[seen][ok, e])) / np.mean(np.abs(true[ok, e])))
-        metrics.update(self.perturb_metrics())
+        metrics.update(self.recovery())
         self.history_ = {k: np.asarray(v, dtype=float) for k, v in self.curve_.items()}
         self.arrays_ = {
             "targets": targets,
@@ -302,7 +325,7 @@ class FFNMethod(Method):
         }
         return metrics
 
-    def perturb_metrics(self) -> dict[str, float]:
+    def recovery(self) -> dict[str, float]:
         """Recovery from the first perturbation, read off the learning curve."""
         if not self.events_:
             return {}

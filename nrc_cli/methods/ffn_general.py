@@ -52,6 +52,12 @@ class FFNGeneralConfig(FFNConfig, Sampling):
 
 
 class FFNGeneral(FFNMethod):
+    name = "ffn-general"
+    config_model = FFNGeneralConfig
+    summary = "general learning: supervised on (x, theta) from postures theta the user chooses to sample"
+    reference = "ch. 8.1.1 Approach 1; Psaltis, Sideris & Yamamura 1988; Jordan & Rumelhart 1992"
+    metrics = (*FFNMethod.metrics, "averaged_branches_err_mean_mm")
+
     def setup(self, plant: Workcell, rng: np.random.Generator, trials: int) -> None:
         super().setup(plant, rng, trials)
         self.sample_box_ = sample_box(self, plant)

@@ -33,6 +33,11 @@ class FFNHybridConfig(FFNSpecialisedConfig, Sampling):
 
 
 class FFNHybrid(FFNSpecialised):
+    name = "ffn-hybrid"
+    config_model = FFNHybridConfig
+    summary = "general learning first, then specialised, with a fresh optimiser warming up at the switch"
+    reference = "ch. 8.1.1 Approach 1; Psaltis, Sideris & Yamamura 1988"
+
     """Specialised learning (its ``learn`` and plant-call cost) after a general-learning start."""
 
     def fit(

@@ -31,6 +31,12 @@ class FFNIndirectConfig(FFNConfig):
 
 
 class FFNIndirect(FFNMethod):
+    name = "ffn-indirect"
+    config_model = FFNIndirectConfig
+    summary = "indirect learning: train N(x') towards theta = N(x); can collapse onto a point or a curve"
+    reference = "ch. 8.1.1 Approach 1, fig. 8.2; Psaltis, Sideris & Yamamura 1988"
+    default_trials = 200_000
+
     def learn(self, plant: Workcell, rng: np.random.Generator, n: int, lr: float) -> None:
         x_obs = plant.look(plant.targets(n, rng), rng)  # a target, seen by the cameras
         x_obs = x_obs[np.isfinite(x_obs).all(axis=1)]

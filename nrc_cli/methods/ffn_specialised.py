@@ -48,6 +48,11 @@ class FFNSpecialisedConfig(FFNConfig):
 
 
 class FFNSpecialised(FFNMethod):
+    name = "ffn-specialised"
+    config_model = FFNSpecialisedConfig
+    summary = "specialised learning: back-propagate x - x' through the plant Jacobian (analytic or measured)"
+    reference = "ch. 8.1.1 Approach 1, fig. 8.3, eqs. 8.5-8.6; Psaltis, Sideris & Yamamura 1988"
+
     def calls_per_sample(self, plant: Workcell) -> int:
         return 1 + (plant.arm.dof if self.config.jacobian == "finite-difference" else 0)
 

@@ -10,11 +10,11 @@ from typing import Literal
 
 import numpy as np
 
-from nrc_cli.methods.base import Method
 from nrc_cli.methods.tracking_base import (
     Controller,
     PDOnly,
     TrackingConfig,
+    TrackingMethod,
     frozen_tests,
     test_trajectories,
     track,
@@ -40,7 +40,12 @@ def steady_and_tests(
     return run.window(1, seconds) | frozen_tests(plant, controller, config, tests)
 
 
-class PDFeedback(Method):
+class PDFeedback(TrackingMethod):
+    name = "pd-feedback"
+    config_model = PDFeedbackConfig
+    summary = "the PD feedback loop of fig. 8.5 alone (the book's gains), no feedforward"
+    reference = "ch. 8.2, fig. 8.5; Kawato, Furukawa & Suzuki 1987"
+
     def fit(self, plant: DynamicWorkcell, rng: np.random.Generator, trials: int, progress=None) -> PDFeedback:
         return self
 

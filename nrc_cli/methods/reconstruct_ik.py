@@ -26,6 +26,11 @@ class ReconstructIKConfig(TrialConfig):
 
 
 class ReconstructIK(EyeInHandMethod):
+    name = "reconstruct-ik"
+    config_model = ReconstructIKConfig
+    summary = "reconstruct the object from the nominal hand-camera model, then closed-form IK"
+    reference = "ch. 8.1 (the traditional pipeline); Craig 1989"
+
     def reach(
         self, plant: Workcell, obj: np.ndarray, theta: np.ndarray, rng: np.random.Generator, trial: int
     ) -> Outcome:

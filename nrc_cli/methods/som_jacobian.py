@@ -34,7 +34,14 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from nrc_cli.errors import Diverged, Stalled
-from nrc_cli.methods.base import Method, Progress, collapse_reason, recovery_metrics, targets_memory
+from nrc_cli.methods.base import (
+    PERTURB_METRICS,
+    Method,
+    Progress,
+    collapse_reason,
+    recovery_metrics,
+    targets_memory,
+)
 from nrc_cli.methods.ffn_base import collapse_spread_ratio, true_inverse
 from nrc_cli.nets.som import JacobianLattice, exponential
 from nrc_cli.plants.workcell import Workcell
@@ -102,21 +109,40 @@ class SOMJacobianConfig(Config):
         return self
 
 
-def som_memory(spec) -> list[tuple[float, str]]:
-    """The trials' targets are drawn at once (position and retinal view, twice over), each held-out
-    target's distance to every neuron is one matrix, and so is the lattice limit's per-cell fit."""
-    cfg, trials = spec.method, spec.budget.trials
-    size = int(np.prod(cfg.shape))
-    points = trials // (cfg.eval_every or max(1, trials // 100)) + 2
-    return [
-        (trials * 7 * 8.0 * 3, f"budget.trials = {trials:,} targets drawn at once"),
-        *targets_memory(spec, size * 8.0 * 2.2 + 200),
-        (60.0 * size * size * 8 * 2.2, f"the lattice limit's fit over a {'x'.join(map(str, cfg.shape))} lattice"),
-        (points * (cfg.curve_targets * size * 8 * 2.2 + 4 * 40.0), f"a learning curve of {points:,} points"),
-    ]
+#: The two fixed cameras and a block of targets in front of the robot, reachable elbow up.
+SOM_PLANT = {"sensor": {"kind": "stereo"}, "workspace": {"kind": "box", "lo": [0.3, -0.4, 0.2], "hi": [0.8, 0.4, 0.8]}}
 
 
 class SOMJacobian(Method):
+    name = "som-jacobian"
+    config_model = SOMJacobianConfig
+    summary = "3-D Kohonen lattice with a posture and a Jacobian per neuron, two-camera reaching"
+    reference = "ch. 8.1.1 Approach 2, eqs. 8.7-8.9, fig. 8.4; Ritter, Martinetz & Schulten 1989"
+    plants = ("arm3",)
+    sensors = ("stereo",)
+    example_plant = SOM_PLANT
+    metrics = SOM_METRICS
+    perturb_metrics = PERTURB_METRICS
+    learns = True
+    default_trials = 30_000
+    quick_trials = 500
+    seeded = "targets, initial lattice, exploration, pixel noise"
+
+    @classmethod
+    def memory(cls, spec) -> list[tuple[float, str]]:
+        """The trials' targets are drawn at once (position and retinal view, twice over), each
+        held-out target's distance to every neuron is one matrix, and so is the lattice limit's
+        per-cell fit."""
+        cfg, trials = spec.method, spec.budget.trials
+        size = int(np.prod(cfg.shape))
+        points = trials // (cfg.eval_every or max(1, trials // 100)) + 2
+        return [
+            (trials * 7 * 8.0 * 3, f"budget.trials = {trials:,} targets drawn at once"),
+            *targets_memory(spec, size * 8.0 * 2.2 + 200),
+            (60.0 * size * size * 8 * 2.2, f"the lattice limit's fit over a {'x'.join(map(str, cfg.shape))} lattice"),
+            (points * (cfg.curve_targets * size * 8 * 2.2 + 4 * 40.0), f"a learning curve of {points:,} points"),
+        ]
+
     def fit(
         self, plant: Workcell, rng: np.random.Generator, trials: int, progress: Progress | None = None
     ) -> SOMJacobian:

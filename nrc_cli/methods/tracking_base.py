@@ -21,12 +21,13 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Annotated, Literal
+from typing import Annotated, ClassVar, Literal
 
 import numpy as np
 from pydantic import Field, PositiveFloat, model_validator
 
 from nrc_cli.errors import Diverged
+from nrc_cli.methods.base import Method
 from nrc_cli.plants.arm3_dynamics import stepper
 from nrc_cli.plants.workcell import DynamicWorkcell
 from nrc_cli.registry import Config
@@ -233,6 +234,23 @@ def tracking_memory(spec, basis_size: int = 40) -> list[tuple[float, str]]:
         (cfg.test_s * (per_second + 200 * 3 * basis_size * 8.0 * 4), f"method.test_s = {cfg.test_s:,} s test runs"),
         (1000 * 3 * basis_size * 8.0 * 4, "one second of subsystems"),
     ]
+
+
+class TrackingMethod(Method):
+    """What the dynamic controllers share: arm3 with dynamics, trials counted in simulated
+    seconds, the tracking report."""
+
+    plants = ("arm3-dynamics",)
+    sensors = ("direct",)
+    metrics = TRACK_METRICS
+    budget_unit = "simulated seconds"
+    quick_caps: ClassVar[dict[str, int]] = {"window_s": 5, "test_s": 5}
+    seeded = "the point-to-point test moves (unless moves.seed is given); the other trajectories are fixed"
+    check = staticmethod(tracking_check)
+
+    @classmethod
+    def memory(cls, spec) -> list[tuple[float, str]]:
+        return tracking_memory(spec)
 
 
 # -- the loop ---------------------------------------------------------------------------------------

@@ -37,6 +37,11 @@ class VisualServoConfig(TrialConfig):
 
 
 class VisualServo(EyeInHandMethod):
+    name = "visual-servo"
+    config_model = VisualServoConfig
+    summary = "image-based visual servoing with the analytic interaction matrix (nominal models)"
+    reference = "Espiau, Chaumette & Rives 1992; Hutchinson, Hager & Corke 1996"
+
     def step(self, cam, s: np.ndarray, theta: np.ndarray) -> np.ndarray:
         f, rho = cam.focal_px, cam.object_radius  # nominal: the focal length as calibrated
         x, y, a = (s[0] - cam.centre[0]) / f, (s[1] - cam.centre[1]) / f, s[2] / f
