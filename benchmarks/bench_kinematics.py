@@ -68,7 +68,7 @@ def main() -> None:
     times, success = [], []
     for r in range(args.repeat):
         start = time.perf_counter()
-        qs, converged, _ = solver.solve(targets, np.random.default_rng(r))
+        qs, converged, _, _ = solver.solve(targets, np.random.default_rng(r))
         times.append(time.perf_counter() - start)
         err = np.linalg.norm(arm.fk(qs[converged]) - targets[converged], axis=1)
         success.append(np.mean(converged) if np.all(err < 1e-6) else 0.0)

@@ -1,7 +1,9 @@
 """Figures of a run, drawn with matplotlib's object API (no pyplot, no global state, no screen).
 
-Which figures a run gets follows from what it recorded: ``targets`` and ``reached`` arrays
-give the reach plot; a history gives the learning curve (its first column on the x axis).
+Which figures a run gets its method declares (``Method.figures``, names of the functions
+below); each is drawn when the run recorded what it needs (a figure of an empty learning curve
+is not drawn). The reach figure draws the real arm as it stood (wear included) from the
+``arms`` array the method saved.
 """
 
 from __future__ import annotations
@@ -10,20 +12,21 @@ import numpy as np
 from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 
+from nrc_cli.methods import METHODS
 from nrc_cli.results import RunResult
 
 
 def figures(result: RunResult) -> dict[str, Figure]:
-    out = {}
-    if "targets" in result.arrays and "reached" in result.arrays:
-        out["reach"] = reach_figure(result)
-    if result.history and len(next(iter(result.history.values()))) > 1:
-        out["learning_curve"] = curve_figure(result)
-    if "lattice_hand" in result.arrays:
-        out["lattice"] = lattice_figure(result)
-    if "record_t_qd_q" in result.arrays and len(result.arrays["record_t_qd_q"]):
-        out["joint_patterns"] = joint_patterns_figure(result)
-    return out
+    """The figures the run's method declares, of those it has the data for."""
+    a = result.arrays
+    drawable = {
+        "reach": (reach_figure, "targets" in a and "reached" in a),
+        "learning_curve": (curve_figure, bool(result.history) and len(next(iter(result.history.values()))) > 1),
+        "lattice": (lattice_figure, "lattice_hand" in a),
+        "joint_patterns": (joint_patterns_figure, len(a.get("record_t_qd_q", ())) > 0),
+    }
+    declared = METHODS.get(result.spec.method.kind).figures
+    return {name: drawable[name][0](result) for name in declared if drawable[name][1]}
 
 
 def joint_patterns_figure(result: RunResult, seconds: float = 10.0) -> Figure:
@@ -129,14 +132,10 @@ def reach_figure(result: RunResult, max_points: int = 400) -> Figure:
 
 def _draw_arms(ax, result: RunResult, i: int, j: int, n: int = 3) -> None:
     """A few of the postures the controller chose, drawn as the arm (base to hand)."""
-    q = result.arrays.get("postures")
-    if q is None:
+    links = result.arrays.get("arms")
+    if links is None or not len(links):
         return
-    q = q[~np.isnan(q).any(axis=1)][:n]
-    if not len(q):
-        return
-    links = result.spec.plant.build().arm.link_positions(q)
-    for pts in links:
+    for pts in links[:n]:
         ax.plot(pts[:, i], pts[:, j], "-o", color="tab:orange", lw=1.5, ms=3, alpha=0.8)
     ax.plot([], [], "-o", color="tab:orange", label="arm (3 postures)")
     ax.legend(loc="upper right", fontsize=7)

@@ -6,6 +6,7 @@ the budget and the progress callback; the method only learns and measures.
 
 from __future__ import annotations
 
+import copy
 import math
 import os
 import platform
@@ -17,7 +18,7 @@ import numpy as np
 from nrc_cli import __version__
 from nrc_cli.errors import Diverged, Stalled
 from nrc_cli.methods import METHODS
-from nrc_cli.methods.base import Progress
+from nrc_cli.methods.base import Evaluation, Progress
 from nrc_cli.results import RunResult, check_claims
 from nrc_cli.seeding import draw_seed, streams
 from nrc_cli.spec import ExperimentSpec
@@ -91,15 +92,19 @@ def run(spec: ExperimentSpec, *, quick: bool = False, progress: Progress | None 
     plant = spec.plant.build(spec.perturb)
     method = entry(spec.method)
     start = time.perf_counter()
-    status, error, metrics = "ok", None, {}
+    status, error, metrics, out = "ok", None, {}, Evaluation({})
     try:
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            method.fit(plant, rng.train, spec.budget.trials, progress)
+            fitted = method.fit(plant, rng.train, spec.budget.trials, progress)
+            if fitted is not method:
+                raise TypeError(f"{entry.__name__}.fit must return self")
             plant.apply_due(everything=True)  # the world as it ends up, for whatever did not learn
-            metrics = {k: float(v) for k, v in method.evaluate(plant, rng.evaluate, spec.evaluate.n_targets).items()}
+            # on a copy: what the measurement moves is not spent from the learning budget
+            out = method.evaluate(copy.deepcopy(plant), rng.evaluate, spec.evaluate.n_targets)
+            metrics = {k: float(v) for k, v in out.metrics.items()}
         bad = sorted(k for k, v in metrics.items() if not math.isfinite(v))
-        if method.collapsed_:  # a collapsed learner's metrics may be undefined (no reach succeeded)
-            status, error = "collapsed", method.collapsed_
+        if out.collapsed:  # a collapsed learner's metrics may be undefined (no reach succeeded)
+            status, error = "collapsed", out.collapsed
         elif bad:
             raise Diverged(f"non-finite metrics: {', '.join(bad)}")
     except Stalled as exc:
@@ -112,14 +117,14 @@ def run(spec: ExperimentSpec, *, quick: bool = False, progress: Progress | None 
         spec=spec,
         metrics=metrics,
         claims=check_claims(spec, metrics),
-        history=method.history_,
-        arrays=method.arrays_,
-        timings=method.timings_,
+        history=out.history,
+        arrays=out.arrays,
+        timings=out.timings,
         versions=versions(),
         wall_s=wall,
         status=status,
         error=error,
-        warnings=list(method.warnings_),
+        warnings=list(out.warnings),
     )
 
 

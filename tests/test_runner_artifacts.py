@@ -37,9 +37,9 @@ def test_non_finite_metrics_are_reported_as_diverged(monkeypatch):
     original = AnalyticIK.evaluate
 
     def broken(self, plant, rng, n):
-        metrics = original(self, plant, rng, n)
-        metrics["pos_err_mean_mm"] = float("nan")
-        return metrics
+        out = original(self, plant, rng, n)
+        out.metrics["pos_err_mean_mm"] = float("nan")
+        return out
 
     monkeypatch.setattr(AnalyticIK, "evaluate", broken)
     result = runner.run(spec())

@@ -18,7 +18,15 @@ from typing import Literal
 import numpy as np
 from pydantic import Field, PositiveFloat
 
-from nrc_cli.methods.base import POSITIONING_METRICS, IKMethod, Progress, needs_closed_form, positioning_metrics
+from nrc_cli.methods.base import (
+    POSITIONING_METRICS,
+    Evaluation,
+    IKMethod,
+    Progress,
+    drawn_arms,
+    needs_closed_form,
+    positioning_metrics,
+)
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import Config
 
@@ -65,7 +73,7 @@ class AnalyticIK(IKMethod):
         self.model_ = plant.arm.copy()
         return self
 
-    def evaluate(self, plant: Workcell, rng: np.random.Generator, n: int) -> dict[str, float]:
+    def evaluate(self, plant: Workcell, rng: np.random.Generator, n: int) -> Evaluation:
         targets = plant.targets(n, rng)
         observed = plant.sensor.observe(targets, rng)  # step 1: the cameras look ...
         start = time.perf_counter()
@@ -77,8 +85,15 @@ class AnalyticIK(IKMethod):
         moved = ~np.isnan(q).any(axis=1)
         reached = np.full_like(targets, np.nan)
         reached[moved] = plant.move(q[moved])  # step 3: move, and see where the hand went
-        self.arrays_ = {"targets": targets, "estimated_targets": x_hat, "postures": q, "reached": reached}
-        self.timings_ = {"solves_per_s": n / elapsed if elapsed > 0 else float("inf")}
+        arrays = {
+            "targets": targets,
+            "estimated_targets": x_hat,
+            "postures": q,
+            "reached": reached,
+            "arms": drawn_arms(plant, q),
+        }
         metrics = positioning_metrics(plant, targets, reached, self.config.tolerance_mm)
         metrics["target_est_err_mean_mm"] = float(1000.0 * np.mean(np.linalg.norm(x_hat - targets, axis=1)))
-        return metrics
+        return Evaluation(
+            metrics, arrays=arrays, timings={"solves_per_s": n / elapsed if elapsed > 0 else float("inf")}
+        )

@@ -2,13 +2,17 @@
 
 A method's constructor only stores its config; ``fit(plant, rng, trials, progress)`` learns
 (or, for a baseline, takes its factory model of the plant) and returns ``self``;
-``evaluate(plant, rng, n)`` measures it on ``n`` held-out targets and returns metrics. State
-learned by ``fit`` ends in ``_``. The runner owns the seed, the clock and the budget.
+``evaluate(plant, rng, n)`` measures it on ``n`` held-out targets and returns an
+:class:`Evaluation` (metrics, learning curves, arrays, timings, warnings, a collapse). State
+learned by ``fit`` ends in ``_``; ``evaluate`` changes none of it and is given a copy of the
+plant as it stands after learning, so what it moves is not spent from the budget. The runner
+owns the seed, the clock and the budget.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 import numpy as np
@@ -18,8 +22,24 @@ from nrc_cli.plants.workcell import Workcell
 Progress = Callable[[int, int], None]
 
 
+@dataclass
+class Evaluation:
+    """What ``evaluate`` returns: the metrics (name -> float, the unit in the name); the learning
+    curves (``history``, columns of equal length, the first the x axis); ``arrays`` for the run
+    folder and the figures; ``timings`` (not deterministic, so not metrics); ``warnings`` (what
+    went wrong without stopping the run); ``collapsed``, why the learner collapsed (its answers
+    nearly constant, its hidden units saturated) or None: the run then ends "collapsed"."""
+
+    metrics: dict[str, float]
+    history: dict[str, np.ndarray] = field(default_factory=dict)
+    arrays: dict[str, np.ndarray] = field(default_factory=dict)
+    timings: dict[str, float] = field(default_factory=dict)
+    warnings: list[str] = field(default_factory=list)
+    collapsed: str | None = None
+
+
 class Method:
-    """Base class: stores the config and holds what a run reports besides its metrics.
+    """Base class: stores the config; subclasses learn in ``fit`` and measure in ``evaluate``.
 
     What the program must know about a method is declared on its class (``nrc list-methods``,
     spec validation and the runner read it; ``METHODS`` is a plain list of the classes):
@@ -35,7 +55,8 @@ class Method:
       with no trials); ``quick_caps``: method settings a ``--quick`` run caps too;
     - ``seeded``: what the run's seed draws in it;
     - ``check(plant_config, config)``: a sentence refusing a pair it cannot work with, or None;
-    - ``memory(spec)``: the memory a run of a resolved spec needs, as (bytes, what for) terms.
+    - ``memory(spec)``: the memory a run of a resolved spec needs, as (bytes, what for) terms;
+    - ``figures``: the figures of its run folder (names of :mod:`nrc_cli.plots` figures).
     """
 
     name: ClassVar[str]
@@ -53,6 +74,7 @@ class Method:
     quick_trials: ClassVar[int] = 0
     quick_caps: ClassVar[dict[str, int]] = {}
     seeded: ClassVar[str] = ""
+    figures: ClassVar[tuple[str, ...]] = ()
 
     @classmethod
     def check(cls, plant_config: Any, config: Any) -> str | None:
@@ -68,19 +90,11 @@ class Method:
 
     def __init__(self, config: Any) -> None:
         self.config = config
-        self.history_: dict[str, np.ndarray] = {}
-        self.arrays_: dict[str, np.ndarray] = {}
-        self.timings_: dict[str, float] = {}
-        #: What went wrong without stopping the run, one sentence each (shown as warnings).
-        self.warnings_: list[str] = []
-        #: Why the learner collapsed (its outputs nearly constant, its hidden units saturated),
-        #: or None: the run then ends with status "collapsed", its metrics kept.
-        self.collapsed_: str | None = None
 
     def fit(self, plant: Workcell, rng: np.random.Generator, trials: int, progress: Progress | None = None) -> Method:
         raise NotImplementedError
 
-    def evaluate(self, plant: Workcell, rng: np.random.Generator, n: int) -> dict[str, float]:
+    def evaluate(self, plant: Workcell, rng: np.random.Generator, n: int) -> Evaluation:
         raise NotImplementedError
 
 
@@ -211,6 +225,13 @@ def positioning_metrics(
     }
 
 
+def drawn_arms(plant: Workcell, postures: np.ndarray, n: int = 3) -> np.ndarray:
+    """The real arm (as it stands, worn or not) in the first ``n`` of the postures it was sent to,
+    as link positions (n, links + 1, dim), for the reach figure."""
+    q = postures[~np.isnan(postures).any(axis=1)][:n]
+    return plant.arm.link_positions(q + plant.offset) if len(q) else np.zeros((0, plant.arm.dof + 1, plant.arm.dim))
+
+
 def reach_floor_mm(arm, x: np.ndarray, starts: int = 8, iterations: int = 60) -> np.ndarray:
     """Distance from each target x (N, dim) to the nearest point the arm can reach, mm: the
     least error any controller can have on it. Damped Gauss-Newton steps on |x - fk(q)|^2,
@@ -238,6 +259,7 @@ class IKMethod(Method):
     """What the inverse-kinematics baselines share: the arms, every target solved at once."""
 
     plants = ("planar-arm", "arm3")
+    figures = ("reach", "learning_curve")
     metrics = POSITIONING_METRICS
     seeded = "targets, sensor noise"
 

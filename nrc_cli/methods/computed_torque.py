@@ -21,6 +21,7 @@ from typing import Literal
 import numpy as np
 from pydantic import Field
 
+from nrc_cli.methods.base import Evaluation
 from nrc_cli.methods.pd_feedback import steady_and_tests
 from nrc_cli.methods.tracking_base import Controller, Step, TrackingConfig, TrackingMethod
 from nrc_cli.plants.arm3_dynamics import Lumped, bias_entries, mass_entries, torques
@@ -89,5 +90,5 @@ class ComputedTorque(TrackingMethod, Controller):
 
         return step
 
-    def evaluate(self, plant: DynamicWorkcell, rng: np.random.Generator, n: int) -> dict[str, float]:
-        return steady_and_tests(plant, self, self.config, rng)
+    def evaluate(self, plant: DynamicWorkcell, rng: np.random.Generator, n: int) -> Evaluation:
+        return Evaluation(steady_and_tests(plant, self, self.config, rng))

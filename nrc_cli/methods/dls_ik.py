@@ -27,7 +27,7 @@ import numpy as np
 from pydantic import Field, PositiveFloat
 
 from nrc_cli.arrays import wrap_into
-from nrc_cli.methods.base import POSITIONING_METRICS, IKMethod, Progress, positioning_metrics
+from nrc_cli.methods.base import POSITIONING_METRICS, Evaluation, IKMethod, Progress, drawn_arms, positioning_metrics
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import Config
 
@@ -68,11 +68,12 @@ class DLSIK(IKMethod):
         full_turn = upper - lower >= 2.0 * np.pi - 1e-9
         return np.where(full_turn, wrap_into(q, lower), np.clip(q, lower, upper))
 
-    def solve(self, x: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Postures for targets x (N, dim): (q (N, dof), converged (N,), iterations (N,)).
-
-        Also fills ``history_`` with the fraction converged and the median residual after each
-        iteration (counted over all attempts).
+    def solve(
+        self, x: np.ndarray, rng: np.random.Generator
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+        """Postures for targets x (N, dim): (q (N, dof), converged (N,), iterations (N,), curve),
+        the curve the fraction converged and the median residual after each iteration (counted
+        over all attempts).
         """
         model, cfg = self.model_, self.config
         n, tol = len(x), cfg.tol_mm / 1000.0
@@ -115,35 +116,33 @@ class DLSIK(IKMethod):
                 converged[active] = res[active] < tol
                 curve_conv.append(converged.mean())
                 curve_res.append(np.median(res) * 1000.0)
-        self.history_ = {
+        curve = {
             "iteration": np.arange(1, len(curve_conv) + 1),
             "converged_fraction": np.asarray(curve_conv),
             "residual_median_mm": np.asarray(curve_res),
         }
-        return q, converged, iterations
+        return q, converged, iterations, curve
 
-    def evaluate(self, plant: Workcell, rng: np.random.Generator, n: int) -> dict[str, float]:
+    def evaluate(self, plant: Workcell, rng: np.random.Generator, n: int) -> Evaluation:
         targets = plant.targets(n, rng)
         x_hat = plant.sensor.locate(plant.sensor.observe(targets, rng))
         start = time.perf_counter()
-        q, converged, iterations = self.solve(x_hat, rng)
+        q, converged, iterations, curve = self.solve(x_hat, rng)
         elapsed = time.perf_counter() - start
         reached = np.full_like(targets, np.nan)
         reached[converged] = plant.move(q[converged])
         q[~converged] = np.nan
-        self.arrays_ = {
+        arrays = {
             "targets": targets,
             "estimated_targets": x_hat,
             "postures": q,
             "reached": reached,
             "iterations": iterations,
+            "arms": drawn_arms(plant, q),
         }
-        self.timings_ = {
-            "solves_per_s": n / elapsed if elapsed > 0 else float("inf"),
-            "us_per_solve": 1e6 * elapsed / n,
-        }
+        timings = {"solves_per_s": n / elapsed if elapsed > 0 else float("inf"), "us_per_solve": 1e6 * elapsed / n}
         metrics = positioning_metrics(plant, targets, reached, self.config.tolerance_mm)
         solved = iterations[converged]
         metrics["iterations_mean"] = float(solved.mean()) if solved.size else float("nan")
         metrics["iterations_max"] = float(solved.max()) if solved.size else float("nan")
-        return metrics
+        return Evaluation(metrics, history=curve, arrays=arrays, timings=timings)

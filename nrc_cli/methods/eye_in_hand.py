@@ -40,7 +40,7 @@ from typing import Literal
 import numpy as np
 from pydantic import Field, PositiveFloat
 
-from nrc_cli.methods.base import collapse_reason
+from nrc_cli.methods.base import Evaluation, collapse_reason
 from nrc_cli.methods.eye_in_hand_base import EyeInHandMethod, Outcome, TrialConfig
 from nrc_cli.methods.ffn_base import Width
 from nrc_cli.nets import MLP, Adam
@@ -159,14 +159,14 @@ class EyeInHand(EyeInHandMethod):
             theta, s = theta_new, s_new
         return self.outcome(plant, obj, theta, s, cfg.max_steps, self.seen_and_done(cam, s))
 
-    def evaluate(self, plant: Workcell, rng: np.random.Generator, n: int) -> dict[str, float]:
+    def evaluate(self, plant: Workcell, rng: np.random.Generator, n: int) -> Evaluation:
         """The trial record's metrics, and whether the network's hidden units have saturated on
         the pairs it was last taught."""
-        metrics = super().evaluate(plant, rng, n)
+        out = super().evaluate(plant, rng, n)
         taught = self.inputs_[: min(self.stored_, self.config.buffer)]
-        metrics["saturated_fraction"] = self.net_.saturated_fraction(taught) if len(taught) else 0.0
-        self.collapsed_ = collapse_reason(saturated=metrics["saturated_fraction"])
-        return metrics
+        out.metrics["saturated_fraction"] = self.net_.saturated_fraction(taught) if len(taught) else 0.0
+        out.collapsed = collapse_reason(saturated=out.metrics["saturated_fraction"])
+        return out
 
     @staticmethod
     def image_rotation(d_theta1: float) -> np.ndarray:

@@ -24,7 +24,7 @@ import numpy as np
 from pydantic import Field, PositiveFloat
 
 from nrc_cli.errors import Stalled
-from nrc_cli.methods.base import Method, Progress
+from nrc_cli.methods.base import Evaluation, Method, Progress
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import Config
 from nrc_cli.sensors.hand_camera import HandCamera
@@ -96,6 +96,7 @@ class EyeInHandMethod(Method):
     default_trials = 100
     quick_trials = 8
     seeded = "objects, start postures, pixel noise"
+    figures = ("learning_curve",)
 
     @classmethod
     def check(cls, plant_config, config) -> str | None:
@@ -142,11 +143,8 @@ class EyeInHandMethod(Method):
             if progress:
                 progress(k, trials)
         self.plant_calls_ = plant.moves
-        self.arrays_ = {  # every reach: where the object was, where the arm started and ended
-            "objects": np.reshape(objects, (-1, 3)),
-            "start_postures": np.reshape(starts, (-1, 3)),
-            "final_postures": np.reshape([o.theta for o in self.trials_], (-1, 3)),
-        }
+        self.objects_ = np.reshape(objects, (-1, 3))
+        self.starts_ = np.reshape(starts, (-1, 3))
         return self
 
     def setup(self, plant: Workcell, rng: np.random.Generator) -> None:
@@ -195,7 +193,8 @@ class EyeInHandMethod(Method):
         return Outcome(success, steps, lost, img, hand_err, np.array(theta, dtype=float))
 
     # -- measurement ---------------------------------------------------------------------------
-    def evaluate(self, plant: Workcell, rng: np.random.Generator, n: int) -> dict[str, float]:
+    def evaluate(self, plant: Workcell, rng: np.random.Generator, n: int) -> Evaluation:
+        """The metrics read off the trial record (learning happened inside the trials)."""
         t = self.trials_
         success = np.array([o.success for o in t], dtype=float)
         steps = np.array([o.steps for o in t], dtype=float)
@@ -244,7 +243,7 @@ class EyeInHandMethod(Method):
                     "recovered": float(back is not None),
                 }
             )
-        self.history_ = {
+        history = {
             "trial": np.arange(1, N + 1, dtype=float),
             "success": success,
             "steps": steps,
@@ -252,7 +251,12 @@ class EyeInHandMethod(Method):
             "final_img_err_px": img,
             "hand_err_mm": hand,
         }
-        return metrics
+        arrays = {  # every reach: where the object was, where the arm started and ended
+            "objects": self.objects_,
+            "start_postures": self.starts_,
+            "final_postures": np.reshape([o.theta for o in t], (-1, 3)),
+        }
+        return Evaluation(metrics, history=history, arrays=arrays)
 
 
 def start_posture(plant: Workcell, model, obj: np.ndarray, cfg: TrialConfig, rng: np.random.Generator) -> np.ndarray:

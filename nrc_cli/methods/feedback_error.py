@@ -33,6 +33,7 @@ import numpy as np
 from pydantic import Field, PositiveFloat
 
 from nrc_cli.errors import Diverged
+from nrc_cli.methods.base import Evaluation
 from nrc_cli.methods.tracking_base import (
     TRACK_METRICS,
     Controller,
@@ -264,6 +265,23 @@ RECOVERY_WINDOW = 5
 PAYLOAD_METRICS = ("payload_share_peak", "payload_recover_s", "payload_recovered")
 
 
+class Frozen(Controller):
+    """Feedback-error neurons with learning off: the feedforward torque of the weights as they
+    are (eq. 8.10 alone), for the frozen tests."""
+
+    def __init__(self, method: FeedbackError) -> None:
+        self.method = method
+
+    def chunk(self, Qd: np.ndarray, Vd: np.ndarray, Ad: np.ndarray) -> Step:
+        T = np.einsum("nkl,kl->nk", self.method.features(Qd, Vd, Ad), self.method.W_).tolist()
+
+        def frozen(i, q1, q2, q3, v1, v2, v3, f1, f2, f3):
+            a, b, c = T[i]
+            return a + f1, b + f2, c + f3, f1, f2, f3
+
+        return frozen
+
+
 class FeedbackError(TrackingMethod, Controller):
     """fit: learn online along the training trajectory for ``trials`` simulated seconds;
     evaluate: frozen runs on the three test trajectories and the learned weights."""
@@ -277,6 +295,7 @@ class FeedbackError(TrackingMethod, Controller):
     learns = True
     default_trials = 1200
     quick_trials = 20
+    figures = ("learning_curve", "joint_patterns")
 
     @classmethod
     def config_metrics(cls, config: FeedbackErrorConfig) -> tuple[str, ...]:
@@ -306,7 +325,7 @@ class FeedbackError(TrackingMethod, Controller):
         seconds = max(int(trials), 1)
         traj = self._prepare(plant, seconds, rng)
         self.W_ = np.zeros((3, self.basis_.size))
-        self.learning_, self.dt_ = True, plant.dt
+        self.dt_ = plant.dt
         start = time.perf_counter()
         try:
             run = track(plant, traj, seconds, self, cfg, wear=True, progress=progress)
@@ -315,11 +334,11 @@ class FeedbackError(TrackingMethod, Controller):
                 f"feedback-error learning diverged with lr = {cfg.lr:g} (1/gamma): {exc}; "
                 "the rate is too large for this excitation, lower method.lr"
             ) from None
-        self.timings_ = {"learning_real_time_factor": seconds / (time.perf_counter() - start)}
+        self.real_time_factor_ = seconds / (time.perf_counter() - start)
         self.online_ = run.window(max(0, seconds - cfg.window_s), seconds)
-        self.history_ = history(run)
+        self.curve_ = history(run)
         rec = run.record  # theta_d and theta every 20 ms: keep the first and the last 10 s for the plot
-        self.arrays_ = {"record_t_qd_q": rec[(rec[:, 0] < 10.0) | (rec[:, 0] > seconds - 10.0)]}
+        self.record_ = rec[(rec[:, 0] < 10.0) | (rec[:, 0] > seconds - 10.0)]
         self.payload_ = self._payload(run, plant)
         return self
 
@@ -365,18 +384,11 @@ class FeedbackError(TrackingMethod, Controller):
         return np.einsum("kij,nkj->nki", self.transform_, raw)
 
     def chunk(self, Qd: np.ndarray, Vd: np.ndarray, Ad: np.ndarray) -> Step:
+        """The learning controller of a chunk: eq. 8.10 feeds forward, eq. 8.11 learns, at every
+        step (``Frozen`` is the same neurons with learning off)."""
         X = self.features(Qd, Vd, Ad)
         W = self.W_
         eta = self.config.lr * self.dt_
-
-        if not self.learning_:
-            T = np.einsum("nkl,kl->nk", X, W).tolist()
-
-            def frozen(i, q1, q2, q3, v1, v2, v3, f1, f2, f3):
-                a, b, c = T[i]
-                return a + f1, b + f2, c + f3, f1, f2, f3
-
-            return frozen
 
         def learning(i, q1, q2, q3, v1, v2, v3, f1, f2, f3):
             x = X[i]
@@ -446,18 +458,22 @@ class FeedbackError(TrackingMethod, Controller):
             out.append(run.window(max(0, seconds - cfg.window_s), seconds) | {"diverged": float(not alive[k])})
         return out
 
-    def evaluate(self, plant: DynamicWorkcell, rng: np.random.Generator, n: int) -> dict[str, float]:
+    def evaluate(self, plant: DynamicWorkcell, rng: np.random.Generator, n: int) -> Evaluation:
         cfg = self.config
-        self.learning_ = False
         out = dict(self.online_)
         tests = test_trajectories(cfg, rng)
-        out |= frozen_tests(plant, self, cfg, tests)
+        out |= frozen_tests(plant, Frozen(self), cfg, tests)
         out |= self._model_errors(plant, tests)
+        arrays = {"record_t_qd_q": self.record_}
         if isinstance(self.basis_, TableBasis):
-            out |= self._weights(plant)
+            weights, arrays["weights_learned"], arrays["weights_true"], arrays["weights_contribution"] = self._weights(
+                plant
+            )
+            out |= weights
         if plant.pending or plant.happened:
             out |= self.payload_
-        return out
+        timings = {"learning_real_time_factor": self.real_time_factor_}
+        return Evaluation(out, history=self.curve_, arrays=arrays, timings=timings)
 
     def learned_weights(self) -> np.ndarray:
         """w_lk in the units of table 8.1 (the transform undone): (3, L)."""
@@ -475,11 +491,12 @@ class FeedbackError(TrackingMethod, Controller):
             out[f"{name}_model_err_pct"] = float(100 * err.max())
         return out
 
-    def _weights(self, plant: DynamicWorkcell) -> dict[str, float]:
+    def _weights(self, plant: DynamicWorkcell) -> tuple[dict[str, float], np.ndarray, np.ndarray, np.ndarray]:
         """Learned against true weights (of the arm as it ends, payload included). A weight is
         compared if it is non-zero and its term contributes at least EXCITED of its joint's RMS
         torque on the training trajectory (the stretch the subsystems were scaled on); a term
-        whose true weight is zero is scored by the torque its learned weight adds (spurious)."""
+        whose true weight is zero is scored by the torque its learned weight adds (spurious).
+        Returns the metrics and the learned, true weights and contributions (3, L)."""
         true = self.basis_.true_weights(plant.dyn.p)
         learned = self.learned_weights()
         tau_rms = np.sqrt(np.mean(plant.dyn.inverse_dynamics(*self.sample_) ** 2, axis=0))[:, None]
@@ -488,16 +505,11 @@ class FeedbackError(TrackingMethod, Controller):
         compared = nonzero & (contribution >= EXCITED)
         err = 100 * np.abs(learned - true)[compared] / np.abs(true)[compared]
         spurious = 100 * (np.abs(learned) * self.rms_ / tau_rms)[self.basis_.mask & ~nonzero]
-        self.arrays_ |= {"weights_learned": learned, "weights_true": true, "weights_contribution": contribution}
-        self.weight_table_ = [
-            (k + 1, label, learned[k, j], true[k, j], contribution[k, j], bool(compared[k, j]))
-            for k, labels in enumerate(self.basis_.labels)
-            for j, label in enumerate(labels)
-        ]
-        return {
+        metrics = {
             "weight_err_max_pct": float(err.max()) if err.size else 0.0,
             "weight_err_median_pct": float(np.median(err)) if err.size else 0.0,
             "weights_compared": float(compared.sum()),
             "weights_unexcited": float((nonzero & ~compared).sum()),
             "spurious_max_pct": float(spurious.max()) if spurious.size else 0.0,
         }
+        return metrics, learned, true, contribution

@@ -23,10 +23,12 @@ from nrc_cli.errors import Diverged, SpecError, Stalled
 from nrc_cli.methods.base import (
     PERTURB_METRICS,
     POSITIONING_METRICS,
+    Evaluation,
     Method,
     Progress,
     collapse_reason,
     dof,
+    drawn_arms,
     needs_closed_form,
     positioning_metrics,
     recovery_metrics,
@@ -119,6 +121,7 @@ class FFNMethod(Method):
     default_trials = 500_000
     quick_trials = 4_000
     seeded = "targets, initial weights, training samples, sensor noise"
+    figures = ("reach", "learning_curve")
 
     @classmethod
     def check(cls, plant_config, config) -> str | None:
@@ -295,8 +298,8 @@ class FFNMethod(Method):
             avg[...] = self.net_.flat
 
     # -- measurement ---------------------------------------------------------------------------
-    def evaluate(self, plant: Workcell, rng: np.random.Generator, n: int) -> dict[str, float]:
-        calls = plant.moves
+    def evaluate(self, plant: Workcell, rng: np.random.Generator, n: int) -> Evaluation:
+        calls = plant.moves  # spent learning (the plant is a copy: evaluating spends none of it)
         targets = plant.targets(n, rng)
         x_obs = plant.look(targets, rng)
         seen = np.isfinite(x_obs).all(axis=1)
@@ -310,20 +313,24 @@ class FFNMethod(Method):
         true = true_inverse(plant, targets[seen], self.config.branch)
         metrics["collapse_spread_ratio"] = collapse_spread_ratio(theta[seen], true)
         metrics["saturated_fraction"] = self.controller_.saturated_fraction(x_obs[seen])
-        self.collapsed_ = collapse_reason(metrics["collapse_spread_ratio"], metrics["saturated_fraction"])
         e = plant.arm.ELBOW
         ok = np.isfinite(true).all(axis=1)
         metrics["elbow_bend_ratio"] = float(np.mean(np.abs(theta[seen][ok, e])) / np.mean(np.abs(true[ok, e])))
         metrics.update(self.recovery())
-        self.history_ = {k: np.asarray(v, dtype=float) for k, v in self.curve_.items()}
-        self.arrays_ = {
+        arrays = {
             "targets": targets,
             "estimated_targets": x_obs,
             "postures": theta,
             "reached": reached,
-            **{f"W{k}": W for k, W in enumerate(self.controller_.W)},
+            "arms": drawn_arms(plant, theta),
+            **{f"W{k}": W.copy() for k, W in enumerate(self.controller_.W)},
         }
-        return metrics
+        return Evaluation(
+            metrics,
+            history={k: np.asarray(v, dtype=float) for k, v in self.curve_.items()},
+            arrays=arrays,
+            collapsed=collapse_reason(metrics["collapse_spread_ratio"], metrics["saturated_fraction"]),
+        )
 
     def recovery(self) -> dict[str, float]:
         """Recovery from the first perturbation, read off the learning curve."""

@@ -23,6 +23,7 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from nrc_cli.errors import SpecError
+from nrc_cli.methods.base import Evaluation
 from nrc_cli.methods.ffn_base import FFNConfig, FFNMethod
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import Config
@@ -65,10 +66,10 @@ class FFNGeneral(FFNMethod):
     def learn(self, plant: Workcell, rng: np.random.Generator, n: int, lr: float) -> None:
         general_step(self, plant, rng, n, lr)
 
-    def evaluate(self, plant: Workcell, rng: np.random.Generator, n: int) -> dict[str, float]:
-        metrics = super().evaluate(plant, rng, n)
-        metrics["averaged_branches_err_mean_mm"] = averaged_branches_error(plant, self.arrays_["targets"])
-        return metrics
+    def evaluate(self, plant: Workcell, rng: np.random.Generator, n: int) -> Evaluation:
+        out = super().evaluate(plant, rng, n)
+        out.metrics["averaged_branches_err_mean_mm"] = averaged_branches_error(plant, out.arrays["targets"])
+        return out
 
 
 def sample_box(method: FFNMethod, plant: Workcell) -> tuple[np.ndarray, np.ndarray]:

@@ -10,6 +10,7 @@ from typing import Literal
 
 import numpy as np
 
+from nrc_cli.methods.base import Evaluation
 from nrc_cli.methods.tracking_base import (
     Controller,
     PDOnly,
@@ -49,5 +50,5 @@ class PDFeedback(TrackingMethod):
     def fit(self, plant: DynamicWorkcell, rng: np.random.Generator, trials: int, progress=None) -> PDFeedback:
         return self
 
-    def evaluate(self, plant: DynamicWorkcell, rng: np.random.Generator, n: int) -> dict[str, float]:
-        return steady_and_tests(plant, PDOnly(), self.config, rng)
+    def evaluate(self, plant: DynamicWorkcell, rng: np.random.Generator, n: int) -> Evaluation:
+        return Evaluation(steady_and_tests(plant, PDOnly(), self.config, rng))

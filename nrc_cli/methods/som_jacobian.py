@@ -36,6 +36,7 @@ from pydantic import Field, model_validator
 from nrc_cli.errors import Diverged, Stalled
 from nrc_cli.methods.base import (
     PERTURB_METRICS,
+    Evaluation,
     Method,
     Progress,
     collapse_reason,
@@ -127,6 +128,7 @@ class SOMJacobian(Method):
     default_trials = 30_000
     quick_trials = 500
     seeded = "targets, initial lattice, exploration, pixel noise"
+    figures = ("reach", "learning_curve", "lattice")
 
     @classmethod
     def memory(cls, spec) -> list[tuple[float, str]]:
@@ -256,14 +258,13 @@ class SOMJacobian(Method):
         return len(c["trial"]) - 1
 
     # -- measurement ---------------------------------------------------------------------------
-    def evaluate(self, plant: Workcell, rng: np.random.Generator, n: int) -> dict[str, float]:
+    def evaluate(self, plant: Workcell, rng: np.random.Generator, n: int) -> Evaluation:
         lat, cfg = self.lattice_, self.config
         targets = plant.targets(n, rng)
         U = plant.sensor.observe(targets, rng)
         seen = np.isfinite(U).all(axis=1)
         targets, U = targets[seen], U[seen]
-        first, last = self.reach(plant, U, cfg.extra_moves)
-        plant.moves += 2 * len(U)  # the gross and fine move of each held-out reach
+        first, last = self.reach(plant, U, cfg.extra_moves)  # measured with the real hand, not counted
         reachable = np.asarray(plant.arm.reachable(targets))  # errors over these, as positioning_metrics
         err = 1000.0 * np.linalg.norm(first - targets, axis=1)[reachable]
         err_extra = 1000.0 * np.linalg.norm(last - targets, axis=1)[reachable]
@@ -284,21 +285,24 @@ class SOMJacobian(Method):
             "collapse_spread_ratio": collapse_spread_ratio(self.postures(U), true_inverse(plant, targets, "elbow-up")),
             "plant_calls": float(self.plant_calls_),
         }
-        self.collapsed_ = collapse_reason(metrics["collapse_spread_ratio"])
         if self.events_:
             metrics.update(recovery_metrics(self.curve_["trial"], self.curve_["pos_err_mean_mm"], *self.events_[0]))
-        self.history_ = {k: np.asarray(v, dtype=float) for k, v in self.curve_.items()}
-        self.arrays_ = {
+        arrays = {
             "targets": targets,
             "reached": first,
-            "w": lat.w,
-            "theta": lat.theta,
-            "A": lat.A,
+            "w": lat.w.copy(),
+            "theta": lat.theta.copy(),
+            "A": lat.A.copy(),
             "lattice_hand": plant.hand(lat.theta),
             "lattice_edges": lat.edges(),
-            "wins": lat.wins,
+            "wins": lat.wins.copy(),
         }
-        return metrics
+        return Evaluation(
+            metrics,
+            history={k: np.asarray(v, dtype=float) for k, v in self.curve_.items()},
+            arrays=arrays,
+            collapsed=collapse_reason(metrics["collapse_spread_ratio"]),
+        )
 
     def lattice_limit(self, plant: Workcell, rng: np.random.Generator, per_cell: int = 60) -> float:
         """The best any map with these w can do: per neuron, theta and A fitted by least squares
