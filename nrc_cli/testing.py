@@ -8,6 +8,7 @@ are usable from a user's own test suite too.
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Callable
 
@@ -15,7 +16,8 @@ import numpy as np
 
 from nrc_cli import artifacts, runner
 from nrc_cli.methods import METHODS
-from nrc_cli.methods.base import Method
+from nrc_cli.methods.base import Evaluation, Method
+from nrc_cli.seeding import streams
 from nrc_cli.plants import PLANTS
 from nrc_cli.registry import PlantEntry
 from nrc_cli.spec import ExperimentSpec, parse_yaml, reported_metrics, validate_spec
@@ -162,7 +164,56 @@ def check_quick_budget(method: type[Method], plant: str) -> None:
         assert getattr(spec.method, name) <= cap, f"{method.name}: --quick did not cap method.{name} at {cap}"
 
 
+def _learned_state(method: Method) -> dict:
+    """A deep copy of the learned state (every attribute ending in ``_``)."""
+    return copy.deepcopy({k: v for k, v in vars(method).items() if k.endswith("_")})
+
+
+def _same(a, b, depth: int = 0) -> bool:
+    """Deep equality for learned state: arrays by value (NaN equal to NaN), containers and plain
+    objects by their contents, generators by their state; functions by identity."""
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        return isinstance(a, np.ndarray) and isinstance(b, np.ndarray) and np.array_equal(a, b, equal_nan=True)
+    if isinstance(a, np.random.Generator) and isinstance(b, np.random.Generator):
+        return _same(a.bit_generator.state, b.bit_generator.state, depth + 1)
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(_same(a[k], b[k], depth + 1) for k in a)
+    if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
+        return len(a) == len(b) and all(_same(x, y, depth + 1) for x, y in zip(a, b, strict=True))
+    if callable(a) and not hasattr(a, "__dict__") or type(a).__name__ == "function":
+        return a is b or getattr(a, "__code__", None) is getattr(b, "__code__", 0)
+    if hasattr(a, "__dict__") and type(a) is type(b) and depth < 6:
+        return _same(vars(a), vars(b), depth + 1)
+    if isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b):
+        return True
+    return a == b
+
+
+def check_contract(method: type[Method], plant: str) -> None:
+    """The interface itself: ``fit`` returns the method; ``evaluate`` returns an Evaluation,
+    changes no learned state and gives the same metrics when called again (on a fresh copy of
+    the plant and a generator in the same state); the plant's counter after learning is within
+    the budget for a method that counts plant calls."""
+    spec = runner.resolve(smoke_spec(method, plant), quick=True)
+    rng = streams(spec.seed)
+    cell = spec.plant.build(spec.perturb)
+    m = method(spec.method)
+    assert m.fit(cell, rng.train, spec.budget.trials) is m, f"{method.name}: fit does not return self"
+    if method.budget_unit == "plant calls":
+        assert cell.moves <= spec.budget.trials, f"{method.name}: {cell.moves} plant calls, budget {spec.budget.trials}"
+    before = _learned_state(m)
+    seed = int(rng.evaluate.integers(2**63))
+    first = m.evaluate(copy.deepcopy(cell), np.random.default_rng(seed), spec.evaluate.n_targets)
+    assert isinstance(first, Evaluation), f"{method.name}: evaluate returned {type(first).__name__}, not an Evaluation"
+    assert _same(_learned_state(m), before), f"{method.name}: evaluate changed the learned state"
+    again = m.evaluate(copy.deepcopy(cell), np.random.default_rng(seed), spec.evaluate.n_targets)
+    assert artifacts.to_json(first.metrics) == artifacts.to_json(again.metrics), (
+        f"{method.name}: a second evaluate gives other metrics"
+    )
+
+
 METHOD_CHECKS: dict[str, Callable[[type[Method], str], None]] = {
+    "contract": check_contract,
     "spec-roundtrip": check_spec_roundtrip,
     "determinism": check_determinism,
     "metrics": check_metrics,
