@@ -17,9 +17,9 @@ import numpy as np
 from nrc_cli import artifacts, runner
 from nrc_cli.methods import METHODS
 from nrc_cli.methods.base import Evaluation, Method
-from nrc_cli.seeding import streams
 from nrc_cli.plants import PLANTS
 from nrc_cli.registry import PlantEntry
+from nrc_cli.seeding import streams
 from nrc_cli.spec import ExperimentSpec, parse_yaml, reported_metrics, validate_spec
 
 
@@ -180,7 +180,7 @@ def _same(a, b, depth: int = 0) -> bool:
         return a.keys() == b.keys() and all(_same(a[k], b[k], depth + 1) for k in a)
     if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
         return len(a) == len(b) and all(_same(x, y, depth + 1) for x, y in zip(a, b, strict=True))
-    if callable(a) and not hasattr(a, "__dict__") or type(a).__name__ == "function":
+    if (callable(a) and not hasattr(a, "__dict__")) or type(a).__name__ == "function":
         return a is b or getattr(a, "__code__", None) is getattr(b, "__code__", 0)
     if hasattr(a, "__dict__") and type(a) is type(b) and depth < 6:
         return _same(vars(a), vars(b), depth + 1)
