@@ -24,7 +24,7 @@ from rich.console import Console  # noqa: E402
 from rich.table import Table  # noqa: E402
 
 from nrc_cli.methods.feedback_error import FeedbackError, FeedbackErrorConfig  # noqa: E402
-from nrc_cli.plants.configs import Arm3DynamicsConfig  # noqa: E402
+from nrc_cli.plants import Arm3DynamicsConfig  # noqa: E402
 
 
 def learning_loop(seconds: int, integrator: str) -> float:

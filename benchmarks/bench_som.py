@@ -27,7 +27,7 @@ from rich.table import Table  # noqa: E402
 
 from nrc_cli.methods.som_jacobian import SOMJacobian, SOMJacobianConfig, fit_lockstep  # noqa: E402
 from nrc_cli.nets.som import JacobianLattice, exponential  # noqa: E402
-from nrc_cli.plants.configs import Arm3Config  # noqa: E402
+from nrc_cli.plants import Arm3Config  # noqa: E402
 
 WORKSPACE = {"kind": "box", "lo": [0.4, -0.3, 0.3], "hi": [0.75, 0.3, 0.5]}
 

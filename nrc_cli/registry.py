@@ -7,7 +7,6 @@ registration magic, so reading that list tells you everything that exists.
 from __future__ import annotations
 
 from collections.abc import Iterable, Iterator
-from dataclasses import dataclass
 from typing import Any, Generic, TypeVar, get_args
 
 from pydantic import BaseModel, ConfigDict, model_validator
@@ -58,22 +57,12 @@ class Config(BaseModel):
         return out
 
 
-@dataclass(frozen=True)
-class PlantEntry:
-    """A plant kind: its config model (whose ``build`` makes the runtime object) and summary."""
-
-    name: str
-    config: type[Config]
-    summary: str
-    reference: str
-
-
 E = TypeVar("E")
 
 
 class Registry(Generic[E]):
-    """An ordered mapping of name -> entry (anything with a ``name``: a plant entry, a method
-    class) with a did-you-mean lookup."""
+    """An ordered mapping of name -> entry (anything with a ``name``: a plant's config class, a
+    method class) with a did-you-mean lookup."""
 
     def __init__(self, family: str, entries: Iterable[E]) -> None:
         self.family = family

@@ -26,7 +26,7 @@ from nrc_cli.plants import PLANTS
 from nrc_cli.plants.configs import PerturbConfig
 from nrc_cli.registry import Config
 
-PlantConfig = Annotated[Union[tuple(e.config for e in PLANTS)], Field(discriminator="kind")]  # noqa: UP007
+PlantConfig = Annotated[Union[tuple(PLANTS)], Field(discriminator="kind")]  # noqa: UP007
 MethodConfig = Annotated[Union[tuple(m.config_model for m in METHODS)], Field(discriminator="kind")]  # noqa: UP007
 
 OPS = {"lt": "<", "le": "<=", "gt": ">", "ge": ">="}
@@ -102,7 +102,7 @@ class ExperimentSpec(Config):
     description: str = Field("", description="What the experiment shows, in a sentence or two.")
     seed: int | None = Field(None, ge=0, lt=2**63, description="Random seed; drawn and recorded if absent.")
     plant: PlantConfig = Field(
-        default_factory=lambda: PLANTS.get("arm3").config(kind="arm3"), description="What is controlled."
+        default_factory=lambda: PLANTS.get("arm3")(kind="arm3"), description="What is controlled."
     )
     method: MethodConfig = Field(
         default_factory=lambda: METHODS.get("analytic-ik").config_model(kind="analytic-ik"),

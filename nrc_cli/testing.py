@@ -18,14 +18,14 @@ from nrc_cli import artifacts, runner
 from nrc_cli.methods import METHODS
 from nrc_cli.methods.base import Evaluation, Method
 from nrc_cli.plants import PLANTS
-from nrc_cli.registry import PlantEntry
+from nrc_cli.registry import Config
 from nrc_cli.seeding import streams
 from nrc_cli.spec import ExperimentSpec, parse_yaml, reported_metrics, validate_spec
 
 
-def default_plant(entry: PlantEntry):
+def default_plant(entry: type[Config]):
     """The plant a kind builds with every default (the runtime Workcell)."""
-    return entry.config(kind=entry.name).build()
+    return entry(kind=entry.name).build()
 
 
 def angle_gap(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -34,7 +34,7 @@ def angle_gap(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 # -- plants ----------------------------------------------------------------------------------------
-def check_jacobian(entry: PlantEntry, n: int = 200, h: float = 1e-6, seed: int = 0) -> None:
+def check_jacobian(entry: type[Config], n: int = 200, h: float = 1e-6, seed: int = 0) -> None:
     """The analytic Jacobian equals central differences of fk."""
     arm = default_plant(entry).arm
     q = arm.sample_joints(n, np.random.default_rng(seed))
@@ -48,7 +48,7 @@ def check_jacobian(entry: PlantEntry, n: int = 200, h: float = 1e-6, seed: int =
     assert worst < 1e-7, f"{entry.name}: analytic Jacobian differs from central differences by {worst:.3g}"
 
 
-def check_ik_roundtrip(entry: PlantEntry, n: int = 2000, seed: int = 1) -> None:
+def check_ik_roundtrip(entry: type[Config], n: int = 2000, seed: int = 1) -> None:
     """fk of every valid IK solution is the target, to 1e-9 m; invalid ones are never returned as
     a reachable posture."""
     arm = default_plant(entry).arm
@@ -64,7 +64,7 @@ def check_ik_roundtrip(entry: PlantEntry, n: int = 2000, seed: int = 1) -> None:
     assert valid.any(axis=1).all(), f"{entry.name}: a reachable target got no valid IK solution"
 
 
-def check_posture_in_own_ik(entry: PlantEntry, n: int = 2000, seed: int = 2) -> None:
+def check_posture_in_own_ik(entry: type[Config], n: int = 2000, seed: int = 2) -> None:
     """Every posture is among the IK solutions of its own hand position."""
     arm = default_plant(entry).arm
     if not arm.has_closed_form_ik:
@@ -77,7 +77,7 @@ def check_posture_in_own_ik(entry: PlantEntry, n: int = 2000, seed: int = 2) -> 
     )
 
 
-def check_batch_shapes(entry: PlantEntry) -> None:
+def check_batch_shapes(entry: type[Config]) -> None:
     """fk and jacobian accept one posture or a batch and answer in the same shape."""
     arm = default_plant(entry).arm
     q = arm.sample_joints(3, np.random.default_rng(3))
@@ -86,7 +86,7 @@ def check_batch_shapes(entry: PlantEntry) -> None:
     assert np.allclose(arm.fk(q)[1], arm.fk(q[1]))
 
 
-def check_dynamics(entry: PlantEntry, n: int = 200, seed: int = 4) -> None:
+def check_dynamics(entry: type[Config], n: int = 200, seed: int = 4) -> None:
     """A plant with dynamics: forward dynamics inverts inverse dynamics, and the mass matrix is
     symmetric positive definite (plants without dynamics pass)."""
     dyn = getattr(default_plant(entry), "dyn", None)
@@ -101,7 +101,27 @@ def check_dynamics(entry: PlantEntry, n: int = 200, seed: int = 4) -> None:
     assert np.linalg.eigvalsh(M).min() > 0, f"{entry.name}: the mass matrix is not positive definite"
 
 
-PLANT_CHECKS: dict[str, Callable[[PlantEntry], None]] = {
+def check_protocol(entry: type[Config]) -> None:
+    """The plant protocol of nrc_cli.plants.base: the kind, a command with its size, a cost at 0
+    that counts, a reset back to the plant as built, and (arms) an origin of the arm's dim."""
+    plant = default_plant(entry)
+    assert plant.kind == entry.name, f"{entry.name}: built a plant of kind {plant.kind!r}"
+    assert plant.command.size >= 1 and plant.command.unit, f"{entry.name}: no command size or unit"
+    assert plant.cost == 0 and plant.cost_unit, f"{entry.name}: cost {plant.cost} before anything ran"
+    assert plant.pending == [] and plant.happened == [], f"{entry.name}: wear without a perturb"
+    arm = plant.arm
+    assert np.shape(arm.origin) == (arm.dim,), f"{entry.name}: origin of shape {np.shape(arm.origin)}"
+    if plant.cost_unit == "plant calls":
+        plant.move(arm.home())
+        assert plant.cost == 1, f"{entry.name}: a move cost {plant.cost} plant calls"
+    fresh = plant.reset(np.random.default_rng(0))
+    assert fresh.cost == 0 and np.allclose(fresh.hand(arm.home()), default_plant(entry).hand(arm.home())), (
+        f"{entry.name}: reset does not give the plant as built"
+    )
+
+
+PLANT_CHECKS: dict[str, Callable[[type[Config]], None]] = {
+    "protocol": check_protocol,
     "jacobian": check_jacobian,
     "ik-roundtrip": check_ik_roundtrip,
     "posture-in-own-ik": check_posture_in_own_ik,

@@ -7,7 +7,7 @@ import pytest
 
 from nrc_cli import runner
 from nrc_cli.methods.ffn_specialised import measured_jacobian
-from nrc_cli.plants.configs import PlanarArmConfig
+from nrc_cli.plants import PlanarArmConfig
 from nrc_cli.spec import validate_spec
 
 RING = {"kind": "planar-arm", "workspace": {"kind": "ring"}}
@@ -114,7 +114,8 @@ def test_the_analytic_baseline_meets_all_wear_before_it_is_measured():
 
 
 def test_joint_offset_and_camera_move_change_the_real_plant():
-    from nrc_cli.plants.configs import Arm3Config, CameraMove, JointOffset
+    from nrc_cli.plants import Arm3Config
+    from nrc_cli.plants.configs import CameraMove, JointOffset
 
     cell = Arm3Config(kind="arm3", sensor={"kind": "stereo"}).build(
         [

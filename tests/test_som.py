@@ -92,7 +92,7 @@ def test_wear_is_met_at_its_trial():
 
 def test_lock_step_training_ends_where_the_single_runs_do():
     from nrc_cli.methods.som_jacobian import SOMJacobianConfig, fit_lockstep
-    from nrc_cli.plants.configs import Arm3Config
+    from nrc_cli.plants import Arm3Config
 
     cfg = SOMJacobianConfig(kind="som-jacobian", shape=(3, 4, 2))
     plant_cfg = Arm3Config(kind="arm3", sensor={"kind": "stereo", "noise_px": 0.5}, workspace=PLANT["workspace"])

@@ -202,7 +202,7 @@ def test_every_field_is_documented_and_defaulted():
         JointBoxConfig,
         BoxConfig,
     ]
-    models += [e.config for e in PLANTS] + [m.config_model for m in METHODS]
+    models += list(PLANTS) + [m.config_model for m in METHODS]
     for model in models:
         assert model.model_config.get("extra") == "forbid", model
         for name, field in model.model_fields.items():

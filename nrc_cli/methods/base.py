@@ -106,17 +106,12 @@ def targets_memory(spec: Any, per_target: float) -> list[tuple[float, str]]:
     return [(n * per_target, f"evaluate.n_targets = {n:,} held-out targets")]
 
 
-def dof(plant_config: Any) -> int:
-    """The joint count of an arm plant's config."""
-    return len(plant_config.lengths) if plant_config.kind == "planar-arm" else 3
-
-
 def needs_closed_form(plant_config: Any, method_config: Any) -> str | None:
     """The method (or its measurements) needs closed-form IK of the arm."""
-    if plant_config.kind == "planar-arm" and len(plant_config.lengths) != 2:
+    if not plant_config.closed_form_ik:
         return (
             f"plant: {method_config.kind} needs closed-form inverse kinematics, which a "
-            f"{len(plant_config.lengths)}-link planar arm does not have (it is redundant for a 2-D target); "
+            f"{plant_config.dof}-link planar arm does not have (it is redundant for a 2-D target); "
             "use dls-ik, or 2 links"
         )
     return None

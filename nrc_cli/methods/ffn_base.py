@@ -27,7 +27,6 @@ from nrc_cli.methods.base import (
     Method,
     Progress,
     collapse_reason,
-    dof,
     drawn_arms,
     needs_closed_form,
     positioning_metrics,
@@ -128,7 +127,7 @@ class FFNMethod(Method):
         """Closed-form IK for the measurements, and joint boxes with one value per joint."""
         if why := needs_closed_form(plant_config, config):
             return why
-        n = dof(plant_config)
+        n = plant_config.dof
         for name in ("joint_lower", "joint_upper", "sample_lower", "sample_upper"):
             value = getattr(config, name, None)
             if value is not None and len(value) != n:

@@ -372,6 +372,7 @@ def track(
                 record.append((t[i], Q1[i], Q2[i], Q3[i], q1, q2, q3))
             x = step(q1, q2, q3, v1, v2, v3, t1, t2, t3)
         sums[s] = se1, se2, se3, sf1, sf2, sf3, st1, st2, st3
+        cell.seconds += 1
         if progress:
             progress(s + 1, seconds)
     return Tracking(sums[:, 0:3], sums[:, 3:6], sums[:, 6:9], n, np.array(record))

@@ -15,11 +15,27 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import ClassVar
+from typing import Annotated, ClassVar, Literal
 
 import numpy as np
+from pydantic import Field, model_validator
 
 from nrc_cli.arrays import as_batch, assemble_solutions, cos_sin, unbatch
+from nrc_cli.plants.configs import (
+    JOINT_BOX,
+    MAX_METRES,
+    DirectSensorConfig,
+    HandCameraConfig,
+    Metres,
+    PerturbConfig,
+    StereoConfig,
+    WorkspaceConfig,
+    _check_limits,
+    _check_workspace,
+    workspace_problems,
+)
+from nrc_cli.plants.workcell import Workcell
+from nrc_cli.registry import Config
 
 #: Order of the solutions returned by :meth:`Arm3.ik`.
 SOLUTION_NAMES = ("front-elbow-up", "front-elbow-down", "back-elbow-up", "back-elbow-down")
@@ -58,6 +74,11 @@ class Arm3:
     def reach(self) -> float:
         """Largest distance from the shoulder the hand can reach, in m."""
         return self.l2 + self.l3
+
+    @property
+    def origin(self) -> np.ndarray:
+        """The shoulder, l_1 above the base: the centre of the hand's reach."""
+        return np.array([0.0, 0.0, self.l1])
 
     has_closed_form_ik = True
     n_solutions = 4
@@ -187,3 +208,39 @@ class Arm3:
     def sample_workspace(self, n: int, rng: np.random.Generator) -> np.ndarray:
         """n reachable hand positions: the image under fk of uniformly drawn postures."""
         return self.fk(self.sample_joints(n, rng))
+
+
+# -- the spec section of this plant kind ---------------------------------------------------------
+class Arm3Config(Config):
+    """The elbow manipulator of figure 8.1 without its wrist (base, shoulder, elbow)."""
+
+    name: ClassVar[str] = "arm3"
+    summary: ClassVar[str] = "elbow manipulator of fig. 8.1 without wrist (base, shoulder, elbow), 3-D positioning"
+    reference: ClassVar[str] = "ch. 8 introduction, fig. 8.1; Ritter, Martinetz & Schulten 1989"
+    dof: ClassVar[int] = 3
+    closed_form_ik: ClassVar[bool] = True
+
+    kind: Literal["arm3"]
+    l1: float = Field(0.5, ge=0, le=MAX_METRES, description="Shoulder height above the base, m.")
+    l2: Metres = Field(0.5, description="Upper-arm length, m.")
+    l3: Metres = Field(0.5, description="Forearm length, m.")
+    lower: list[float] | None = Field(None, description="Lower joint limits (theta_1..3), rad; default -pi each.")
+    upper: list[float] | None = Field(None, description="Upper joint limits (theta_1..3), rad; default +pi each.")
+    sensor: Annotated[DirectSensorConfig | StereoConfig | HandCameraConfig, Field(discriminator="kind")] = Field(
+        DirectSensorConfig(kind="direct"),
+        description="How the target is observed: direct, the fixed stereo pair, or a camera in the hand.",
+    )
+    workspace: WorkspaceConfig = Field(JOINT_BOX, description="Where targets come from.")
+
+    @model_validator(mode="after")
+    def _consistent(self) -> Arm3Config:
+        lo, hi = _check_limits(self.lower, self.upper, 3)
+        _check_workspace(self.workspace, 3, 3, lo, hi)
+        return self
+
+    def problems(self) -> list[str]:
+        return workspace_problems(self)
+
+    def build(self, perturb: Sequence[PerturbConfig] = ()) -> Workcell:
+        arm = Arm3(self.l1, self.l2, self.l3, self.lower, self.upper)
+        return Workcell(arm, self.sensor.build(3), self.workspace.build(arm), pending=list(perturb))

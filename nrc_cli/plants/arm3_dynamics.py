@@ -28,12 +28,16 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
-from typing import NamedTuple
+from typing import ClassVar, Literal, NamedTuple
 
 import numpy as np
+from pydantic import Field, model_validator
 
 from nrc_cli.arrays import as_batch, unbatch
 from nrc_cli.plants.arm3 import Arm3
+from nrc_cli.plants.configs import JOINT_BOX, MAX_METRES, DirectSensorConfig, Metres, PerturbConfig, Vec3
+from nrc_cli.plants.workcell import DynamicWorkcell
+from nrc_cli.registry import Config
 
 GRAVITY = 9.81
 
@@ -512,3 +516,81 @@ def simulate(
         x = step(*x, float(t1), float(t2), float(t3))
         out[k + 1] = x
     return out[:, :3], out[:, 3:]
+
+
+# -- the spec section of this plant kind ---------------------------------------------------------
+class LinkConfig(Config):
+    """One link's inertial parameters in its standard-DH frame (as Corke's Robotics Toolbox for
+    Python takes them): frame i sits at the far end of link i."""
+
+    m: float = Field(gt=0, le=1e4, description="Mass, kg.")
+    r: Vec3 = Field(description="Centre of mass in link frame i, m.")
+    I: tuple[float, float, float] | tuple[float, float, float, float, float, float] = Field(
+        description="Inertia about the centre of mass in frame i, kg m^2: (Ixx, Iyy, Izz) or "
+        "(Ixx, Iyy, Izz, Ixy, Iyz, Ixz) as the Toolbox orders them."
+    )
+    B: float = Field(0.0, ge=0, description="Viscous friction of the joint that moves this link, N m s/rad.")
+
+    def tensor(self) -> np.ndarray:
+        xx, yy, zz, xy, yz, xz = (*self.I, 0.0, 0.0, 0.0)[:6]
+        return np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+
+    @model_validator(mode="after")
+    def _physical(self) -> LinkConfig:
+        eig = np.linalg.eigvalsh(self.tensor())
+        if eig.min() < -1e-12:
+            raise ValueError(f"the inertia tensor must be positive semi-definite, eigenvalues {eig.round(6).tolist()}")
+        if eig.sum() - 2 * eig.max() < -1e-9:
+            raise ValueError("the inertia tensor breaks the triangle inequality (no rigid body has it)")
+        return self
+
+    def build(self) -> LinkInertia:
+        return LinkInertia(self.m, np.array(self.r, float), self.tensor(), self.B)
+
+
+class Arm3DynamicsConfig(Config):
+    """arm3 as a dynamical system: links with mass and inertia, joint friction, gravity along
+    -z, an optional payload in the hand; simulated at fixed steps (Kawato et al.'s arm)."""
+
+    name: ClassVar[str] = "arm3-dynamics"
+    summary: ClassVar[str] = "arm3 with masses, inertias, friction, gravity and a payload, simulated at 1 ms steps"
+    reference: ClassVar[str] = "ch. 8 introduction (dynamics), ch. 8.2; Kawato, Furukawa & Suzuki 1987"
+    dof: ClassVar[int] = 3
+    closed_form_ik: ClassVar[bool] = True
+
+    kind: Literal["arm3-dynamics"]
+    l1: float = Field(0.5, ge=0, le=MAX_METRES, description="Shoulder height above the base, m.")
+    l2: Metres = Field(0.5, description="Upper-arm length, m.")
+    l3: Metres = Field(0.5, description="Forearm length, m.")
+    links: list[LinkConfig] | None = Field(
+        None,
+        min_length=3,
+        max_length=3,
+        description="Inertial parameters of the column, upper arm and forearm; default uniform rods of "
+        "5, 3 and 2 kg with 0.1 N m s/rad of friction at each joint.",
+    )
+    payload: float = Field(0.0, ge=0, le=1e4, description="Mass held at the hand (a point at frame 3's origin), kg.")
+    gravity: float = Field(GRAVITY, ge=0, le=1000, description="Gravitational acceleration along -z, m/s^2.")
+    dt: float = Field(1e-3, gt=0, le=0.02, description="Simulation step, s.")
+    integrator: Literal["semi-implicit", "rk4"] = Field(
+        "semi-implicit",
+        description="semi-implicit (symplectic) Euler: one evaluation a step; rk4: four, more accurate.",
+    )
+
+    def forearm_mass(self) -> float:
+        """The forearm's mass, kg (what a payload's ``forearm_fraction`` is a fraction of)."""
+        return (default_links(self.l1, self.l2, self.l3) if self.links is None else self.links)[2].m
+
+    def build(self, perturb: Sequence[PerturbConfig] = ()) -> DynamicWorkcell:
+        arm = Arm3(self.l1, self.l2, self.l3)
+        links = default_links(self.l1, self.l2, self.l3) if self.links is None else [k.build() for k in self.links]
+        dyn = Arm3Dynamics(arm, links, payload=self.payload, gravity_accel=self.gravity)
+        return DynamicWorkcell(
+            arm,
+            DirectSensorConfig(kind="direct").build(3),
+            JOINT_BOX.build(arm),
+            pending=list(perturb),
+            dyn=dyn,
+            dt=self.dt,
+            integrator=self.integrator,
+        )

@@ -1,19 +1,18 @@
-"""Config models of the arm plants and their sensors and workspaces; ``build()`` makes a
-:class:`~nrc_cli.plants.workcell.Workcell`. Units are SI: metres and radians."""
+"""The spec sections the arm plants share: their sensors, their target workspaces, their wear
+and tear, and the checks of an arm's limits and workspace. Each plant kind's own config is in
+its file (``planar_arm.py``, ``arm3.py``, ``arm3_dynamics.py``); ``build()`` of those makes the
+runtime :class:`~nrc_cli.plants.workcell.Workcell`. Units are SI: metres and radians."""
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from typing import Annotated, Literal
 
 import numpy as np
 from pydantic import Field, model_validator
 
-from nrc_cli.plants.arm3 import Arm3
-from nrc_cli.plants.arm3_dynamics import GRAVITY, Arm3Dynamics, LinkInertia, default_links
-from nrc_cli.plants.planar_arm import PlanarArm
-from nrc_cli.plants.workcell import CartesianBox, DynamicWorkcell, JointBox, Ring, Workcell
+from nrc_cli.plants.base import Arm
+from nrc_cli.plants.workcell import CartesianBox, JointBox, Ring, Workcell
 from nrc_cli.registry import Config
 from nrc_cli.sensors.camera import DirectSensor, PinholeCamera, StereoPair
 from nrc_cli.sensors.hand_camera import HandCamera
@@ -110,7 +109,7 @@ class JointBoxConfig(Config):
     lower: list[float] | None = Field(None, description="Lower joint angles, rad; default the joint limits.")
     upper: list[float] | None = Field(None, description="Upper joint angles, rad; default the joint limits.")
 
-    def build(self, arm: PlanarArm | Arm3) -> JointBox:
+    def build(self, arm: Arm) -> JointBox:
         lower = arm.lower if self.lower is None else np.asarray(self.lower, float)
         upper = arm.upper if self.upper is None else np.asarray(self.upper, float)
         return JointBox(lower, upper)
@@ -124,10 +123,8 @@ class BoxConfig(Config):
     lo: list[Position] | None = Field(None, description="Lower corner, m; default the cube of the arm's reach.")
     hi: list[Position] | None = Field(None, description="Upper corner, m; default the cube of the arm's reach.")
 
-    def build(self, arm: PlanarArm | Arm3) -> CartesianBox:
-        centre = np.zeros(arm.dim)
-        if isinstance(arm, Arm3):
-            centre[2] = arm.l1
+    def build(self, arm: Arm) -> CartesianBox:
+        centre = arm.origin
         lo = centre - arm.reach if self.lo is None else np.asarray(self.lo, float)
         hi = centre + arm.reach if self.hi is None else np.asarray(self.hi, float)
         return CartesianBox(lo, hi)
@@ -149,7 +146,7 @@ class RingConfig(Config):
             raise ValueError(f"ring angles must be increasing, got {list(self.angle)}")
         return self
 
-    def build(self, arm: PlanarArm | Arm3) -> Ring:
+    def build(self, arm: Arm) -> Ring:
         return Ring(self.r, self.angle)
 
 
@@ -191,7 +188,7 @@ def _check_limits(lower: list[float] | None, upper: list[float] | None, dof: int
     return lo, hi
 
 
-def workspace_problems(config: PlanarArmConfig | Arm3Config) -> list[str]:
+def workspace_problems(config: Config) -> list[str]:
     """A workspace no target of which the arm can reach, or the sensor can see, is a spec error
     (a learner would wait for ever for a target it can use). Probed with PROBE_TARGETS targets
     drawn with a fixed generator, so validation is deterministic."""
@@ -212,134 +209,12 @@ def workspace_problems(config: PlanarArmConfig | Arm3Config) -> list[str]:
     return problems
 
 
-# -- plants ----------------------------------------------------------------------------------------
-class PlanarArmConfig(Config):
-    """An n-link planar arm positioning its hand in 2-D (Psaltis et al. 1988)."""
-
-    kind: Literal["planar-arm"]
-    lengths: list[Metres] = Field([0.5, 0.5], min_length=1, max_length=20, description="Link lengths l_i, m.")
-    lower: list[float] | None = Field(None, description="Lower joint limits, rad; default -pi each.")
-    upper: list[float] | None = Field(None, description="Upper joint limits, rad; default +pi each.")
-    sensor: DirectSensorConfig = Field(DirectSensorConfig(kind="direct"), description="How the target is observed.")
-    workspace: PlanarWorkspaceConfig = Field(JOINT_BOX, description="Where targets come from.")
-
-    @model_validator(mode="after")
-    def _consistent(self) -> PlanarArmConfig:
-        lo, hi = _check_limits(self.lower, self.upper, len(self.lengths))
-        _check_workspace(self.workspace, len(self.lengths), 2, lo, hi)
-        return self
-
-    def problems(self) -> list[str]:
-        return workspace_problems(self)
-
-    def build(self, perturb: Sequence[PerturbConfig] = ()) -> Workcell:
-        arm = PlanarArm(self.lengths, self.lower, self.upper)
-        return Workcell(arm, self.sensor.build(2), self.workspace.build(arm), pending=list(perturb))
-
-
-class Arm3Config(Config):
-    """The elbow manipulator of figure 8.1 without its wrist (base, shoulder, elbow)."""
-
-    kind: Literal["arm3"]
-    l1: float = Field(0.5, ge=0, le=MAX_METRES, description="Shoulder height above the base, m.")
-    l2: Metres = Field(0.5, description="Upper-arm length, m.")
-    l3: Metres = Field(0.5, description="Forearm length, m.")
-    lower: list[float] | None = Field(None, description="Lower joint limits (theta_1..3), rad; default -pi each.")
-    upper: list[float] | None = Field(None, description="Upper joint limits (theta_1..3), rad; default +pi each.")
-    sensor: Annotated[DirectSensorConfig | StereoConfig | HandCameraConfig, Field(discriminator="kind")] = Field(
-        DirectSensorConfig(kind="direct"),
-        description="How the target is observed: direct, the fixed stereo pair, or a camera in the hand.",
-    )
-    workspace: WorkspaceConfig = Field(JOINT_BOX, description="Where targets come from.")
-
-    @model_validator(mode="after")
-    def _consistent(self) -> Arm3Config:
-        lo, hi = _check_limits(self.lower, self.upper, 3)
-        _check_workspace(self.workspace, 3, 3, lo, hi)
-        return self
-
-    def problems(self) -> list[str]:
-        return workspace_problems(self)
-
-    def build(self, perturb: Sequence[PerturbConfig] = ()) -> Workcell:
-        arm = Arm3(self.l1, self.l2, self.l3, self.lower, self.upper)
-        return Workcell(arm, self.sensor.build(3), self.workspace.build(arm), pending=list(perturb))
-
-
-class LinkConfig(Config):
-    """One link's inertial parameters in its standard-DH frame (as Corke's Robotics Toolbox for
-    Python takes them): frame i sits at the far end of link i."""
-
-    m: float = Field(gt=0, le=1e4, description="Mass, kg.")
-    r: Vec3 = Field(description="Centre of mass in link frame i, m.")
-    I: tuple[float, float, float] | tuple[float, float, float, float, float, float] = Field(
-        description="Inertia about the centre of mass in frame i, kg m^2: (Ixx, Iyy, Izz) or "
-        "(Ixx, Iyy, Izz, Ixy, Iyz, Ixz) as the Toolbox orders them."
-    )
-    B: float = Field(0.0, ge=0, description="Viscous friction of the joint that moves this link, N m s/rad.")
-
-    def tensor(self) -> np.ndarray:
-        xx, yy, zz, xy, yz, xz = (*self.I, 0.0, 0.0, 0.0)[:6]
-        return np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
-
-    @model_validator(mode="after")
-    def _physical(self) -> LinkConfig:
-        eig = np.linalg.eigvalsh(self.tensor())
-        if eig.min() < -1e-12:
-            raise ValueError(f"the inertia tensor must be positive semi-definite, eigenvalues {eig.round(6).tolist()}")
-        if eig.sum() - 2 * eig.max() < -1e-9:
-            raise ValueError("the inertia tensor breaks the triangle inequality (no rigid body has it)")
-        return self
-
-    def build(self) -> LinkInertia:
-        return LinkInertia(self.m, np.array(self.r, float), self.tensor(), self.B)
-
-
-class Arm3DynamicsConfig(Config):
-    """arm3 as a dynamical system: links with mass and inertia, joint friction, gravity along
-    -z, an optional payload in the hand; simulated at fixed steps (Kawato et al.'s arm)."""
-
-    kind: Literal["arm3-dynamics"]
-    l1: float = Field(0.5, ge=0, le=MAX_METRES, description="Shoulder height above the base, m.")
-    l2: Metres = Field(0.5, description="Upper-arm length, m.")
-    l3: Metres = Field(0.5, description="Forearm length, m.")
-    links: list[LinkConfig] | None = Field(
-        None,
-        min_length=3,
-        max_length=3,
-        description="Inertial parameters of the column, upper arm and forearm; default uniform rods of "
-        "5, 3 and 2 kg with 0.1 N m s/rad of friction at each joint.",
-    )
-    payload: float = Field(0.0, ge=0, le=1e4, description="Mass held at the hand (a point at frame 3's origin), kg.")
-    gravity: float = Field(GRAVITY, ge=0, le=1000, description="Gravitational acceleration along -z, m/s^2.")
-    dt: float = Field(1e-3, gt=0, le=0.02, description="Simulation step, s.")
-    integrator: Literal["semi-implicit", "rk4"] = Field(
-        "semi-implicit",
-        description="semi-implicit (symplectic) Euler: one evaluation a step; rk4: four, more accurate.",
-    )
-
-    def build(self, perturb: Sequence[PerturbConfig] = ()) -> DynamicWorkcell:
-        arm = Arm3(self.l1, self.l2, self.l3)
-        links = default_links(self.l1, self.l2, self.l3) if self.links is None else [k.build() for k in self.links]
-        dyn = Arm3Dynamics(arm, links, payload=self.payload, gravity_accel=self.gravity)
-        return DynamicWorkcell(
-            arm,
-            DirectSensorConfig(kind="direct").build(3),
-            JOINT_BOX.build(arm),
-            pending=list(perturb),
-            dyn=dyn,
-            dt=self.dt,
-            integrator=self.integrator,
-        )
-
-
 # -- wear and tear ---------------------------------------------------------------------------------
 def _kinematic_wear_problem(plant: Config, kind: str, part: str, index: int) -> str | None:
     """A link-length or joint-offset change needs a kinematic arm that has that link or joint."""
-    if isinstance(plant, Arm3DynamicsConfig):
+    if plant.kind == "arm3-dynamics":
         return f"a {kind} perturbation is not modelled on arm3-dynamics (its wear and tear is a payload)"
-    n = len(plant.lengths) if isinstance(plant, PlanarArmConfig) else 3
-    return None if index <= n else f"{part} must be 1..{n} for this arm, got {index}"
+    return None if index <= plant.dof else f"{part} must be 1..{plant.dof} for this arm, got {index}"
 
 
 class LinkLengthChange(Config):
@@ -436,9 +311,9 @@ class PayloadChange(Config):
         cell.dyn = cell.dyn.with_payload(cell.dyn.payload + kg)
 
     def problem(self, plant: Config) -> str | None:
-        if not isinstance(plant, Arm3DynamicsConfig):
+        if plant.kind != "arm3-dynamics":
             return "a payload perturbation needs a plant with dynamics (arm3-dynamics)"
-        forearm = (default_links(plant.l1, plant.l2, plant.l3) if plant.links is None else plant.links)[2].m
+        forearm = plant.forearm_mass()
         kg = self.mass if self.mass is not None else self.forearm_fraction * forearm
         given = f"mass {self.mass:g} kg" if self.mass is not None else f"forearm_fraction {self.forearm_fraction:g}"
         if plant.payload + kg < 0:

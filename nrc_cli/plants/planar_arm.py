@@ -12,12 +12,25 @@ more links is redundant for a 2-D position and is solved iteratively (``dls-ik``
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import ClassVar
+from typing import ClassVar, Literal
 
 import numpy as np
+from pydantic import Field, model_validator
 
 from nrc_cli.arrays import as_batch, assemble_solutions, cos_sin, unbatch
 from nrc_cli.errors import NoClosedForm
+from nrc_cli.plants.configs import (
+    JOINT_BOX,
+    DirectSensorConfig,
+    Metres,
+    PerturbConfig,
+    PlanarWorkspaceConfig,
+    _check_limits,
+    _check_workspace,
+    workspace_problems,
+)
+from nrc_cli.plants.workcell import Workcell
+from nrc_cli.registry import Config
 
 
 class PlanarArm:
@@ -52,6 +65,11 @@ class PlanarArm:
     def reach(self) -> float:
         """Largest distance from the base the hand can reach, in m."""
         return float(self.lengths.sum())
+
+    @property
+    def origin(self) -> np.ndarray:
+        """The base, at the origin of the plane."""
+        return np.zeros(2)
 
     @property
     def has_closed_form_ik(self) -> bool:
@@ -163,3 +181,41 @@ class PlanarArm:
     def sample_workspace(self, n: int, rng: np.random.Generator) -> np.ndarray:
         """n reachable hand positions: the image under fk of uniformly drawn postures."""
         return self.fk(self.sample_joints(n, rng))
+
+
+# -- the spec section of this plant kind ---------------------------------------------------------
+class PlanarArmConfig(Config):
+    """An n-link planar arm positioning its hand in 2-D (Psaltis et al. 1988)."""
+
+    name: ClassVar[str] = "planar-arm"
+    summary: ClassVar[str] = "n-link planar arm (default 2 x 0.5 m), 2-D hand positioning"
+    reference: ClassVar[str] = "ch. 8.1.1 Approach 1; Psaltis, Sideris & Yamamura 1988"
+
+    kind: Literal["planar-arm"]
+    lengths: list[Metres] = Field([0.5, 0.5], min_length=1, max_length=20, description="Link lengths l_i, m.")
+    lower: list[float] | None = Field(None, description="Lower joint limits, rad; default -pi each.")
+    upper: list[float] | None = Field(None, description="Upper joint limits, rad; default +pi each.")
+    sensor: DirectSensorConfig = Field(DirectSensorConfig(kind="direct"), description="How the target is observed.")
+    workspace: PlanarWorkspaceConfig = Field(JOINT_BOX, description="Where targets come from.")
+
+    @model_validator(mode="after")
+    def _consistent(self) -> PlanarArmConfig:
+        lo, hi = _check_limits(self.lower, self.upper, len(self.lengths))
+        _check_workspace(self.workspace, len(self.lengths), 2, lo, hi)
+        return self
+
+    @property
+    def dof(self) -> int:
+        return len(self.lengths)
+
+    @property
+    def closed_form_ik(self) -> bool:
+        """Two links have one (elbow up, elbow down); more are redundant for a 2-D target."""
+        return self.dof == 2
+
+    def problems(self) -> list[str]:
+        return workspace_problems(self)
+
+    def build(self, perturb: Sequence[PerturbConfig] = ()) -> Workcell:
+        arm = PlanarArm(self.lengths, self.lower, self.upper)
+        return Workcell(arm, self.sensor.build(2), self.workspace.build(arm), pending=list(perturb))

@@ -7,14 +7,16 @@ is a plant call (the arm physically moving and the sensor looking), however it i
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
-from nrc_cli.plants.arm3 import Arm3
-from nrc_cli.plants.arm3_dynamics import Arm3Dynamics
-from nrc_cli.plants.planar_arm import PlanarArm
+from nrc_cli.plants.base import Arm, Command, Perturbation
+
+if TYPE_CHECKING:
+    from nrc_cli.plants.arm3_dynamics import Arm3Dynamics
 
 
 class Sensor(Protocol):
@@ -26,7 +28,7 @@ class Sensor(Protocol):
 
 
 class Workspace(Protocol):
-    def sample(self, n: int, rng: np.random.Generator, arm: PlanarArm | Arm3) -> np.ndarray: ...
+    def sample(self, n: int, rng: np.random.Generator, arm: Arm) -> np.ndarray: ...
 
 
 @dataclass
@@ -36,7 +38,7 @@ class JointBox:
     lower: np.ndarray
     upper: np.ndarray
 
-    def sample(self, n: int, rng: np.random.Generator, arm: PlanarArm | Arm3) -> np.ndarray:
+    def sample(self, n: int, rng: np.random.Generator, arm: Arm) -> np.ndarray:
         return arm.fk(rng.uniform(self.lower, self.upper, size=(n, arm.dof)))
 
 
@@ -47,7 +49,7 @@ class CartesianBox:
     lo: np.ndarray
     hi: np.ndarray
 
-    def sample(self, n: int, rng: np.random.Generator, arm: PlanarArm | Arm3) -> np.ndarray:
+    def sample(self, n: int, rng: np.random.Generator, arm: Arm) -> np.ndarray:
         return rng.uniform(self.lo, self.hi, size=(n, self.lo.size))
 
 
@@ -58,30 +60,26 @@ class Ring:
     r: tuple[float, float]
     angle: tuple[float, float]
 
-    def sample(self, n: int, rng: np.random.Generator, arm: PlanarArm | Arm3) -> np.ndarray:
+    def sample(self, n: int, rng: np.random.Generator, arm: Arm) -> np.ndarray:
         r = np.sqrt(rng.uniform(self.r[0] ** 2, self.r[1] ** 2, size=n))
         phi = rng.uniform(*self.angle, size=n)
         return np.stack([r * np.cos(phi), r * np.sin(phi)], axis=1)
 
 
-class Perturbation(Protocol):
-    """Wear and tear: something that changes the real plant after ``at`` plant calls."""
-
-    at: int
-
-    def apply(self, cell: Workcell) -> None: ...
-
-
 @dataclass
 class Workcell:
-    """The arm as it really is, its sensor, the target region, and the wear still to come.
+    """The arm as it really is, its sensor, the target region, and the wear still to come (a
+    :class:`~nrc_cli.plants.base.Plant` commanded with joint angles).
 
-    ``move`` is the robot moving (counted in ``moves``); ``hand`` is the experimenter measuring
-    where a posture puts the hand (not counted: it is how nrc scores a method, not something a
-    method may use to learn). ``offset`` is a joint-angle offset the real arm has acquired.
+    ``move`` is the robot moving (counted in ``moves``, the plant's ``cost`` in plant calls);
+    ``hand`` is the experimenter measuring where a posture puts the hand (not counted: it is how
+    nrc scores a method, not something a method may use to learn). ``offset`` is a joint-angle
+    offset the real arm has acquired.
     """
 
-    arm: PlanarArm | Arm3
+    cost_unit = "plant calls"
+
+    arm: Arm
     sensor: Sensor
     workspace: Workspace
     moves: int = 0
@@ -93,10 +91,36 @@ class Workcell:
         self.pending = sorted(self.pending, key=lambda e: e.at)
         if self.offset is None:
             self.offset = np.zeros(self.arm.dof)
+        built = copy.deepcopy(self)  # as built, for reset (its copies share it)
+        built._built = built
+        self._built = built
+
+    def __deepcopy__(self, memo: dict) -> Workcell:
+        """A copy of the plant as it stands (the record of how it was built is shared)."""
+        other = copy.copy(self)
+        memo[id(self)] = other
+        for name, value in vars(self).items():
+            if name != "_built":
+                setattr(other, name, copy.deepcopy(value, memo))
+        return other
 
     @property
     def kind(self) -> str:
         return self.arm.kind
+
+    @property
+    def command(self) -> Command:
+        """Joint angles, rad, within the arm's limits."""
+        return Command("joint angles", "rad", self.arm.dof, self.arm.lower, self.arm.upper)
+
+    @property
+    def cost(self) -> int:
+        return self.moves
+
+    def reset(self, rng: np.random.Generator | None = None) -> Workcell:
+        """The plant as it was built: no plant call made, no wear met (an arm draws nothing
+        at random to start, so ``rng`` is unused)."""
+        return copy.deepcopy(self._built)
 
     def targets(self, n: int, rng: np.random.Generator) -> np.ndarray:
         """n target positions from the workspace, (n, dim) in m."""
@@ -143,7 +167,19 @@ class DynamicWorkcell(Workcell):
     dyn: Arm3Dynamics = field(kw_only=True)
     dt: float = 1e-3
     integrator: str = "semi-implicit"
+    #: Simulated seconds so far (the plant's cost, and the clock of its wear).
+    seconds: int = 0
+    cost_unit = "simulated seconds"
 
     @property
     def kind(self) -> str:
         return "arm3-dynamics"
+
+    @property
+    def command(self) -> Command:
+        """Joint torques, N m (unbounded: the motors are ideal)."""
+        return Command("joint torques", "N m", 3)
+
+    @property
+    def cost(self) -> int:
+        return self.seconds
