@@ -52,8 +52,6 @@ def check_ik_roundtrip(entry: type[Config], n: int = 2000, seed: int = 1) -> Non
     """fk of every valid IK solution is the target, to 1e-9 m; invalid ones are never returned as
     a reachable posture."""
     arm = default_plant(entry).arm
-    if not arm.has_closed_form_ik:
-        return
     x = arm.sample_workspace(n, np.random.default_rng(seed))
     sols, valid = arm.ik(x)
     assert sols.shape == (n, arm.n_solutions, arm.dof) and valid.shape == (n, arm.n_solutions)
@@ -67,8 +65,6 @@ def check_ik_roundtrip(entry: type[Config], n: int = 2000, seed: int = 1) -> Non
 def check_posture_in_own_ik(entry: type[Config], n: int = 2000, seed: int = 2) -> None:
     """Every posture is among the IK solutions of its own hand position."""
     arm = default_plant(entry).arm
-    if not arm.has_closed_form_ik:
-        return
     q = arm.sample_joints(n, np.random.default_rng(seed))
     sols, valid = arm.ik(arm.fk(q))
     gap = np.where(valid, angle_gap(sols, q[:, None, :]), np.inf).min(axis=1)
@@ -88,10 +84,8 @@ def check_batch_shapes(entry: type[Config]) -> None:
 
 def check_dynamics(entry: type[Config], n: int = 200, seed: int = 4) -> None:
     """A plant with dynamics: forward dynamics inverts inverse dynamics, and the mass matrix is
-    symmetric positive definite (plants without dynamics pass)."""
-    dyn = getattr(default_plant(entry), "dyn", None)
-    if dyn is None:
-        return
+    symmetric positive definite."""
+    dyn = default_plant(entry).dyn
     rng = np.random.default_rng(seed)
     q, qd, qdd = rng.uniform(-np.pi, np.pi, (n, 3)), rng.normal(size=(n, 3)), rng.normal(size=(n, 3))
     worst = np.abs(dyn.forward_dynamics(q, qd, dyn.inverse_dynamics(q, qd, qdd)) - qdd).max()
@@ -120,13 +114,23 @@ def check_protocol(entry: type[Config]) -> None:
     )
 
 
-PLANT_CHECKS: dict[str, Callable[[type[Config]], None]] = {
-    "protocol": check_protocol,
-    "jacobian": check_jacobian,
-    "ik-roundtrip": check_ik_roundtrip,
-    "posture-in-own-ik": check_posture_in_own_ik,
-    "batch-shapes": check_batch_shapes,
-    "dynamics": check_dynamics,
+def _closed_form(entry: type[Config]) -> bool:
+    return default_plant(entry).arm.has_closed_form_ik
+
+
+def _has_dynamics(entry: type[Config]) -> bool:
+    return hasattr(default_plant(entry), "dyn")
+
+
+#: Each plant check, with which plants it applies to (a case is generated only where it does,
+#: so no case passes by checking nothing).
+PLANT_CHECKS: dict[str, tuple[Callable[[type[Config]], None], Callable[[type[Config]], bool]]] = {
+    "protocol": (check_protocol, lambda entry: True),
+    "jacobian": (check_jacobian, lambda entry: True),
+    "ik-roundtrip": (check_ik_roundtrip, _closed_form),
+    "posture-in-own-ik": (check_posture_in_own_ik, _closed_form),
+    "batch-shapes": (check_batch_shapes, lambda entry: True),
+    "dynamics": (check_dynamics, _has_dynamics),
 }
 
 
@@ -243,7 +247,12 @@ METHOD_CHECKS: dict[str, Callable[[type[Method], str], None]] = {
 
 def plant_cases() -> list[tuple[str, Callable[[], None]]]:
     """(id, thunk) for every plant check on every registered plant."""
-    return [(f"{p.name}-{c}", (lambda p=p, f=f: f(p))) for p in PLANTS for c, f in PLANT_CHECKS.items()]
+    return [
+        (f"{p.name}-{c}", (lambda p=p, f=f: f(p)))
+        for p in PLANTS
+        for c, (f, applies) in PLANT_CHECKS.items()
+        if applies(p)
+    ]
 
 
 def method_cases() -> list[tuple[str, Callable[[], None]]]:

@@ -144,8 +144,10 @@ def test_only_picks_suite_entries():
 def test_set_with_only_changes_only_the_experiments_named(tmp_path):
     """feedback-error's claims refer to pd-feedback, which has no lr: the --set must reach the
     one and leave the other as written."""
-    r = nrc("run", SUITE, "--only", "feedback-error", "--set", "method.lr=0.5", "--quick", "--out", tmp_path)
-    assert r.exit_code in (0, 1), r.stderr
+    r = nrc(
+        "run", SUITE, "--only", "feedback-error", "--set", "method.lr=0.5", "--quick", "--out", tmp_path, "-f", "json"
+    )
+    assert r.exit_code == (0 if all(x["passed"] for x in json.loads(r.stdout)) else 1), r.stderr
     spec = {p.parent.parent.name: yaml.safe_load(p.read_text()) for p in tmp_path.glob("*/*/spec.yaml")}
     assert set(spec) == {"feedback-error", "pd-feedback"}
     assert spec["feedback-error"]["method"]["lr"] == 0.5 and "lr" not in spec["pd-feedback"]["method"]
@@ -178,15 +180,15 @@ def test_schema_is_json_schema_of_the_spec():
 @pytest.mark.parametrize("path", CONFIGS, ids=[p.stem for p in CONFIGS])
 def test_every_config_validates_and_runs_quick(path: Path):
     r = nrc("run", path, "--quick", "--no-save", "--format", "json")
-    assert r.exit_code in (0, 1), r.stderr
     [run] = json.loads(r.stdout)
     assert run["status"] == "ok", run["error"]
+    assert r.exit_code == (0 if run["passed"] else 1), r.stderr  # the exit code says whether the claims held
 
 
 def test_every_suite_entry_runs_quick(tmp_path):
     r = nrc("run", SUITE, "--quick", "--out", tmp_path, "--format", "json")
-    assert r.exit_code in (0, 1), r.stderr
     runs = json.loads(r.stdout)
+    assert r.exit_code == (0 if all(x["passed"] for x in runs) else 1), r.stderr
     expected = {spec.name: spec.expect_status for _, spec in load(SUITE)}
     # a collapse takes learning to happen (the book's SOM rule needs more than the quick 500
     # trials to pull its postures together): at a smoke budget such an entry may still be ok

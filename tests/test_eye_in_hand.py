@@ -59,7 +59,11 @@ def test_an_exact_model_reconstructs_in_one_move_and_the_servo_converges():
     rec = run({"kind": "reconstruct-ik"}, trials=20).metrics
     assert rec["success_rate"] == 1.0 and rec["steps_steady"] == 1.0 and rec["hand_err_p95_mm"] < 1e-6
     servo = run({"kind": "visual-servo", "gain": 0.5}, trials=20).metrics
-    assert servo["success_rate"] == 1.0 and 3 < servo["steps_steady"] <= 20
+    bolder = run({"kind": "visual-servo", "gain": 1.0}, trials=20).metrics
+    assert servo["success_rate"] == 1.0
+    # a gain of 0.5 halves the image error per step (ideally): from a start error of tens of pixels to
+    # the 1 px tolerance takes several steps, more than the full gain needs
+    assert servo["steps_steady"] > bolder["steps_steady"] > rec["steps_steady"]
 
 
 def test_a_rolled_camera_defeats_the_servo_and_the_frozen_learner():

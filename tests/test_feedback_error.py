@@ -217,7 +217,7 @@ def test_arms_in_lockstep_learn_as_they_would_alone():
 def test_the_kv_rule_on_point_to_point_trajectories():
     """The book's rule (K_v only near the objective point) on via points and a trapezoid: the
     arm still arrives; without damping on the way, joint 1 (no gravity, so the damping is what
-    its loop has) follows worse than with K_v throughout."""
+    its loop has) follows worse than with K_v throughout, and better than with no K_v at all."""
     via = {
         "kind": "via-points",
         "points": [[0, 0.6, -1.2], [0.8, 0.9, -0.9], [-0.5, 0.4, -1.5]],
@@ -227,7 +227,9 @@ def test_the_kv_rule_on_point_to_point_trajectories():
     common = {"kind": "pd-feedback", "trajectory": via, "fast": trap, "moves": via, "window_s": 4, "test_s": 4}
     rule = runner.run(spec({**common, "kv_rule": True}, 0))
     always = runner.run(spec(common, 0))
-    assert rule.status == always.status == "ok", rule.error
+    never = runner.run(spec({**common, "kv": [0.0, 0.0, 0.0]}, 0))
+    assert rule.status == always.status == never.status == "ok", rule.error
     assert rule.metrics["rms_err_j1_mrad"] > always.metrics["rms_err_j1_mrad"]
     assert rule.metrics["fast_rms_err_j1_mrad"] > 1.5 * always.metrics["fast_rms_err_j1_mrad"]
-    assert rule.metrics["fast_rms_err_j1_mrad"] < 100  # it arrives (errors in mrad, not rad)
+    # ... and the damping it keeps near the objective point is worth having: better than none
+    assert rule.metrics["fast_rms_err_j1_mrad"] < never.metrics["fast_rms_err_j1_mrad"]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from nrc_cli import runner
 from nrc_cli.spec import validate_spec
@@ -70,4 +71,11 @@ def test_noisy_stereo_error_is_the_triangulation_error():
         "workspace": {"kind": "box", "lo": [0.3, -0.3, 0.3], "hi": [0.7, 0.3, 0.7]},
     }
     m = run({"kind": "analytic-ik"}, plant).metrics
-    assert 0.5 < m["pos_err_mean_mm"] < 20 and abs(m["pos_err_mean_mm"] - m["target_est_err_mean_mm"]) < 1e-9
+    assert abs(m["pos_err_mean_mm"] - m["target_est_err_mean_mm"]) < 1e-9  # the error is the estimate's
+    # and the triangulation error is linear in the pixel noise (small noise, same draws)
+    twice = run({"kind": "analytic-ik"}, {**plant, "sensor": {"kind": "stereo", "noise_px": 2.0}}).metrics
+    assert twice["pos_err_mean_mm"] == pytest.approx(2 * m["pos_err_mean_mm"], rel=0.01)
+    assert (
+        m["pos_err_mean_mm"]
+        > 100 * run({"kind": "analytic-ik"}, {**plant, "sensor": {"kind": "stereo"}}).metrics["pos_err_mean_mm"]
+    )

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from nrc_cli import runner
+from nrc_cli.methods.som_jacobian import widrow_hoff
 from nrc_cli.nets.som import JacobianLattice, exponential
 from nrc_cli.spec import validate_spec
 
@@ -52,9 +53,12 @@ def test_widrow_hoff_update_recovers_a_linear_map_from_explored_moves():
     A = np.zeros((3, 4))
     for _ in range(300):
         d_theta = rng.normal(size=3) * 0.01 + A @ rng.normal(size=4) * 0.01
-        d_x = B @ d_theta
-        A = A + np.outer(d_theta - A @ d_x, d_x) / (d_x @ d_x)
+        A = widrow_hoff(A, d_theta, B @ d_theta)
     assert np.allclose(A @ B, np.eye(3), atol=1e-6)
+    assert widrow_hoff(A, np.ones(3), np.zeros(4)) is A  # the hand did not move: nothing learned
+    # one step maps the move seen onto the move made exactly
+    d_theta, A0 = rng.normal(size=3), rng.normal(size=(3, 4))
+    assert np.allclose(widrow_hoff(A0, d_theta, B @ d_theta) @ (B @ d_theta), d_theta)
 
 
 def test_the_map_learns_and_reports_its_limit():

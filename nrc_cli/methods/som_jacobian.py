@@ -175,9 +175,7 @@ class SOMJacobian(Method):
             if np.isnan(x_g).any() or np.isnan(x_f).any():
                 continue
             theta_star = lat.theta[k] + xi + lat.A[k] @ (x - x_f)  # eq. 8.8, from the move made
-            d_x = x_f - x_g
-            nrm = float(d_x @ d_x)
-            A_star = lat.A[k] + np.outer(d_theta - lat.A[k] @ d_x, d_x) / nrm if nrm > 1e-12 else lat.A[k]  # eq. 8.9
+            A_star = widrow_hoff(lat.A[k], d_theta, x_f - x_g)  # eq. 8.9
             sig, sig_out = (
                 (exponential(*cfg.sigma, frac), exponential(*cfg.sigma_out, frac)) if cfg.neighbourhood else (0, 0)
             )
@@ -329,6 +327,14 @@ class SOMJacobian(Method):
         q = theta[kt] + np.einsum("nij,nj->ni", A[kt], test_u[test_ok] - lat.w[kt])
         err = 1000.0 * np.linalg.norm(plant.hand(q) - test_x[test_ok], axis=1)
         return float(err.mean() / (10.0 * self.L_))
+
+
+def widrow_hoff(A: np.ndarray, d_theta: np.ndarray, d_x: np.ndarray) -> np.ndarray:
+    """eq. 8.9: A* = A + (delta_theta - A delta_x) delta_x^T / |delta_x|^2, the Widrow-Hoff step
+    that makes A map the move seen, delta_x, onto the move made, delta_theta (A itself when the
+    hand did not move)."""
+    nrm = float(d_x @ d_x)
+    return A + np.outer(d_theta - A @ d_x, d_x) / nrm if nrm > 1e-12 else A
 
 
 def fit_lockstep(
