@@ -25,6 +25,7 @@ from rich.table import Table  # noqa: E402
 
 from nrc_cli.methods.feedback_error import FeedbackError, FeedbackErrorConfig  # noqa: E402
 from nrc_cli.plants import Arm3DynamicsConfig  # noqa: E402
+from nrc_cli.testing import toolbox_model  # noqa: E402
 
 
 def learning_loop(seconds: int, integrator: str) -> float:
@@ -54,7 +55,7 @@ def inverse_dynamics_rates(n: int) -> tuple[float, float | None]:
     dyn.inverse_dynamics(q, qd, qdd)
     ours = n / (time.perf_counter() - start)
     try:
-        robot = dyn.toolbox_model()
+        robot = toolbox_model(dyn)
     except ImportError:
         return ours, None
     assert (

@@ -19,8 +19,6 @@ from rich.text import Text
 
 from nrc_cli.results import RunResult, jsonable
 
-FORMATS = ("table", "json", "jsonl", "csv")
-
 
 def fmt_number(v: float | None) -> str:
     """Numbers for people: 4 significant digits, integers as integers."""

@@ -1,8 +1,12 @@
 """Seeds: one integer per run, spawned into independent generators for each consumer.
 
-Nothing in nrc touches numpy's global random state. ``SeedSequence(seed).spawn`` gives the
-plant, the learning and the held-out evaluation streams of their own, so adding a random draw
-to training never changes the evaluation targets.
+Nothing in nrc touches numpy's global random state. ``SeedSequence(seed).spawn(3)`` gives the
+learning and the held-out evaluation streams of their own (the second and third children), so
+adding a random draw to training never changes the evaluation targets. Sensor noise is drawn
+from the stream of whoever looks: the training stream while a method learns, the evaluation
+stream while it is measured. The first child is reserved for randomness of a plant's own (none
+of today's plants draws any); it stays spawned so that the other two streams, and with them
+every run's results, do not move when one does.
 """
 
 from __future__ import annotations
@@ -20,11 +24,10 @@ def draw_seed() -> int:
 
 @dataclass(frozen=True)
 class Streams:
-    plant: np.random.Generator
     train: np.random.Generator
     evaluate: np.random.Generator
 
 
 def streams(seed: int) -> Streams:
-    plant, train, evaluate = np.random.SeedSequence(seed).spawn(3)
-    return Streams(np.random.default_rng(plant), np.random.default_rng(train), np.random.default_rng(evaluate))
+    _reserved_for_the_plant, train, evaluate = np.random.SeedSequence(seed).spawn(3)
+    return Streams(np.random.default_rng(train), np.random.default_rng(evaluate))

@@ -32,15 +32,21 @@ MethodConfig = Annotated[Union[tuple(m.config_model for m in METHODS)], Field(di
 OPS = {"lt": "<", "le": "<=", "gt": ">", "ge": ">="}
 
 
+#: What a trial of each method is, and its default budget, for the budget's description.
+BUDGET_UNITS = "; ".join(
+    f"{m.name}: {m.budget_unit} (default {m.default_trials:,})" for m in METHODS if m.default_trials
+)
+
+
 class Budget(Config):
-    """How much a learning method may interact with the plant."""
+    """How much a learning method may interact with the plant, in the method's own unit."""
 
     trials: int | None = Field(
         None,
         ge=0,
         le=10**9,
-        description="Trials (plant moves, reaches or simulated seconds) a learning method may use; default the "
-        "method's own.",
+        description=f"Trials a method may use, in its own unit; default the method's own. {BUDGET_UNITS}; the "
+        "others use no trials.",
     )
 
 

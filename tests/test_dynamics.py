@@ -8,6 +8,7 @@ import numpy as np
 
 from nrc_cli.plants import Arm3
 from nrc_cli.plants.arm3_dynamics import Arm3Dynamics, LinkInertia, default_links, simulate
+from nrc_cli.testing import rne_inverse_dynamics, toolbox_model
 
 
 def dyn(payload: float = 0.0, friction: bool = True) -> Arm3Dynamics:
@@ -105,8 +106,8 @@ def test_the_closed_form_equals_newton_euler_for_a_general_mass_distribution():
     """Two derivations: the Lagrangian's closed form (Lumped) against recursive Newton-Euler."""
     for d in (general(), general(payload=0.7, seed=12), dyn(payload=0.3)):
         q, qd, qdd = sample(200, 7)
-        assert np.abs(d.inverse_dynamics(q, qd, qdd) - d.rne_inverse_dynamics(q, qd, qdd)).max() < 1e-9
-        assert np.allclose(d.forward_dynamics(q, qd, d.rne_inverse_dynamics(q, qd, qdd)), qdd, atol=1e-9)
+        assert np.abs(d.inverse_dynamics(q, qd, qdd) - rne_inverse_dynamics(d, q, qd, qdd)).max() < 1e-9
+        assert np.allclose(d.forward_dynamics(q, qd, rne_inverse_dynamics(d, q, qd, qdd)), qdd, atol=1e-9)
 
 
 def test_one_state_and_a_batch_agree():
@@ -122,7 +123,7 @@ def test_inverse_dynamics_agrees_with_the_robotics_toolbox():
     table and the same inertial parameters in its convention (m, r and I about the centre of
     mass in link frame i, I as (Ixx, Iyy, Izz, Ixy, Iyz, Ixz)), gravity along -z."""
     d = general(payload=0.6)
-    robot = d.toolbox_model()
+    robot = toolbox_model(d)
     q, qd, qdd = sample(100, 9)
     assert np.abs(robot.rne(q, qd, qdd) - d.inverse_dynamics(q, qd, qdd)).max() < 1e-9
     assert np.abs(robot.inertia(q) - d.mass_matrix(q)).max() < 1e-9

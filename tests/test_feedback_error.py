@@ -11,6 +11,7 @@ from nrc_cli.methods.feedback_error import F_BOOK, G_BOOK, GENERAL_ONLY, Feedbac
 from nrc_cli.plants import Arm3, Arm3Dynamics, LinkInertia
 from nrc_cli.plants.arm3_dynamics import default_links, stepper
 from nrc_cli.spec import validate_spec
+from nrc_cli.testing import rne_inverse_dynamics
 
 PE = {
     "kind": "sinusoids",
@@ -56,14 +57,14 @@ def test_the_book_basis_times_the_true_weights_is_the_inverse_dynamics():
     q, qd, qdd = states(500, 0)
     basis = TableBasis(general=False)
     tau = np.einsum("nkl,kl->nk", basis.features(q, qd, qdd), basis.true_weights(d.p))
-    assert np.abs(tau - d.rne_inverse_dynamics(q, qd, qdd)).max() < 1e-9
+    assert np.abs(tau - rne_inverse_dynamics(d, q, qd, qdd)).max() < 1e-9
     assert [len(r) for r in basis.rows] == [len(F_BOOK), len(G_BOOK), len(G_BOOK)] == [11, 15, 15]
 
 
 def test_a_general_mass_distribution_needs_the_general_basis():
     d = general_arm()
     q, qd, qdd = states(500, 1)
-    tau = d.rne_inverse_dynamics(q, qd, qdd)
+    tau = rne_inverse_dynamics(d, q, qd, qdd)
     book, general = TableBasis(general=False), TableBasis(general=True)
     exact = np.einsum("nkl,kl->nk", general.features(q, qd, qdd), general.true_weights(d.p))
     short = np.einsum("nkl,kl->nk", book.features(q, qd, qdd), book.true_weights(d.p))

@@ -127,6 +127,7 @@ class SOMJacobian(Method):
     learns = True
     default_trials = 30_000
     quick_trials = 500
+    budget_unit = "trials (a gross and a fine move each)"
     seeded = "targets, initial lattice, exploration, pixel noise"
     figures = ("reach", "learning_curve", "lattice")
 

@@ -245,7 +245,8 @@ class Arm3Dynamics:
     """arm3 with masses, centres of mass, inertias, friction and an optional hand payload (kg).
 
     The public functions take one state ((3,) arrays) or a batch ((N, 3)) and use the closed
-    form; :meth:`rne` is the independent Newton-Euler derivation.
+    form; the independent Newton-Euler derivation and the Robotics Toolbox model it is checked
+    against are in :mod:`nrc_cli.testing`.
     """
 
     kin: Arm3
@@ -280,7 +281,7 @@ class Arm3Dynamics:
         I = last.I + shift(last.m, last.r - r) + shift(self.payload, -r)
         return [*first, LinkInertia(m, r, I, last.B)]
 
-    # -- Newton-Euler ------------------------------------------------------------------------------
+    # -- frames ------------------------------------------------------------------------------------
     def _rotations(self, q: np.ndarray) -> list[np.ndarray]:
         """^{i-1}R_i for each joint: (N, 3, 3) each."""
         out = []
@@ -293,71 +294,6 @@ class Arm3Dynamics:
             R[:, 2, 1], R[:, 2, 2] = sa, ca
             out.append(R)
         return out
-
-    def parameters(self) -> np.ndarray:
-        """The 33 dynamic parameters the torques are linear in: per link (m, m r_x, m r_y, m r_z,
-        J_xx, J_yy, J_zz, J_xy, J_xz, J_yz) with J the inertia about the link frame's origin
-        (J = I + m (|r|^2 E - r r^T), parallel axes), then the three friction coefficients."""
-        out = []
-        for link in self.effective_links():
-            J = link.I + link.m * (np.dot(link.r, link.r) * np.eye(3) - np.outer(link.r, link.r))
-            out += [link.m, *(link.m * link.r), J[0, 0], J[1, 1], J[2, 2], J[0, 1], J[0, 2], J[1, 2]]
-        return np.array(out + [link.B for link in self.links])
-
-    def rne(
-        self,
-        q: np.ndarray,
-        qd: np.ndarray,
-        qdd: np.ndarray,
-        gravity: float | None = None,
-        friction: bool = True,
-    ) -> np.ndarray:
-        """Joint torques (N, 3) by recursive Newton-Euler, written in the parameters of
-        :meth:`parameters` (default this arm's), in which they are linear; a base acceleration
-        of +g upwards stands in for gravity.
-
-        Forward, link by link: angular velocity w_i, acceleration wd_i, and the linear
-        acceleration vd_i of frame i's origin. The inertial force and its moment about O_i are
-        F_i = m vd_i + wd_i x h + w_i x (w_i x h) and N_i = J wd_i + w_i x (J w_i) + h x vd_i
-        (h = m r). Backward: f_i = R f_{i+1} + F_i, n_i = R n_{i+1} + N_i + p*_i x f_i about
-        joint i, and tau_i is n_i along joint i's axis.
-        """
-        pi = self.parameters()
-        gravity = self.gravity_accel if gravity is None else gravity
-        n = q.shape[0]
-        Rs = self._rotations(q)
-        z = np.array([0.0, 0.0, 1.0])
-        w = np.zeros((n, 3))
-        wd = np.zeros((n, 3))
-        vd = np.tile([0.0, 0.0, gravity], (n, 1))
-        F, N, pstar = [], [], []
-        for i in range(3):
-            m, h = pi[10 * i], pi[10 * i + 1 : 10 * i + 4]
-            Jxx, Jyy, Jzz, Jxy, Jxz, Jyz = pi[10 * i + 4 : 10 * i + 10]
-            J = np.array([[Jxx, Jxy, Jxz], [Jxy, Jyy, Jyz], [Jxz, Jyz, Jzz]])
-            Rt = np.swapaxes(Rs[i], 1, 2)
-            p = np.array([self._a[i], self._d[i] * np.sin(self._alpha[i]), self._d[i] * np.cos(self._alpha[i])])
-            w_prev = w
-            w = np.einsum("nij,nj->ni", Rt, w_prev + qd[:, i : i + 1] * z)
-            wd = np.einsum("nij,nj->ni", Rt, wd + qdd[:, i : i + 1] * z + np.cross(w_prev, qd[:, i : i + 1] * z))
-            vd = np.cross(wd, p) + np.cross(w, np.cross(w, p)) + np.einsum("nij,nj->ni", Rt, vd)
-            F.append(m * vd + np.cross(wd, h) + np.cross(w, np.cross(w, h)))
-            N.append(wd @ J.T + np.cross(w, w @ J.T) + np.cross(h, vd))
-            pstar.append(p)
-        f = np.zeros((n, 3))
-        nn = np.zeros((n, 3))
-        tau = np.zeros((n, 3))
-        for i in range(2, -1, -1):
-            if i < 2:
-                f = np.einsum("nij,nj->ni", Rs[i + 1], f)
-                nn = np.einsum("nij,nj->ni", Rs[i + 1], nn)
-            f = f + F[i]
-            nn = nn + N[i] + np.cross(pstar[i], f)
-            axis = Rs[i][:, 2, :]  # z_{i-1} in frame i: the third row of ^{i-1}R_i
-            tau[:, i] = np.sum(nn * axis, axis=1)
-            if friction:
-                tau[:, i] += pi[30 + i] * qd[:, i]
-        return tau
 
     # -- the pieces (closed form) -------------------------------------------------------------------
     def _M(self, q: np.ndarray) -> np.ndarray:
@@ -395,27 +331,6 @@ class Arm3Dynamics:
         (q, single), (qd, _), (tau, _) = as_batch(q, 3, "q"), as_batch(qd, 3, "qd"), as_batch(tau, 3, "tau")
         qdd = accel(self.p, q[:, 1], q[:, 2], *qd.T, *tau.T, sin=np.sin, cos=np.cos)
         return unbatch(np.stack(qdd, axis=1), single)
-
-    def toolbox_model(self):
-        """The same arm (payload included) as a Robotics Toolbox for Python ``DHRobot``, the peer
-        the inertial convention follows (needs ``pip install roboticstoolbox-python``)."""
-        import roboticstoolbox as rtb
-
-        table = [(self.kin.l1, 0.0, np.pi / 2), (0.0, self.kin.l2, 0.0), (0.0, self.kin.l3, 0.0)]
-        links = []
-        for (d, a, alpha), k in zip(table, self.effective_links(), strict=True):
-            I = [k.I[0, 0], k.I[1, 1], k.I[2, 2], k.I[0, 1], k.I[1, 2], k.I[0, 2]]  # the Toolbox's order
-            links.append(
-                rtb.RevoluteDH(d=d, a=a, alpha=alpha, m=k.m, r=list(k.r), I=I, G=1.0, Jm=0.0, B=k.B, Tc=[0, 0])
-            )
-        robot = rtb.DHRobot(links, name="arm3")
-        robot.gravity = [0.0, 0.0, -self.gravity_accel]
-        return robot
-
-    def rne_inverse_dynamics(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
-        """tau by Newton-Euler (the independent derivation): (N, 3) or (3,)."""
-        (q, single), (qd, _), (qdd, _) = as_batch(q, 3, "q"), as_batch(qd, 3, "qd"), as_batch(qdd, 3, "qdd")
-        return unbatch(self.rne(q, qd, qdd, gravity=self.gravity_accel), single)
 
     def energy(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         """Kinetic plus potential energy (J): ½ qd^T M qd + sum m_i g z_ci."""
