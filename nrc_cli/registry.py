@@ -72,6 +72,15 @@ class Registry(Generic[E]):
                 raise ValueError(f"duplicate {family} {entry.name!r}")
             self._entries[entry.name] = entry
 
+    def add(self, entry: E) -> None:
+        """Register one more entry (a plugin, a test's tiny plant); see ``testing.registered``."""
+        if entry.name in self._entries:
+            raise ValueError(f"duplicate {self.family} {entry.name!r}")
+        self._entries[entry.name] = entry
+
+    def remove(self, name: str) -> None:
+        del self._entries[name]
+
     def get(self, name: str) -> E:
         try:
             return self._entries[name]

@@ -135,6 +135,17 @@ class ExperimentSpec(Config):
         return [(m, v) for m, b in self.expect.items() for _, v in b.items() if isinstance(v, Ref)]
 
 
+def rebuild() -> None:
+    """Rebuild the spec's plant and method unions from the registries, after an entry was added
+    to or removed from PLANTS or METHODS at run time (``nrc_cli.testing.registered``)."""
+    for name, models in (("plant", tuple(PLANTS)), ("method", tuple(m.config_model for m in METHODS))):
+        field = ExperimentSpec.model_fields[name]
+        field.annotation = Union[models]  # noqa: UP007
+        field.discriminator = "kind"
+    ExperimentSpec.model_rebuild(force=True)
+    Suite.model_rebuild(force=True)
+
+
 class SuiteRef(Config):
     """A suite entry that runs an experiment file, optionally renamed and overridden."""
 

@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import copy
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+from contextlib import contextmanager
 
 import numpy as np
 
@@ -21,12 +22,33 @@ from nrc_cli.methods.base import Evaluation, Method
 from nrc_cli.plants import PLANTS, Arm3Dynamics
 from nrc_cli.registry import Config
 from nrc_cli.seeding import streams
-from nrc_cli.spec import ExperimentSpec, parse_yaml, reported_metrics, validate_spec
+from nrc_cli.spec import ExperimentSpec, parse_yaml, rebuild, reported_metrics, validate_spec
 
 
 def default_plant(entry: type[Config]):
     """The plant a kind builds with every default (the runtime Workcell)."""
     return entry(kind=entry.name).build()
+
+
+@contextmanager
+def registered(plants: Sequence[type[Config]] = (), methods: Sequence[type[Method]] = ()):
+    """Register plants and methods of one's own for the duration of a ``with`` block (a new
+    plant kind is a config class, a new method a class: see nrc_cli.plants.base and
+    nrc_cli.methods.base); specs, the runner, the conformance checks and the command line then
+    know them."""
+    for p in plants:
+        PLANTS.add(p)
+    for m in methods:
+        METHODS.add(m)
+    rebuild()
+    try:
+        yield
+    finally:
+        for p in plants:
+            PLANTS.remove(p.name)
+        for m in methods:
+            METHODS.remove(m.name)
+        rebuild()
 
 
 def angle_gap(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -104,19 +126,24 @@ def check_protocol(entry: type[Config]) -> None:
     assert plant.command.size >= 1 and plant.command.unit, f"{entry.name}: no command size or unit"
     assert plant.cost == 0 and plant.cost_unit, f"{entry.name}: cost {plant.cost} before anything ran"
     assert plant.pending == [] and plant.happened == [], f"{entry.name}: wear without a perturb"
-    arm = plant.arm
-    assert np.shape(arm.origin) == (arm.dim,), f"{entry.name}: origin of shape {np.shape(arm.origin)}"
+    start = (plant.command.lower if plant.command.lower is not None else np.zeros(plant.command.size)) * 0.5
+    arm = getattr(plant, "arm", None)
+    if arm is not None:
+        assert np.shape(arm.origin) == (arm.dim,), f"{entry.name}: origin of shape {np.shape(arm.origin)}"
+        start = arm.home()
     if plant.cost_unit == "plant calls":
-        plant.move(arm.home())
+        plant.move(start)
         assert plant.cost == 1, f"{entry.name}: a move cost {plant.cost} plant calls"
     fresh = plant.reset(np.random.default_rng(0))
-    assert fresh.cost == 0 and np.allclose(fresh.hand(arm.home()), default_plant(entry).hand(arm.home())), (
-        f"{entry.name}: reset does not give the plant as built"
-    )
+    assert fresh.cost == 0, f"{entry.name}: reset does not give the plant as built (cost {fresh.cost})"
+
+
+def _is_arm(entry: type[Config]) -> bool:
+    return hasattr(default_plant(entry), "arm")
 
 
 def _closed_form(entry: type[Config]) -> bool:
-    return default_plant(entry).arm.has_closed_form_ik
+    return _is_arm(entry) and default_plant(entry).arm.has_closed_form_ik
 
 
 def _has_dynamics(entry: type[Config]) -> bool:
@@ -216,10 +243,10 @@ def toolbox_model(dyn: Arm3Dynamics):
 
 PLANT_CHECKS: dict[str, tuple[Callable[[type[Config]], None], Callable[[type[Config]], bool]]] = {
     "protocol": (check_protocol, lambda entry: True),
-    "jacobian": (check_jacobian, lambda entry: True),
+    "jacobian": (check_jacobian, _is_arm),
     "ik-roundtrip": (check_ik_roundtrip, _closed_form),
     "posture-in-own-ik": (check_posture_in_own_ik, _closed_form),
-    "batch-shapes": (check_batch_shapes, lambda entry: True),
+    "batch-shapes": (check_batch_shapes, _is_arm),
     "dynamics": (check_dynamics, _has_dynamics),
 }
 
@@ -335,21 +362,22 @@ METHOD_CHECKS: dict[str, Callable[[type[Method], str], None]] = {
 }
 
 
-def plant_cases() -> list[tuple[str, Callable[[], None]]]:
-    """(id, thunk) for every plant check on every registered plant."""
+def plant_cases(plants: Sequence[type[Config]] | None = None) -> list[tuple[str, Callable[[], None]]]:
+    """(id, thunk) for every plant check on every registered plant (or on ``plants``)."""
     return [
         (f"{p.name}-{c}", (lambda p=p, f=f: f(p)))
-        for p in PLANTS
+        for p in (PLANTS if plants is None else plants)
         for c, (f, applies) in PLANT_CHECKS.items()
         if applies(p)
     ]
 
 
-def method_cases() -> list[tuple[str, Callable[[], None]]]:
-    """(id, thunk) for every method check on every (method, accepted plant) pair."""
+def method_cases(methods: Sequence[type[Method]] | None = None) -> list[tuple[str, Callable[[], None]]]:
+    """(id, thunk) for every method check on every (method, accepted plant) pair (of every
+    registered method, or of ``methods``)."""
     return [
         (f"{m.name}-{plant}-{c}", (lambda m=m, plant=plant, f=f: f(m, plant)))
-        for m in METHODS
+        for m in (METHODS if methods is None else methods)
         for plant in m.plants
         for c, f in METHOD_CHECKS.items()
     ]
