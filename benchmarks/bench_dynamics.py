@@ -23,7 +23,7 @@ import numpy as np  # noqa: E402
 from rich.console import Console  # noqa: E402
 from rich.table import Table  # noqa: E402
 
-from nrc_cli.methods.feedback_error import FeedbackError, FeedbackErrorConfig  # noqa: E402
+from nrc_cli.methods.dynamics.feedback_error import FeedbackError, FeedbackErrorConfig  # noqa: E402
 from nrc_cli.plants import Arm3DynamicsConfig  # noqa: E402
 from nrc_cli.testing import toolbox_model  # noqa: E402
 

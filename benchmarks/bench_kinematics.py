@@ -22,7 +22,7 @@ import numpy as np  # noqa: E402
 from rich.console import Console  # noqa: E402
 from rich.table import Table  # noqa: E402
 
-from nrc_cli.methods.dls_ik import DLSIK, DLSIKConfig  # noqa: E402
+from nrc_cli.methods.reaching.dls_ik import DLSIK, DLSIKConfig  # noqa: E402
 from nrc_cli.plants import Arm3  # noqa: E402
 
 

@@ -25,7 +25,7 @@ import numpy as np  # noqa: E402
 from rich.console import Console  # noqa: E402
 from rich.table import Table  # noqa: E402
 
-from nrc_cli.methods.som_jacobian import SOMJacobian, SOMJacobianConfig, fit_lockstep  # noqa: E402
+from nrc_cli.methods.reaching.som_jacobian import SOMJacobian, SOMJacobianConfig, fit_lockstep  # noqa: E402
 from nrc_cli.nets.som import JacobianLattice, exponential  # noqa: E402
 from nrc_cli.plants import Arm3Config  # noqa: E402
 

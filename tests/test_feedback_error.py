@@ -7,7 +7,7 @@ import pytest
 
 from nrc_cli import runner
 from nrc_cli.errors import SpecError
-from nrc_cli.methods.feedback_error import F_BOOK, G_BOOK, GENERAL_ONLY, FeedbackError, TableBasis
+from nrc_cli.methods.dynamics.feedback_error import F_BOOK, G_BOOK, GENERAL_ONLY, FeedbackError, TableBasis
 from nrc_cli.plants import Arm3, Arm3Dynamics, LinkInertia
 from nrc_cli.plants.arm3_dynamics import default_links, stepper
 from nrc_cli.spec import validate_spec

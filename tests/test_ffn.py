@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from nrc_cli import runner
-from nrc_cli.methods.ffn_specialised import measured_jacobian
+from nrc_cli.methods.reaching.ffn_specialised import measured_jacobian
 from nrc_cli.plants import PlanarArmConfig
 from nrc_cli.spec import validate_spec
 
@@ -174,7 +174,7 @@ def test_perturbations_are_checked_against_the_plant(bad):
 def test_damped_inverse_through_the_plant_is_a_joint_correction():
     """With no damping the error sent back is -J^-1 eps: for a small posture error it is the
     posture error itself (the move that would correct it)."""
-    from nrc_cli.methods.ffn_specialised import error_through_plant
+    from nrc_cli.methods.reaching.ffn_specialised import error_through_plant
 
     cell = PlanarArmConfig(kind="planar-arm").build()
     theta = np.array([[0.4, -1.2], [1.0, -2.0]])

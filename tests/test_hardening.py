@@ -19,7 +19,7 @@ from typer.testing import CliRunner
 
 from nrc_cli import artifacts, runner
 from nrc_cli.cli import app
-from nrc_cli.methods.base import positioning_metrics
+from nrc_cli.methods.reaching.base import positioning_metrics
 from nrc_cli.plants import PlanarArmConfig
 from nrc_cli.results import check_claims
 from nrc_cli.spec import load, validate_spec

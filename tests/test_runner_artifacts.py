@@ -9,7 +9,7 @@ from typer.testing import CliRunner
 from nrc_cli import artifacts, plots, runner
 from nrc_cli.cli import app
 from nrc_cli.errors import RunFolderError
-from nrc_cli.methods.analytic_ik import AnalyticIK
+from nrc_cli.methods.reaching.analytic_ik import AnalyticIK
 from nrc_cli.spec import validate_spec
 
 from .conftest import ROOT

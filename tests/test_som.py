@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from nrc_cli import runner
-from nrc_cli.methods.som_jacobian import widrow_hoff
+from nrc_cli.methods.reaching.som_jacobian import widrow_hoff
 from nrc_cli.nets.som import JacobianLattice, exponential
 from nrc_cli.spec import validate_spec
 
@@ -95,13 +95,13 @@ def test_wear_is_met_at_its_trial():
 
 
 def test_lock_step_training_ends_where_the_single_runs_do():
-    from nrc_cli.methods.som_jacobian import SOMJacobianConfig, fit_lockstep
+    from nrc_cli.methods.reaching.som_jacobian import SOMJacobianConfig, fit_lockstep
     from nrc_cli.plants import Arm3Config
 
     cfg = SOMJacobianConfig(kind="som-jacobian", shape=(3, 4, 2))
     plant_cfg = Arm3Config(kind="arm3", sensor={"kind": "stereo", "noise_px": 0.5}, workspace=PLANT["workspace"])
     batch = fit_lockstep(cfg, [plant_cfg.build(), plant_cfg.build()], [np.random.default_rng(s) for s in (1, 2)], 300)
-    from nrc_cli.methods.som_jacobian import SOMJacobian
+    from nrc_cli.methods.reaching.som_jacobian import SOMJacobian
 
     for seed, together in zip((1, 2), batch, strict=True):
         alone = SOMJacobian(cfg).fit(plant_cfg.build(), np.random.default_rng(seed), 300)

@@ -5,20 +5,20 @@ plants it works on, its metrics and budget, ...) is declared on its class: see
 
 from __future__ import annotations
 
-from nrc_cli.methods.analytic_ik import AnalyticIK
 from nrc_cli.methods.base import Method
-from nrc_cli.methods.computed_torque import ComputedTorque
-from nrc_cli.methods.dls_ik import DLSIK
-from nrc_cli.methods.eye_in_hand import EyeInHand
-from nrc_cli.methods.feedback_error import FeedbackError
-from nrc_cli.methods.ffn_general import FFNGeneral
-from nrc_cli.methods.ffn_hybrid import FFNHybrid
-from nrc_cli.methods.ffn_indirect import FFNIndirect
-from nrc_cli.methods.ffn_specialised import FFNSpecialised
-from nrc_cli.methods.pd_feedback import PDFeedback
-from nrc_cli.methods.reconstruct_ik import ReconstructIK
-from nrc_cli.methods.som_jacobian import SOMJacobian
-from nrc_cli.methods.visual_servo import VisualServo
+from nrc_cli.methods.dynamics.computed_torque import ComputedTorque
+from nrc_cli.methods.dynamics.feedback_error import FeedbackError
+from nrc_cli.methods.dynamics.pd_feedback import PDFeedback
+from nrc_cli.methods.reaching.analytic_ik import AnalyticIK
+from nrc_cli.methods.reaching.dls_ik import DLSIK
+from nrc_cli.methods.reaching.eye_in_hand import EyeInHand
+from nrc_cli.methods.reaching.ffn_general import FFNGeneral
+from nrc_cli.methods.reaching.ffn_hybrid import FFNHybrid
+from nrc_cli.methods.reaching.ffn_indirect import FFNIndirect
+from nrc_cli.methods.reaching.ffn_specialised import FFNSpecialised
+from nrc_cli.methods.reaching.reconstruct_ik import ReconstructIK
+from nrc_cli.methods.reaching.som_jacobian import SOMJacobian
+from nrc_cli.methods.reaching.visual_servo import VisualServo
 from nrc_cli.registry import Registry
 
 METHODS: Registry[type[Method]] = Registry(

@@ -24,7 +24,7 @@ from pydantic import Field, model_validator
 
 from nrc_cli.errors import SpecError
 from nrc_cli.methods.base import Evaluation
-from nrc_cli.methods.ffn_base import FFNConfig, FFNMethod
+from nrc_cli.methods.reaching.ffn_base import FFNConfig, FFNMethod
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import Config
 

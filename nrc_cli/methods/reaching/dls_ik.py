@@ -27,7 +27,8 @@ import numpy as np
 from pydantic import Field, PositiveFloat
 
 from nrc_cli.arrays import wrap_into
-from nrc_cli.methods.base import POSITIONING_METRICS, Evaluation, IKMethod, Progress, drawn_arms, positioning_metrics
+from nrc_cli.methods.base import Evaluation, Progress
+from nrc_cli.methods.reaching.base import POSITIONING_METRICS, IKMethod, drawn_arms, positioning_metrics
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import Config
 

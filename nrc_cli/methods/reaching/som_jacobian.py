@@ -34,16 +34,9 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from nrc_cli.errors import Diverged, Stalled
-from nrc_cli.methods.base import (
-    PERTURB_METRICS,
-    Evaluation,
-    Method,
-    Progress,
-    collapse_reason,
-    recovery_metrics,
-    targets_memory,
-)
-from nrc_cli.methods.ffn_base import collapse_spread_ratio, true_inverse
+from nrc_cli.methods.base import Evaluation, Method, Progress, collapse_reason, targets_memory
+from nrc_cli.methods.reaching.base import PERTURB_METRICS, recovery_metrics
+from nrc_cli.methods.reaching.ffn_base import collapse_spread_ratio, true_inverse
 from nrc_cli.nets.som import JacobianLattice, exponential
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import Config

@@ -22,7 +22,7 @@ from typing import Literal
 import numpy as np
 from pydantic import Field, PositiveFloat
 
-from nrc_cli.methods.ffn_base import FFNConfig, FFNMethod
+from nrc_cli.methods.reaching.ffn_base import FFNConfig, FFNMethod
 from nrc_cli.plants.workcell import Workcell
 
 

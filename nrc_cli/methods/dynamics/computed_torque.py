@@ -22,8 +22,8 @@ import numpy as np
 from pydantic import Field
 
 from nrc_cli.methods.base import Evaluation
-from nrc_cli.methods.pd_feedback import steady_and_tests
-from nrc_cli.methods.tracking_base import Controller, Step, TrackingConfig, TrackingMethod
+from nrc_cli.methods.dynamics.pd_feedback import steady_and_tests
+from nrc_cli.methods.dynamics.tracking_base import Controller, Step, TrackingConfig, TrackingMethod
 from nrc_cli.plants.arm3_dynamics import Lumped, bias_entries, mass_entries, torques
 from nrc_cli.plants.workcell import DynamicWorkcell
 

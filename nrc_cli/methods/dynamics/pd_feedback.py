@@ -11,7 +11,7 @@ from typing import Literal
 import numpy as np
 
 from nrc_cli.methods.base import Evaluation
-from nrc_cli.methods.tracking_base import (
+from nrc_cli.methods.dynamics.tracking_base import (
     Controller,
     PDOnly,
     TrackingConfig,

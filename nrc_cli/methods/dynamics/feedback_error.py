@@ -34,7 +34,7 @@ from pydantic import Field, PositiveFloat
 
 from nrc_cli.errors import Diverged
 from nrc_cli.methods.base import Evaluation
-from nrc_cli.methods.tracking_base import (
+from nrc_cli.methods.dynamics.tracking_base import (
     TRACK_METRICS,
     Controller,
     Step,

@@ -20,18 +20,14 @@ import numpy as np
 from pydantic import Field, PositiveFloat, PositiveInt, model_validator
 
 from nrc_cli.errors import Diverged, SpecError, Stalled
-from nrc_cli.methods.base import (
+from nrc_cli.methods.base import Evaluation, Method, Progress, collapse_reason, targets_memory
+from nrc_cli.methods.reaching.base import (
     PERTURB_METRICS,
     POSITIONING_METRICS,
-    Evaluation,
-    Method,
-    Progress,
-    collapse_reason,
     drawn_arms,
     needs_closed_form,
     positioning_metrics,
     recovery_metrics,
-    targets_memory,
 )
 from nrc_cli.nets import MLP, make_optimizer
 from nrc_cli.plants.workcell import Workcell

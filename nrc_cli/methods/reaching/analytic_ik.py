@@ -18,11 +18,10 @@ from typing import Literal
 import numpy as np
 from pydantic import Field, PositiveFloat
 
-from nrc_cli.methods.base import (
+from nrc_cli.methods.base import Evaluation, Progress
+from nrc_cli.methods.reaching.base import (
     POSITIONING_METRICS,
-    Evaluation,
     IKMethod,
-    Progress,
     drawn_arms,
     needs_closed_form,
     positioning_metrics,
