@@ -7,7 +7,11 @@ description: Reproductions of Kröse & van der Smagt, ch. 8 "Robot Control", and
 experiments:
   # Analytic baselines (chapter introduction; section 8.1, eq. 8.2)
   - config: configs/analytic-ik-arm3-stereo.yaml
+  # -- eq. 8.2's controller through noisy cameras: its whole error is the error of locating the
+  #    target (the closed form on the factory model is exact), to within the IK's 1e-9 m
   - config: configs/analytic-ik-arm3-noisy-stereo.yaml
+    set:
+      expect.pos_err_mean_mm: {le: {metric: target_est_err_mean_mm, times: 1.001}}
   - config: configs/analytic-ik-planar.yaml
   - config: configs/dls-ik-arm3.yaml
   - config: configs/dls-ik-planar3.yaml
@@ -60,7 +64,12 @@ experiments:
       expect:
         pos_err_mean_mm: {le: {of: ffn-specialised-planar}}
   # -- general learning: the choice of theta
+  # -- general learning on the operating region: less accurate there than specialised learning,
+  #    which learns where the targets are, not where the sampled postures happen to put the hand
+  #    (Psaltis, Sideris & Yamamura 1988, the argument for specialised learning)
   - config: configs/ffn-general-planar.yaml
+    set:
+      expect.pos_err_mean_mm: {gt: {of: ffn-specialised-planar}}
   - config: configs/ffn-general-planar.yaml
     name: ffn-general-planar-real-ranges
     set:
@@ -119,26 +128,38 @@ experiments:
     evaluate: {n_targets: 5000}
     expect:
       pos_err_mean_mm: {gt: {of: ffn-specialised-planar-wear, metric: err_before_perturb_mm, times: 2}}
-  # -- the same controllers on arm3, seen through the stereo pair
+  # -- the same controllers on arm3, seen through the stereo pair: the output layer spans the
+  #    elbow-up joint box, so every posture it gives is elbow up (the branch is a design choice
+  #    the book's figure 8.1 arm needs: its two branches reach the same targets)
   - config: configs/ffn-specialised-arm3-stereo.yaml
+    set:
+      expect.elbow_up_fraction: {ge: 1.0}
 
   # Eye-in-hand (section 8.1.1; van der Smagt & Kröse 1991)
+  # -- the learner against the servo, and against its own ablations (nrc's choices, documented in
+  #    methods/reaching/eye_in_hand.py: raw image features make depth enter only through the
+  #    size; an output that is not odd in x dithers near the goal): both take more steps
   - config: configs/eye-in-hand.yaml
     set:
-      expect.steps_steady: {le: {of: visual-servo}}
+      expect.steps_steady:
+        le: {of: visual-servo}
   - config: configs/eye-in-hand.yaml
     name: eye-in-hand-raw-features
-    set: {method.features: raw, expect: {}}
+    set: {method.features: raw, expect: {steps_steady: {gt: {of: eye-in-hand}}}}
   - config: configs/eye-in-hand.yaml
     name: eye-in-hand-not-odd
-    set: {method.odd: false, expect: {}}
+    set: {method.odd: false, expect: {steps_steady: {gt: {of: eye-in-hand}}}}
   - config: configs/visual-servo.yaml
+  # -- with half the gain the servo's error decays half as fast per step (exponential
+  #    convergence at the rate of the gain: Espiau, Chaumette & Rives 1992), so more steps
   - config: configs/visual-servo.yaml
     name: visual-servo-gain-0.5
-    set: {method.gain: 0.5}
+    set: {method.gain: 0.5, expect: {steps_steady: {gt: {of: visual-servo}}}}
+  # -- the traditional pipeline with exact nominal models: measure, reconstruct, move, in one
+  #    move (section 8.1)
   - config: configs/visual-servo.yaml
     name: reconstruct-ik
-    set: {method: {kind: reconstruct-ik}}
+    set: {method: {kind: reconstruct-ik}, expect: {steps_steady: {le: 1.0}, success_rate: {ge: 1.0}}}
   # -- small changes after 100 reaches are absorbed even by a frozen controller
   - config: configs/eye-in-hand.yaml
     name: eye-in-hand-frozen-focal-0.9
@@ -185,13 +206,19 @@ experiments:
     set:
       <<: *roll90
       method: {kind: reconstruct-ik}
-      expect: {}
+      expect: {success_rate_50_after_perturb: {lt: 0.5}}
   - config: configs/eye-in-hand.yaml
     name: eye-in-hand-roll-45
     set:
       <<: *roll90
       perturb: [{kind: hand-camera, at: 100, roll_deg: 45}]
-      expect: {}
+      # the learner keeps adapting (van der Smagt & Kröse 1991): after a 45 degree roll it does
+      # better than the same learner frozen and than the servo on its nominal model
+      expect:
+        recovered: {ge: 1}
+        success_rate_50_after_perturb:
+          gt: {of: eye-in-hand-frozen-roll-45}
+          ge: {of: visual-servo-roll-45}
   - config: configs/eye-in-hand.yaml
     name: eye-in-hand-frozen-roll-45
     set:
@@ -207,7 +234,11 @@ experiments:
       expect: {}
 
   # Topology-conserving map (section 8.1.1, Approach 2; Ritter, Martinetz & Schulten 1989)
+  # -- and the book's local-versus-global point: with the same 60,000 plant moves the map of
+  #    local linear models beats one global network trained by specialised learning
   - config: configs/som-jacobian.yaml
+    set:
+      expect.pos_err_mean_mm: {lt: {of: ffn-specialised-som-workspace}}
   - config: configs/som-jacobian.yaml
     name: som-jacobian-6000
     set:
@@ -265,7 +296,7 @@ experiments:
   #    learning with the same number of plant moves (two per trial)
   - config: configs/som-jacobian.yaml
     name: analytic-ik-som-workspace
-    set: {method: {kind: analytic-ik, branch: elbow-up}, expect: {}}
+    set: {method: {kind: analytic-ik, branch: elbow-up}, expect: {pos_err_max_mm: {lt: 0.001}}}
   - config: configs/som-jacobian.yaml
     name: ffn-specialised-som-workspace
     set: {method: {kind: ffn-specialised}, budget.trials: 60000, expect: {}}
@@ -347,10 +378,15 @@ experiments:
         fast_model_err_pct: {ge: {of: feedback-error-exciting-whiten, times: 10}}
   # -- the classical baselines on the same arm and pattern: computed-torque control with the
   #    exact model, with every parameter 20% off, and the model's feedforward with the PD loop
+  #    With the exact model the feedforward is the whole torque (Craig 1989, ch. 10): the
+  #    feedback share is nearly nothing; with every parameter 20% off it stays above the 5% the
+  #    book asks of feedback-error learning (ch. 8 introduction: the model-based approach needs
+  #    an exact model)
   - config: configs/computed-torque.yaml
+    set: {expect: {share_max: {le: 0.01}}}
   - config: configs/computed-torque.yaml
     name: computed-torque-20pct-off
-    set: {method.model_error: 0.2}
+    set: {method.model_error: 0.2, expect: {share_max: {gt: 0.05}}}
   - config: configs/computed-torque.yaml
     name: computed-torque-feedforward-20pct-off
-    set: {method.model_error: 0.2, method.form: feedforward}
+    set: {method.model_error: 0.2, method.form: feedforward, expect: {share_max: {gt: 0.05}}}
