@@ -92,12 +92,14 @@ def run(spec: ExperimentSpec, *, quick: bool = False, progress: Progress | None 
     plant = spec.plant.build(spec.perturb)
     method = entry(spec.method)
     start = time.perf_counter()
-    status, error, metrics, out = "ok", None, {}, Evaluation({})
+    status, error, metrics, out, missed = "ok", None, {}, Evaluation({}), []
     try:
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             fitted = method.fit(plant, rng.train, spec.budget.trials, progress)
             if fitted is not method:
                 raise TypeError(f"{entry.__name__}.fit must return self")
+            if entry.learns:  # wear due within the budget that learning never met: say so
+                missed = [e for e in plant.pending if e.at < spec.budget.trials]
             plant.apply_due(everything=True)  # the world as it ends up, for whatever did not learn
             # on a copy: what the measurement moves is not spent from the learning budget
             out = method.evaluate(copy.deepcopy(plant), rng.evaluate, spec.evaluate.n_targets)
@@ -124,7 +126,15 @@ def run(spec: ExperimentSpec, *, quick: bool = False, progress: Progress | None 
         wall_s=wall,
         status=status,
         error=error,
-        warnings=list(out.warnings),
+        warnings=list(out.warnings) + [missed_wear(e, entry) for e in missed],
+    )
+
+
+def missed_wear(event, entry) -> str:
+    """The warning for a perturbation a learning method did not meet while it learned."""
+    return (
+        f"the {event.kind} perturbation at {event.at} {entry.budget_unit} was not met while {entry.name} learned "
+        "(it was applied before the evaluation); its recovery metrics mean nothing"
     )
 
 

@@ -214,6 +214,20 @@ def test_a_long_run_off_a_terminal_still_says_how_far_it_is(monkeypatch):
     assert "ffn-specialised-planar: " in r.stderr and "of 4,000 plant calls" in r.stderr
 
 
+def test_wear_a_learner_never_met_while_learning_is_a_warning(monkeypatch):
+    """A learning method that does not look at its plant's wear would never meet it while it
+    learns; the runner says so instead of reporting recovery metrics that mean nothing."""
+    from nrc_cli.plants.workcell import Workcell
+
+    [(_, spec)] = load(CONFIGS / "ffn-specialised-planar-wear.yaml")
+    assert not runner.run(spec, quick=True).warnings  # at 150,000 calls: beyond the quick budget
+    spec = spec.model_copy(update={"perturb": [spec.perturb[0].model_copy(update={"at": 1000})]})
+    assert not runner.run(spec, quick=True).warnings  # met at 1,000 calls
+    monkeypatch.setattr(Workcell, "due", lambda self, clock=None: False)  # a method that never looks
+    [warning] = runner.run(spec, quick=True).warnings
+    assert "link-length perturbation at 1000 plant calls was not met" in warning
+
+
 # -- 7. an interrupted suite: a claim on a run not finished is pending --------------------------------
 REF_SUITE = """
 experiments:
