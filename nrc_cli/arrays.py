@@ -38,6 +38,13 @@ def wrap_into(angles: np.ndarray, lower: np.ndarray) -> np.ndarray:
     return angles - TWO_PI * np.floor(shifted * (1.0 / TWO_PI))
 
 
+def project_into_limits(q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+    """Postures moved into the joint limits: a joint with a full turn of range is wrapped into
+    it (crossing +-pi is no obstacle), any other is clipped."""
+    full_turn = upper - lower >= 2.0 * np.pi - 1e-9
+    return np.where(full_turn, wrap_into(q, lower), np.clip(q, lower, upper))
+
+
 def cos_sin(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """cos t and sin t from the half-angle tangent u = tan(t/2):
     cos t = (1 - u^2) / (1 + u^2),  sin t = 2u / (1 + u^2).

@@ -91,18 +91,7 @@ class Workcell:
         self.pending = sorted(self.pending, key=lambda e: e.at)
         if self.offset is None:
             self.offset = np.zeros(self.arm.dof)
-        built = copy.deepcopy(self)  # as built, for reset (its copies share it)
-        built._built = built
-        self._built = built
-
-    def __deepcopy__(self, memo: dict) -> Workcell:
-        """A copy of the plant as it stands (the record of how it was built is shared)."""
-        other = copy.copy(self)
-        memo[id(self)] = other
-        for name, value in vars(self).items():
-            if name != "_built":
-                setattr(other, name, copy.deepcopy(value, memo))
-        return other
+        self._start = copy.deepcopy(vars(self))  # the plant as built, for reset
 
     @property
     def kind(self) -> str:
@@ -120,7 +109,9 @@ class Workcell:
     def reset(self, rng: np.random.Generator | None = None) -> Workcell:
         """The plant as it was built: no plant call made, no wear met (an arm draws nothing
         at random to start, so ``rng`` is unused)."""
-        return copy.deepcopy(self._built)
+        other = copy.copy(self)
+        vars(other).update(copy.deepcopy(self._start))
+        return other
 
     def targets(self, n: int, rng: np.random.Generator) -> np.ndarray:
         """n target positions from the workspace, (n, dim) in m."""

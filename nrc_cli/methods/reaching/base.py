@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from nrc_cli.arrays import project_into_limits
 from nrc_cli.methods.base import Method, targets_memory
 from nrc_cli.plants.workcell import Workcell
 
@@ -115,7 +116,7 @@ def drawn_arms(plant: Workcell, postures: np.ndarray, n: int = 3) -> np.ndarray:
 def reach_floor_mm(arm, x: np.ndarray, starts: int = 8, iterations: int = 60) -> np.ndarray:
     """Distance from each target x (N, dim) to the nearest point the arm can reach, mm: the
     least error any controller can have on it. Damped Gauss-Newton steps on |x - fk(q)|^2,
-    clipped to 0.5 rad and projected into the joint limits, from the home posture and ``starts``
+    clipped to 0.5 rad and projected into the joint limits (as dls-ik's), from the home posture and ``starts``
     postures drawn with a fixed generator (so it is deterministic); the least residual wins.
     Near the singular stretched or folded arm the steps converge slowly: the floor is good to
     about a millimetre, an upper bound of the true distance."""
@@ -130,7 +131,7 @@ def reach_floor_mm(arm, x: np.ndarray, starts: int = 8, iterations: int = 60) ->
             Jt = np.swapaxes(J, 1, 2)
             dq = (Jt @ np.linalg.solve(J @ Jt + 1e-4 * eye, e[..., None]))[..., 0]
             dq *= np.minimum(1.0, 0.5 / np.maximum(np.linalg.norm(dq, axis=1), 1e-300))[:, None]
-            q = np.clip(q + dq, arm.lower, arm.upper)
+            q = project_into_limits(q + dq, arm.lower, arm.upper)
         best = np.minimum(best, np.linalg.norm(x - arm.fk(q), axis=1))
     return 1000.0 * best
 

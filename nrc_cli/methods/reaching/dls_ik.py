@@ -26,7 +26,7 @@ from typing import Literal
 import numpy as np
 from pydantic import Field, PositiveFloat
 
-from nrc_cli.arrays import wrap_into
+from nrc_cli.arrays import project_into_limits
 from nrc_cli.methods.base import Evaluation, Progress
 from nrc_cli.methods.reaching.base import POSITIONING_METRICS, IKMethod, drawn_arms, positioning_metrics
 from nrc_cli.plants.workcell import Workcell
@@ -65,9 +65,7 @@ class DLSIK(IKMethod):
 
     # -- the solver ------------------------------------------------------------------------------
     def _project(self, q: np.ndarray) -> np.ndarray:
-        lower, upper = self.model_.lower, self.model_.upper
-        full_turn = upper - lower >= 2.0 * np.pi - 1e-9
-        return np.where(full_turn, wrap_into(q, lower), np.clip(q, lower, upper))
+        return project_into_limits(q, self.model_.lower, self.model_.upper)
 
     def solve(
         self, x: np.ndarray, rng: np.random.Generator
