@@ -160,35 +160,38 @@ experiments:
   - config: configs/visual-servo.yaml
     name: reconstruct-ik
     set: {method: {kind: reconstruct-ik}, expect: {steps_steady: {le: 1.0}, success_rate: {ge: 1.0}}}
-  # -- small changes after 100 reaches are absorbed even by a frozen controller
+  # -- small changes after 100 reaches are absorbed even by a frozen controller. Wear runs on the
+  #    plant's own clock, plant calls: with seed 1 the learner's first 100 reaches make 377 plant
+  #    calls, the servo's 329 and reconstruct-ik's 100, so at: 377, 329 and 100 are "after reach
+  #    100" for each (the first 100 reaches of a 200-reach run are those of the 100-reach run)
   - config: configs/eye-in-hand.yaml
     name: eye-in-hand-frozen-focal-0.9
     set: &frozen_small
       budget.trials: 200
       method.freeze_at: 100
-      perturb: [{kind: hand-camera, at: 100, focal_scale: 0.9}]
+      perturb: [{kind: hand-camera, at: 377, focal_scale: 0.9}]
       expect: {success_rate_50_after_perturb: {ge: 0.95}}
   - config: configs/eye-in-hand.yaml
     name: eye-in-hand-frozen-focal-1.1
     set:
       <<: *frozen_small
-      perturb: [{kind: hand-camera, at: 100, focal_scale: 1.1}]
+      perturb: [{kind: hand-camera, at: 377, focal_scale: 1.1}]
   - config: configs/eye-in-hand.yaml
     name: eye-in-hand-frozen-tilt-5
     set:
       <<: *frozen_small
-      perturb: [{kind: hand-camera, at: 100, tilt_deg: 5}]
+      perturb: [{kind: hand-camera, at: 377, tilt_deg: 5}]
   - config: configs/eye-in-hand.yaml
     name: eye-in-hand-frozen-forearm-5pct
     set:
       <<: *frozen_small
-      perturb: [{kind: link-length, at: 100, link: 3, scale: 1.05}]
+      perturb: [{kind: link-length, at: 377, link: 3, scale: 1.05}]
   # -- a camera rolled about its optical axis defeats a fixed controller; the learner recovers
   - config: configs/eye-in-hand.yaml
     name: eye-in-hand-roll-90
     set: &roll90
       budget.trials: 200
-      perturb: [{kind: hand-camera, at: 100, roll_deg: 90}]
+      perturb: [{kind: hand-camera, at: 377, roll_deg: 90}]
       expect: {recover_trials: {le: 50}, recovered: {ge: 1}}
   - config: configs/eye-in-hand.yaml
     name: eye-in-hand-frozen-roll-90
@@ -200,18 +203,20 @@ experiments:
     name: visual-servo-roll-90
     set:
       <<: *roll90
+      perturb: [{kind: hand-camera, at: 329, roll_deg: 90}]
       expect: {success_rate_50_after_perturb: {lt: 0.5}}
   - config: configs/visual-servo.yaml
     name: reconstruct-ik-roll-90
     set:
       <<: *roll90
       method: {kind: reconstruct-ik}
+      perturb: [{kind: hand-camera, at: 100, roll_deg: 90}]
       expect: {success_rate_50_after_perturb: {lt: 0.5}}
   - config: configs/eye-in-hand.yaml
     name: eye-in-hand-roll-45
     set:
       <<: *roll90
-      perturb: [{kind: hand-camera, at: 100, roll_deg: 45}]
+      perturb: [{kind: hand-camera, at: 377, roll_deg: 45}]
       # the learner keeps adapting (van der Smagt & Kröse 1991): after a 45 degree roll it does
       # better than the same learner frozen and than the servo on its nominal model
       expect:
@@ -224,13 +229,13 @@ experiments:
     set:
       <<: *roll90
       method.freeze_at: 100
-      perturb: [{kind: hand-camera, at: 100, roll_deg: 45}]
+      perturb: [{kind: hand-camera, at: 377, roll_deg: 45}]
       expect: {}
   - config: configs/visual-servo.yaml
     name: visual-servo-roll-45
     set:
       <<: *roll90
-      perturb: [{kind: hand-camera, at: 100, roll_deg: 45}]
+      perturb: [{kind: hand-camera, at: 329, roll_deg: 45}]
       expect: {}
 
   # Topology-conserving map (section 8.1.1, Approach 2; Ritter, Martinetz & Schulten 1989)
@@ -285,12 +290,13 @@ experiments:
   - config: configs/som-jacobian.yaml
     name: som-jacobian-seed-10
     set: {seed: 10, expect: {pos_err_pct_L: {le: 0.3}}}
-  # -- wear and tear: the upper arm grows 5% after 20,000 trials
+  # -- wear and tear: the upper arm grows 5% after 20,000 trials (40,000 plant calls: the plant's
+  #    clock; a trial is a gross and a fine move)
   - config: configs/som-jacobian.yaml
     name: som-jacobian-wear
     set:
       method.eval_every: 100
-      perturb: [{kind: link-length, at: 20000, link: 2, scale: 1.05}]
+      perturb: [{kind: link-length, at: 40000, link: 2, scale: 1.05}]
       expect: {recovered: {ge: 1}}
   # -- the baselines on the same targets: analytic IK through triangulation, and specialised
   #    learning with the same number of plant moves (two per trial)

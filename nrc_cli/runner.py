@@ -98,8 +98,8 @@ def run(spec: ExperimentSpec, *, quick: bool = False, progress: Progress | None 
             fitted = method.fit(plant, rng.train, spec.budget.trials, progress)
             if fitted is not method:
                 raise TypeError(f"{entry.__name__}.fit must return self")
-            if entry.learns:  # wear due within the budget that learning never met: say so
-                missed = [e for e in plant.pending if e.at < spec.budget.trials]
+            if entry.learns and not quick:  # wear scheduled after learning had ended: say so
+                missed = [(e, plant.cost) for e in plant.pending]
             plant.apply_due(everything=True)  # the world as it ends up, for whatever did not learn
             # on a copy: what the measurement moves is not spent from the learning budget
             out = method.evaluate(copy.deepcopy(plant), rng.evaluate, spec.evaluate.n_targets)
@@ -126,15 +126,17 @@ def run(spec: ExperimentSpec, *, quick: bool = False, progress: Progress | None 
         wall_s=wall,
         status=status,
         error=error,
-        warnings=list(out.warnings) + [missed_wear(e, entry) for e in missed],
+        warnings=list(out.warnings) + [after_learning(e, cost, plant.cost_unit, entry) for e, cost in missed],
     )
 
 
-def missed_wear(event, entry) -> str:
-    """The warning for a perturbation a learning method did not meet while it learned."""
+def after_learning(event, cost: int, unit: str, entry) -> str:
+    """The warning for a perturbation scheduled at or after the plant cost learning ended at: the
+    plant meets wear on its own clock, so a learner meets all wear due while it learns; this
+    one it could not (under --quick's smaller budgets that is expected, and not said)."""
     return (
-        f"the {event.kind} perturbation at {event.at} {entry.budget_unit} was not met while {entry.name} learned "
-        "(it was applied before the evaluation); its recovery metrics mean nothing"
+        f"the {event.kind} perturbation at {event.at:,} {unit} came after {entry.name} had stopped learning "
+        f"(at {cost:,} {unit}); it was applied before the evaluation, and no recovery was learned"
     )
 
 

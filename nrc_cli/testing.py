@@ -353,7 +353,33 @@ def check_contract(method: type[Method], plant: str) -> None:
     )
 
 
+def check_wear(method: type[Method], plant: str) -> None:
+    """A learning method meets wear scheduled halfway through what its budget costs the plant,
+    while it learns: the plant's clock passes ``at`` during ``fit``, and the change is met there
+    (the plant owns the clock; no method can skip it). Applies to learning methods on a plant
+    kind that names an ``example_wear``."""
+    spec = runner.resolve(smoke_spec(method, plant), quick=True)
+    clean = spec.plant.build()
+    method(spec.method).fit(clean, streams(spec.seed).train, spec.budget.trials)
+    half = clean.cost // 2
+    assert half > 0, f"{method.name}: learning cost the plant nothing ({clean.cost} {clean.cost_unit})"
+    data = spec.model_dump(mode="json") | {"perturb": [PLANTS.get(plant).example_wear | {"at": half}]}
+    worn = validate_spec(data, "<conformance>")
+    cell = worn.plant.build(worn.perturb)
+    method(worn.method).fit(cell, streams(spec.seed).train, spec.budget.trials)
+    assert not cell.pending, f"{method.name}: wear at {half} {cell.cost_unit} was not met in {cell.cost} of learning"
+    [(clock, _)] = cell.happened
+    assert half <= clock < cell.cost, (
+        f"{method.name}: wear at {half} was met at {clock} of {cell.cost} {cell.cost_unit}"
+    )
+
+
+def _wears(method: type[Method], plant: str) -> bool:
+    return method.learns and getattr(PLANTS.get(plant), "example_wear", None) is not None
+
+
 METHOD_CHECKS: dict[str, Callable[[type[Method], str], None]] = {
+    "wear": check_wear,
     "contract": check_contract,
     "spec-roundtrip": check_spec_roundtrip,
     "determinism": check_determinism,
@@ -380,4 +406,5 @@ def method_cases(methods: Sequence[type[Method]] | None = None) -> list[tuple[st
         for m in (METHODS if methods is None else methods)
         for plant in m.plants
         for c, f in METHOD_CHECKS.items()
+        if c != "wear" or _wears(m, plant)
     ]

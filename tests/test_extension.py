@@ -54,10 +54,10 @@ class Rail:
         self.moves += u.size
         return self.k * u
 
-    def due(self, clock: int | None = None) -> bool:
+    def due(self) -> bool:  # a rail accepts no wear (the spec's perturb list has no kind for it)
         return False
 
-    def apply_due(self, clock: int | None = None, everything: bool = False) -> list:
+    def apply_due(self, everything: bool = False) -> list:
         return []
 
     def reset(self, rng: np.random.Generator | None = None) -> Rail:

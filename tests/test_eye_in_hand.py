@@ -66,12 +66,44 @@ def test_an_exact_model_reconstructs_in_one_move_and_the_servo_converges():
     assert servo["steps_steady"] > bolder["steps_steady"] > rec["steps_steady"]
 
 
+def after_reaches(method: dict, n: int) -> int:
+    """The plant calls the method's first n reaches make (the plant's clock, which wear runs on)."""
+    return int(run(method, trials=n).metrics["plant_calls"])
+
+
 def test_a_rolled_camera_defeats_the_servo_and_the_frozen_learner():
-    roll = [{"kind": "hand-camera", "at": 30, "roll_deg": 90}]
-    servo = run({"kind": "visual-servo"}, trials=45, perturb=roll).metrics
-    frozen = run({"kind": "ffn-eye-in-hand", "freeze_at": 30}, trials=45, perturb=roll).metrics
+    def roll(at):
+        return [{"kind": "hand-camera", "at": at, "roll_deg": 90}]
+
+    servo_cfg, frozen_cfg = {"kind": "visual-servo"}, {"kind": "ffn-eye-in-hand", "freeze_at": 30}
+    servo = run(servo_cfg, trials=45, perturb=roll(after_reaches(servo_cfg, 30))).metrics
+    frozen = run(frozen_cfg, trials=45, perturb=roll(after_reaches(frozen_cfg, 30))).metrics
     assert servo["success_rate_50_after_perturb"] < 0.5 and frozen["success_rate_50_after_perturb"] < 0.5
     assert servo["success_rate_before_perturb"] > 0.8
+
+
+def test_wear_due_in_the_middle_of_a_reach_is_met_there_and_the_next_reach_is_the_first_after():
+    """The plant meets wear on its own clock, plant calls, even inside a reach."""
+    from nrc_cli.seeding import streams
+
+    cfg = {"kind": "ffn-eye-in-hand"}
+    at = after_reaches(cfg, 10) + 1  # one plant call into reach 11
+    spec = validate_spec(
+        {
+            "name": "t",
+            "seed": 1,
+            "plant": PLANT,
+            "method": cfg,
+            "budget": {"trials": 20},
+            "perturb": [{"kind": "hand-camera", "at": at, "focal_scale": 0.9}],
+        },
+        "<t>",
+    )
+    cell = spec.plant.build(spec.perturb)
+    method = EyeInHand(spec.method).fit(cell, streams(1).train, 20)
+    [(clock, event)] = cell.happened
+    assert clock == at and event.focal_scale == 0.9
+    assert method.perturbed_at_ == 12  # reach 11 was made partly on the old camera
 
 
 def test_eye_in_hand_methods_need_the_hand_camera_and_others_refuse_it():

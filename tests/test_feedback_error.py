@@ -234,3 +234,31 @@ def test_the_kv_rule_on_point_to_point_trajectories():
     assert rule.metrics["fast_rms_err_j1_mrad"] > 1.5 * always.metrics["fast_rms_err_j1_mrad"]
     # ... and the damping it keeps near the objective point is worth having: better than none
     assert rule.metrics["fast_rms_err_j1_mrad"] < never.metrics["fast_rms_err_j1_mrad"]
+
+
+def test_lockstep_arms_that_diverge_are_let_go_and_reported():
+    calm, wild = (spec({"kind": "feedback-error", "window_s": 5, "lr": lr}, 8) for lr in (0.3, 60.0))
+    batch = [wild.plant.build() for _ in range(2)]
+    assert [r["diverged"] for r in FeedbackError(wild.method).fit_lockstep(batch, 8)] == [1.0, 1.0]
+    assert [p.seconds for p in batch] == [8, 8]  # every arm's own clock counted the seconds
+    assert FeedbackError(calm.method).fit_lockstep([calm.plant.build()], 8)[0]["diverged"] == 0.0
+
+
+def test_the_dynamic_plant_steps_counts_its_seconds_and_meets_its_wear_on_its_own_clock():
+    from nrc_cli.plants.arm3_dynamics import DynamicBatch
+    from nrc_cli.plants.configs import PayloadChange
+
+    cell = spec({"kind": "pd-feedback"}, 3).plant.build([PayloadChange(kind="payload", at=2, mass=1.0)])
+    x0 = (0.0, 0.6, -1.2, 0.0, 0.0, 0.0)
+    hold = cell.dyn.gravity(np.array(x0[:3])).tolist()  # the torque that holds the start posture
+
+    def law(i, q1, q2, q3, v1, v2, v3):
+        return tuple(hold)
+
+    x = cell.second(x0, law)
+    assert cell.seconds == 1 and np.allclose(x, x0, atol=1e-9)  # gravity compensated: it stays
+    x = cell.second(cell.second(x, law), law)  # the payload comes at second 2: it sags in the third
+    assert cell.seconds == 3 and [c for c, _ in cell.happened] == [2]
+    assert x[2] < x0[2] - 1e-3 or x[1] < x0[1] - 1e-3
+    with pytest.raises(ValueError, match="no wear"):
+        DynamicBatch([spec({"kind": "pd-feedback"}, 3).plant.build([PayloadChange(kind="payload", at=2, mass=1.0)])])

@@ -214,18 +214,31 @@ def test_a_long_run_off_a_terminal_still_says_how_far_it_is(monkeypatch):
     assert "ffn-specialised-planar: " in r.stderr and "of 4,000 plant calls" in r.stderr
 
 
-def test_wear_a_learner_never_met_while_learning_is_a_warning(monkeypatch):
-    """A learning method that does not look at its plant's wear would never meet it while it
-    learns; the runner says so instead of reporting recovery metrics that mean nothing."""
+def test_wear_is_met_on_the_plants_clock_even_by_a_method_that_never_looks(monkeypatch):
+    """The plant owns the clock of its wear: a learning method that never asks whether wear is
+    due still meets it while it learns, at the plant call its ``at`` names."""
+    from nrc_cli.methods import METHODS
     from nrc_cli.plants.workcell import Workcell
+    from nrc_cli.seeding import streams
 
     [(_, spec)] = load(CONFIGS / "ffn-specialised-planar-wear.yaml")
-    assert not runner.run(spec, quick=True).warnings  # at 150,000 calls: beyond the quick budget
-    spec = spec.model_copy(update={"perturb": [spec.perturb[0].model_copy(update={"at": 1000})]})
-    assert not runner.run(spec, quick=True).warnings  # met at 1,000 calls
-    monkeypatch.setattr(Workcell, "due", lambda self, clock=None: False)  # a method that never looks
-    [warning] = runner.run(spec, quick=True).warnings
-    assert "link-length perturbation at 1000 plant calls was not met" in warning
+    spec = runner.resolve(
+        spec.model_copy(update={"perturb": [spec.perturb[0].model_copy(update={"at": 1000})]}), quick=True
+    )
+    monkeypatch.setattr(Workcell, "due", lambda self: False)  # a method that never looks
+    cell = spec.plant.build(spec.perturb)
+    method = METHODS.get(spec.method.kind)(spec.method).fit(cell, streams(spec.seed).train, spec.budget.trials)
+    [(clock, event)] = cell.happened
+    assert clock == 1000 and event.kind == "link-length" and cell.moves > 1000
+    assert len(method.events_) == 1  # and it saw the change on its learning curve
+
+
+def test_wear_after_learning_has_ended_is_a_warning():
+    [(_, spec)] = load(CONFIGS / "ffn-specialised-planar-wear.yaml")
+    spec = spec.model_copy(update={"budget": spec.budget.model_copy(update={"trials": 2000})})
+    [warning] = runner.run(spec).warnings  # at 150,000 plant calls: long after 2,000
+    assert "at 150,000 plant calls came after ffn-specialised had stopped learning (at 2,000 plant calls)" in warning
+    assert not runner.run(spec, quick=True).warnings  # --quick's smaller budgets: expected, not said
 
 
 # -- 7. an interrupted suite: a claim on a run not finished is pending --------------------------------

@@ -84,14 +84,24 @@ def test_without_neighbourhood_units_stay_dead():
     assert m["dead_unit_fraction"] > 0.2
 
 
-def test_wear_is_met_at_its_trial():
+def test_wear_is_met_on_the_plants_clock_two_plant_calls_a_trial():
     r = run(
         {"shape": [4, 6, 2], "eval_every": 50},
         2000,
-        perturb=[{"kind": "link-length", "at": 1500, "link": 2, "scale": 1.05}],
+        perturb=[{"kind": "link-length", "at": 3000, "link": 2, "scale": 1.05}],
     )
     m = r.metrics
     assert m["err_after_perturb_mm"] > m["err_before_perturb_mm"] and "recovered" in m
+    # the curve's points just before and after the change are both at trial 1500 (3,000 plant calls)
+    trials = list(r.history["trial"])
+    assert trials.count(1500) == 3  # the regular point, and the two around the change
+
+
+def test_wear_due_between_the_gross_and_the_fine_move_is_met_there():
+    r = run({"shape": [4, 6, 2], "eval_every": 50}, 400, perturb=[{"kind": "link-length", "at": 301, "link": 2}])
+    trials = list(r.history["trial"])
+    assert "err_after_perturb_mm" in r.metrics
+    assert any(t % 50 for t in trials)  # the point after the trial in which it was met (off the grid of 50)
 
 
 def test_lock_step_training_ends_where_the_single_runs_do():

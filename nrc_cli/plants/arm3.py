@@ -217,6 +217,8 @@ class Arm3Config(Config):
     name: ClassVar[str] = "arm3"
     summary: ClassVar[str] = "elbow manipulator of fig. 8.1 without wrist (base, shoulder, elbow), 3-D positioning"
     reference: ClassVar[str] = "ch. 8 introduction, fig. 8.1; Ritter, Martinetz & Schulten 1989"
+    #: A perturbation this kind accepts (without ``at``), for the conformance suite's wear check.
+    example_wear: ClassVar[dict | None] = {"kind": "link-length", "link": 3, "scale": 1.05}
     dof: ClassVar[int] = 3
     closed_form_ik: ClassVar[bool] = True
 

@@ -35,8 +35,9 @@ from pydantic import Field, model_validator
 
 from nrc_cli.arrays import as_batch, unbatch
 from nrc_cli.plants.arm3 import Arm3
+from nrc_cli.plants.base import Command
 from nrc_cli.plants.configs import JOINT_BOX, MAX_METRES, DirectSensorConfig, Metres, PerturbConfig, Vec3
-from nrc_cli.plants.workcell import DynamicWorkcell
+from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import Config
 
 GRAVITY = 9.81
@@ -463,6 +464,91 @@ class LinkConfig(Config):
         return LinkInertia(self.m, np.array(self.r, float), self.tensor(), self.B)
 
 
+# -- the runtime plant ----------------------------------------------------------------------------
+@dataclass
+class DynamicWorkcell(Workcell):
+    """arm3 as a dynamical system: the real arm's dynamics (which a payload changes), the
+    simulation's fixed step and integrator. The clock of its wear and tear is simulated seconds
+    (met at the start of each second simulated)."""
+
+    dyn: Arm3Dynamics = field(kw_only=True)
+    dt: float = 1e-3
+    integrator: str = "semi-implicit"
+    #: Simulated seconds so far (the plant's cost, and the clock of its wear).
+    seconds: int = 0
+    cost_unit = "simulated seconds"
+
+    @property
+    def kind(self) -> str:
+        return "arm3-dynamics"
+
+    @property
+    def command(self) -> Command:
+        """Joint torques, N m (unbounded: the motors are ideal)."""
+        return Command("joint torques", "N m", 3)
+
+    @property
+    def cost(self) -> int:
+        return self.seconds
+
+    @property
+    def steps_per_second(self) -> int:
+        return round(1.0 / self.dt)
+
+    def second(self, x: tuple[float, ...], torque: Torque) -> tuple[float, ...]:
+        """Simulate one second from the state x = (q1, q2, q3, v1, v2, v3) (rad, rad/s, plain
+        floats): first the wear due now is met (the plant's clock), then at every step i of dt the
+        arm gets the torque ``torque(i, *x)`` (N m, three floats, held over the step) and is
+        integrated (:func:`~nrc_cli.plants.arm3_dynamics.stepper`); the second is counted.
+        Returns the state at its end. A controller drives the arm by calling this once a second
+        with its law for that second."""
+        self.apply_due()
+        step = stepper(self.dyn.p, self.dt, self.integrator)
+        q1, q2, q3, v1, v2, v3 = x
+        for i in range(self.steps_per_second):
+            t1, t2, t3 = torque(i, q1, q2, q3, v1, v2, v3)
+            q1, q2, q3, v1, v2, v3 = step(q1, q2, q3, v1, v2, v3, t1, t2, t3)
+        self.seconds += 1
+        return q1, q2, q3, v1, v2, v3
+
+
+#: The torque law of one simulated second: torque(i, q1, q2, q3, v1, v2, v3) -> (t1, t2, t3) at
+#: step i of the second, plain floats (arrays over the arms in a :class:`DynamicBatch`).
+Torque = Callable[..., tuple]
+
+
+class DynamicBatch:
+    """Many dynamic arms advanced together, for sweeps: one step and integrator, each arm its own
+    dynamics (masses, payload); states and torques are arrays over the arms (numpy's sin and cos
+    in the integrator). No wear and tear: the arms must have none pending."""
+
+    def __init__(self, cells: Sequence[DynamicWorkcell]) -> None:
+        if len({(c.dt, c.integrator) for c in cells}) != 1:
+            raise ValueError("a batch of arms needs the same dt and integrator for every arm")
+        if any(c.pending for c in cells):
+            raise ValueError("a batch of arms meets no wear and tear; run an arm with perturb on its own")
+        self.cells = list(cells)
+        self.dt, self.integrator = cells[0].dt, cells[0].integrator
+        p = Lumped(*(np.array([getattr(c.dyn.p, name) for c in cells]) for name in Lumped._fields))
+        self._step = stepper(p, self.dt, self.integrator, np.sin, np.cos)
+
+    def __len__(self) -> int:
+        return len(self.cells)
+
+    @property
+    def steps_per_second(self) -> int:
+        return round(1.0 / self.dt)
+
+    def second(self, x: list[np.ndarray], torque: Torque) -> list[np.ndarray]:
+        """:meth:`DynamicWorkcell.second` for all arms at once: x is six arrays over the arms,
+        ``torque(i, *x)`` three; counted on every arm."""
+        for i in range(self.steps_per_second):
+            x = self._step(*x, *torque(i, *x))
+        for c in self.cells:
+            c.seconds += 1
+        return list(x)
+
+
 class Arm3DynamicsConfig(Config):
     """arm3 as a dynamical system: links with mass and inertia, joint friction, gravity along
     -z, an optional payload in the hand; simulated at fixed steps (Kawato et al.'s arm)."""
@@ -470,6 +556,8 @@ class Arm3DynamicsConfig(Config):
     name: ClassVar[str] = "arm3-dynamics"
     summary: ClassVar[str] = "arm3 with masses, inertias, friction, gravity and a payload, simulated at 1 ms steps"
     reference: ClassVar[str] = "ch. 8 introduction (dynamics), ch. 8.2; Kawato, Furukawa & Suzuki 1987"
+    #: A perturbation this kind accepts (without ``at``), for the conformance suite's wear check.
+    example_wear: ClassVar[dict | None] = {"kind": "payload", "forearm_fraction": 0.2}
     dof: ClassVar[int] = 3
     closed_form_ik: ClassVar[bool] = True
 

@@ -12,8 +12,11 @@ The runtime plant, :class:`Plant`:
   as a :class:`Command` with its unit, its size and its bounds;
 - ``cost`` and ``cost_unit``: the counter of its own cost (plant calls of an arm, simulated
   seconds of a dynamic arm), the clock its wear and tear (``perturb``) runs on;
-- ``pending`` and ``happened``: the wear still to come and the wear met, with ``due(clock)``
-  and ``apply_due(clock)``;
+- ``pending`` and ``happened``: the wear still to come and the wear met (with the plant's
+  cost when it was met). The plant owns this clock: a perturbation fires when the plant's own
+  counter reaches its ``at``, whatever the method does (a workcell checks before every move, a
+  dynamic arm at every simulated second). A method that wants to look at itself just before
+  may ask ``due()`` and call ``apply_due()`` first; :class:`WearAndTear` is that bookkeeping;
 - ``reset(rng)``: the plant as it was built (counters at zero, no wear met), for a new episode.
 
 Every arm, :class:`Arm`, is a plain class over numpy arrays, vectorised over a leading batch
@@ -109,6 +112,30 @@ class Plant(Protocol):
     def cost(self) -> int:
         """The plant's own cost so far, in ``cost_unit``."""
 
-    def due(self, clock: int | None = None) -> bool: ...
-    def apply_due(self, clock: int | None = None, everything: bool = False) -> list[Perturbation]: ...
+    def due(self) -> bool: ...
+    def apply_due(self, everything: bool = False) -> list[Perturbation]: ...
     def reset(self, rng: np.random.Generator) -> Plant: ...
+
+
+class WearAndTear:
+    """The wear of a plant on the plant's own clock, its ``cost``: a perturbation is due when
+    the cost has reached its ``at``. A plant calls :meth:`apply_due` wherever its counter
+    advances (so that no method can miss it); ``pending`` is kept sorted by ``at``."""
+
+    pending: list[Perturbation]
+    happened: list[tuple[int, Perturbation]]
+
+    def due(self) -> bool:
+        """Whether a perturbation's time has come: its ``at`` reached by the plant's cost."""
+        return bool(self.pending) and self.pending[0].at <= self.cost
+
+    def apply_due(self, everything: bool = False) -> list[Perturbation]:
+        """Apply the perturbations whose time has come (all of them with ``everything``), noting
+        the cost at which each was met."""
+        done = []
+        while self.pending and (everything or self.pending[0].at <= self.cost):
+            event = self.pending.pop(0)
+            event.apply(self)
+            self.happened.append((self.cost, event))
+            done.append(event)
+        return done

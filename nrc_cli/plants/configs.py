@@ -217,11 +217,19 @@ def _kinematic_wear_problem(plant: Config, kind: str, part: str, index: int) -> 
     return None if index <= plant.dof else f"{part} must be 1..{plant.dof} for this arm, got {index}"
 
 
+#: Wear and tear runs on the plant's own clock: a workcell's is its plant calls, whatever the
+#: method's budget is counted in (a SOM trial is two plant calls; an eye-in-hand reach, a few).
+AT_PLANT_CALLS = (
+    "When the plant has made this many plant calls (its own clock, whatever the method's budget unit): "
+    "met before the next move."
+)
+
+
 class LinkLengthChange(Config):
     """A link becomes longer or shorter (a bent or replaced link, a changed tool)."""
 
     kind: Literal["link-length"]
-    at: int = Field(0, ge=0, description="After this many plant calls (trials).")
+    at: int = Field(0, ge=0, le=10**12, description=AT_PLANT_CALLS)
     link: int = Field(2, ge=1, description="Which link, 1-based (arm3: 1 shoulder height, 2 upper arm, 3 forearm).")
     scale: float = Field(1.05, gt=0, le=10, description="New length / old length.")
 
@@ -236,7 +244,7 @@ class JointOffset(Config):
     """A joint's encoder slips: the joint sits at the commanded angle plus an offset."""
 
     kind: Literal["joint-offset"]
-    at: int = Field(0, ge=0, description="After this many plant calls (trials).")
+    at: int = Field(0, ge=0, le=10**12, description=AT_PLANT_CALLS)
     joint: int = Field(1, ge=1, description="Which joint, 1-based.")
     offset: float = Field(0.05, ge=-math.pi, le=math.pi, description="Offset added to the joint's real angle, rad.")
 
@@ -252,7 +260,7 @@ class CameraMove(Config):
     """A camera of the stereo pair is knocked: moved and turned."""
 
     kind: Literal["camera"]
-    at: int = Field(0, ge=0, description="After this many plant calls (trials).")
+    at: int = Field(0, ge=0, le=10**12, description=AT_PLANT_CALLS)
     camera: Literal["left", "right", "both"] = Field("left", description="Which camera moves.")
     translate: Point3 = Field((0.0, 0.0, 0.0), description="Shift of the optical centre, m (world axes).")
     rotate_deg: Vec3 = Field(
@@ -272,7 +280,7 @@ class HandCameraChange(Config):
     given another focal length."""
 
     kind: Literal["hand-camera"]
-    at: int = Field(0, ge=0, description="After this many trials.")
+    at: int = Field(0, ge=0, le=10**12, description=AT_PLANT_CALLS)
     roll_deg: float = Field(0.0, ge=-360, le=360, description="Added roll about the optical axis, degrees.")
     tilt_deg: float = Field(0.0, ge=-90, le=90, description="Added tilt about the image's horizontal axis, degrees.")
     focal_scale: float = Field(1.0, gt=0, le=10, description="New focal length / old.")
@@ -292,7 +300,7 @@ class PayloadChange(Config):
     """The hand grabs (or lets go of) an object: the dynamics change, the kinematics do not."""
 
     kind: Literal["payload"]
-    at: int = Field(0, ge=0, description="After this many simulated seconds.")
+    at: int = Field(0, ge=0, le=10**12, description="When the plant has simulated this many seconds (its own clock).")
     mass: float | None = Field(None, ge=-1000, le=1000, description="Mass added to the hand, kg (negative: let go).")
     forearm_fraction: float | None = Field(
         None, ge=-100, le=100, description="The same, as a fraction of the forearm's mass (0.2: a fifth of it)."

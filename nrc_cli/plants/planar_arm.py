@@ -190,6 +190,8 @@ class PlanarArmConfig(Config):
     name: ClassVar[str] = "planar-arm"
     summary: ClassVar[str] = "n-link planar arm (default 2 x 0.5 m), 2-D hand positioning"
     reference: ClassVar[str] = "ch. 8.1.1 Approach 1; Psaltis, Sideris & Yamamura 1988"
+    #: A perturbation this kind accepts (without ``at``), for the conformance suite's wear check.
+    example_wear: ClassVar[dict | None] = {"kind": "link-length", "link": 2, "scale": 1.05}
 
     kind: Literal["planar-arm"]
     lengths: list[Metres] = Field([0.5, 0.5], min_length=1, max_length=20, description="Link lengths l_i, m.")

@@ -9,14 +9,11 @@ from __future__ import annotations
 
 import copy
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Protocol
+from typing import Protocol
 
 import numpy as np
 
-from nrc_cli.plants.base import Arm, Command, Perturbation
-
-if TYPE_CHECKING:
-    from nrc_cli.plants.arm3_dynamics import Arm3Dynamics
+from nrc_cli.plants.base import Arm, Command, Perturbation, WearAndTear
 
 
 class Sensor(Protocol):
@@ -67,11 +64,12 @@ class Ring:
 
 
 @dataclass
-class Workcell:
+class Workcell(WearAndTear):
     """The arm as it really is, its sensor, the target region, and the wear still to come (a
     :class:`~nrc_cli.plants.base.Plant` commanded with joint angles).
 
-    ``move`` is the robot moving (counted in ``moves``, the plant's ``cost`` in plant calls);
+    ``move`` is the robot moving (counted in ``moves``, the plant's ``cost`` in plant calls; the
+    wear whose ``at`` the count has reached is met before the move, whatever the method does);
     ``hand`` is the experimenter measuring where a posture puts the hand (not counted: it is how
     nrc scores a method, not something a method may use to learn). ``offset`` is a joint-angle
     offset the real arm has acquired.
@@ -123,6 +121,8 @@ class Workcell:
 
     def move(self, q: np.ndarray) -> np.ndarray:
         """Send the arm to posture(s) q and return where the hand really is. Counted."""
+        if self.pending:
+            self.apply_due()
         q = np.asarray(q, dtype=float)
         self.moves += 1 if q.ndim == 1 else q.shape[0]
         return self.hand(q)
@@ -130,47 +130,3 @@ class Workcell:
     def look(self, x: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """Where the sensor says points x are, in world coordinates (NaN if unseen)."""
         return self.sensor.locate(self.sensor.observe(x, rng))
-
-    # -- wear and tear -----------------------------------------------------------------------
-    def due(self, clock: int | None = None) -> bool:
-        """Whether a perturbation's time has come: its ``at`` reached by ``clock`` (default the
-        plant calls made; a method counting in trials passes its trial number)."""
-        clock = self.moves if clock is None else clock
-        return bool(self.pending) and self.pending[0].at <= clock
-
-    def apply_due(self, clock: int | None = None, everything: bool = False) -> list[Perturbation]:
-        """Apply the perturbations whose time has come (all of them with ``everything``)."""
-        clock = self.moves if clock is None else clock
-        done = []
-        while self.pending and (everything or self.pending[0].at <= clock):
-            event = self.pending.pop(0)
-            event.apply(self)
-            self.happened.append((clock, event))
-            done.append(event)
-        return done
-
-
-@dataclass
-class DynamicWorkcell(Workcell):
-    """arm3 as a dynamical system: the real arm's dynamics (which a payload changes), the
-    simulation's fixed step and integrator. The clock of its wear and tear is simulated seconds."""
-
-    dyn: Arm3Dynamics = field(kw_only=True)
-    dt: float = 1e-3
-    integrator: str = "semi-implicit"
-    #: Simulated seconds so far (the plant's cost, and the clock of its wear).
-    seconds: int = 0
-    cost_unit = "simulated seconds"
-
-    @property
-    def kind(self) -> str:
-        return "arm3-dynamics"
-
-    @property
-    def command(self) -> Command:
-        """Joint torques, N m (unbounded: the motors are ideal)."""
-        return Command("joint torques", "N m", 3)
-
-    @property
-    def cost(self) -> int:
-        return self.seconds

@@ -47,8 +47,7 @@ from nrc_cli.methods.dynamics.tracking_base import (
     track,
     tracking_memory,
 )
-from nrc_cli.plants.arm3_dynamics import Lumped, stepper
-from nrc_cli.plants.workcell import DynamicWorkcell
+from nrc_cli.plants.arm3_dynamics import DynamicBatch, DynamicWorkcell, Lumped
 
 
 class Motion:
@@ -265,6 +264,18 @@ RECOVERY_WINDOW = 5
 PAYLOAD_METRICS = ("payload_share_peak", "payload_recover_s", "payload_recovered")
 
 
+def neurons(W: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """eq. 8.10: T_ik = sum_l w_lk x_lk, per joint k; W (..., 3, L) for one arm or a batch, x
+    (3, L) the subsystems at this instant. Returns (..., 3)."""
+    return np.einsum("...kl,kl->...k", W, x)
+
+
+def delta_rule(W: np.ndarray, x: np.ndarray, T_f: np.ndarray, eta: float) -> None:
+    """eq. 8.11 over one step, in place: w_lk += (dt / gamma) x_lk T_fk (eta = dt / gamma);
+    T_f (..., 3) the feedback torque of one arm or of a batch."""
+    W += (eta * T_f)[..., None] * x
+
+
 class Frozen(Controller):
     """Feedback-error neurons with learning off: the feedforward torque of the weights as they
     are (eq. 8.10 alone), for the frozen tests."""
@@ -328,7 +339,7 @@ class FeedbackError(TrackingMethod, Controller):
         self.dt_ = plant.dt
         start = time.perf_counter()
         try:
-            run = track(plant, traj, seconds, self, cfg, wear=True, progress=progress)
+            run = track(plant, traj, seconds, self, cfg, progress=progress)
         except Diverged as exc:
             raise Diverged(
                 f"feedback-error learning diverged with lr = {cfg.lr:g} (1/gamma): {exc}; "
@@ -392,8 +403,8 @@ class FeedbackError(TrackingMethod, Controller):
 
         def learning(i, q1, q2, q3, v1, v2, v3, f1, f2, f3):
             x = X[i]
-            a, b, c = np.einsum("kl,kl->k", W, x).tolist()  # eq. 8.10
-            W.__iadd__(x * np.array(((eta * f1,), (eta * f2,), (eta * f3,))))  # eq. 8.11
+            a, b, c = neurons(W, x).tolist()
+            delta_rule(W, x, np.array((f1, f2, f3)), eta)
             return a + f1, b + f2, c + f3, f1, f2, f3
 
         return learning
@@ -420,40 +431,42 @@ class FeedbackError(TrackingMethod, Controller):
 
     def fit_lockstep(self, plants: list[DynamicWorkcell], trials: int) -> list[dict[str, float]]:
         """Learn on many arms at once, for sweeps: the same trajectory and settings, each arm its
-        own dynamics (masses, payload) and its own neurons, the whole batch advanced together
-        in numpy (no wear and tear, no kv_rule). Returns each arm's online metrics (the last
-        window); an arm whose tracking error passes ``diverge_rad`` is frozen where it was and
-        reported with ``diverged`` 1."""
+        own dynamics (masses, payload) and its own neurons, advanced together as a
+        :class:`DynamicBatch` (no wear and tear, no kv_rule). The same rules as :meth:`fit`
+        (:func:`neurons`, :func:`delta_rule`) on arrays over the arms; a test holds it to the
+        single runs. Returns each arm's online metrics (the last window); an arm whose tracking
+        error passes ``diverge_rad`` stops learning and is let go (no torque), and is reported with
+        ``diverged`` 1."""
         cfg = self.config
-        if cfg.kv_rule or len({(pl.dt, pl.integrator) for pl in plants}) != 1:
-            raise ValueError("fit_lockstep needs the same dt and integrator for every arm, and no kv_rule")
-        seconds, dt, b = max(int(trials), 1), plants[0].dt, len(plants)
+        if cfg.kv_rule:
+            raise ValueError("fit_lockstep takes no kv_rule")
+        batch = DynamicBatch(plants)
+        seconds, dt, n = max(int(trials), 1), batch.dt, batch.steps_per_second
         traj = self._prepare(plants[0], seconds, np.random.default_rng(0))
-        p = Lumped(*(np.array([getattr(pl.dyn.p, name) for pl in plants]) for name in Lumped._fields))
-        step = stepper(p, dt, plants[0].integrator, np.sin, np.cos)
-        W = np.zeros((b, 3, self.basis_.size))
+        W = np.zeros((len(batch), 3, self.basis_.size))
         eta = cfg.lr * dt
         kp, kv = np.array(cfg.kp), np.array(cfg.kv)
         q0, v0, _ = traj(0.0)
-        x = [np.full(b, v) for v in (*q0[0], *v0[0])]
-        alive = np.ones(b, bool)
-        n = round(1.0 / dt)
-        sums = np.zeros((seconds, 9, b))
+        x = [np.full(len(batch), v) for v in (*q0[0], *v0[0])]
+        alive = np.ones(len(batch), bool)
+        sums = np.zeros((seconds, 9, len(batch)))
         for s in range(seconds):
             Qd, Vd, Ad = traj((s * n + np.arange(n)) * dt)
             X = self.features(Qd, Vd, Ad)
-            for i in range(n):
-                q, v = np.stack(x[:3], axis=1), np.stack(x[3:], axis=1)
+
+            def law(i, q1, q2, q3, v1, v2, v3, s=s, Qd=Qd, Vd=Vd, X=X):
+                q, v = np.stack((q1, q2, q3), axis=1), np.stack((v1, v2, v3), axis=1)
                 e = Qd[i] - q
-                alive &= np.sum(e * e, axis=1) < cfg.diverge_rad**2
+                alive[:] &= np.sum(e * e, axis=1) < cfg.diverge_rad**2
                 f = np.where(alive[:, None], kp * e + kv * (Vd[i] - v), 0.0)
-                tau = np.einsum("bkl,kl->bk", W, X[i]) + f  # eq. 8.10 plus the feedback torque
-                W += (eta * f)[:, :, None] * X[i]  # eq. 8.11
+                tau = neurons(W, X[i]) + f
+                delta_rule(W, X[i], f, eta)
                 sums[s] += np.concatenate([(e * e).T, (f * f).T, (tau * tau).T])
-                new = step(*x, *tau.T)
-                x = [np.where(alive, a, old) for a, old in zip(new, x, strict=True)]
+                return tuple(np.where(alive, tau.T, 0.0))  # a diverged arm is let go
+
+            x = batch.second(x, law)
         out = []
-        for k in range(b):
+        for k in range(len(batch)):
             run = Tracking(sums[:, 0:3, k], sums[:, 3:6, k], sums[:, 6:9, k], n)
             out.append(run.window(max(0, seconds - cfg.window_s), seconds) | {"diverged": float(not alive[k])})
         return out

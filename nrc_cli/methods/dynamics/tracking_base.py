@@ -28,8 +28,7 @@ from pydantic import Field, PositiveFloat, model_validator
 
 from nrc_cli.errors import Diverged
 from nrc_cli.methods.base import Method
-from nrc_cli.plants.arm3_dynamics import stepper
-from nrc_cli.plants.workcell import DynamicWorkcell
+from nrc_cli.plants.arm3_dynamics import DynamicWorkcell
 from nrc_cli.registry import Config
 from nrc_cli.trajectories import Sinusoids, Trapezoid, ViaPoints, kawato_pattern, random_moves
 
@@ -314,68 +313,90 @@ def track(
     controller: Controller,
     config: TrackingConfig,
     record_every: int = 20,
-    wear: bool = False,
     progress: Callable[[int, int], None] | None = None,
 ) -> Tracking:
-    """Follow ``traj`` for ``seconds`` from its start state, one step of ``cell.dt`` at a time:
-    T_f from the gains, the controller's torque, the arm simulated under it. With ``wear``, the
-    cell's perturbations (a payload) are applied when their second comes. A tracking error above
-    ``config.diverge_rad`` (or a non-finite state) raises :class:`Diverged`. ``progress(s,
-    seconds)`` is told each simulated second."""
-    dt = cell.dt
-    n = round(1.0 / dt)
-    step = stepper(cell.dyn.p, dt, cell.integrator)
+    """Follow ``traj`` for ``seconds`` from its start state: the feedback loop of figure 8.5
+    around the plant. Each simulated second the controller gives its law for that stretch of
+    theta_d (:func:`feedback_law` adds T_f and keeps the report's sums), and the cell simulates
+    the arm under it (:meth:`DynamicWorkcell.second`, which also meets the cell's wear when its
+    second comes, on the cell's own clock). A tracking error above ``config.diverge_rad`` (or a
+    non-finite state) raises :class:`Diverged`. ``progress(s, seconds)`` is told each
+    simulated second."""
+    dt, n = cell.dt, cell.steps_per_second
+    q0, v0, _ = traj(0.0)
+    x = (*q0[0].tolist(), *v0[0].tolist())
+    sums = np.zeros((seconds, 9))
+    record: list[tuple[float, ...]] = []
+    for s in range(seconds):
+        t = (s * n + np.arange(n)) * dt
+        Qd, Vd, Ad = traj(t)
+        goal = traj.goal(t) if config.kv_rule else None
+        law, totals = feedback_law(config, controller.chunk(Qd, Vd, Ad), t, Qd, Vd, goal, record, record_every)
+        x = cell.second(x, law)
+        sums[s] = totals()
+        if progress:
+            progress(s + 1, seconds)
+    return Tracking(sums[:, 0:3], sums[:, 3:6], sums[:, 6:9], n, np.array(record))
+
+
+def feedback_law(
+    config: TrackingConfig,
+    ctrl: Step,
+    t: np.ndarray,
+    Qd: np.ndarray,
+    Vd: np.ndarray,
+    goal: np.ndarray | None,
+    record: list,
+    record_every: int,
+) -> tuple[Callable[..., tuple[float, float, float]], Callable[[], tuple[float, ...]]]:
+    """One second of the loop, in plain floats (the speed of the simulation is here): the torque
+    law ``law(i, q1, q2, q3, v1, v2, v3)`` at step i, T_f = K_p (theta_d - theta) + K_v
+    (theta_d_dot - theta_dot) (K_v only near the move's end, ``goal``, under the K_v rule) plus
+    what ``ctrl`` feeds forward; and ``totals()``, the sums of squared error, feedback torque and
+    torque per joint over the steps taken. Every ``record_every`` steps theta_d and theta are
+    appended to ``record``."""
     kp1, kp2, kp3 = config.kp
     kv1, kv2, kv3 = config.kv
     eps, kv_rule = config.kv_epsilon, config.kv_rule
     limit = config.diverge_rad**2
-    q0, v0, _ = traj(0.0)
-    x = (*q0[0].tolist(), *v0[0].tolist())
-    sums = np.zeros((seconds, 9))
-    record = []
-    for s in range(seconds):
-        if wear and cell.apply_due(clock=s):
-            step = stepper(cell.dyn.p, dt, cell.integrator)
-        t = (s * n + np.arange(n)) * dt
-        Qd, Vd, Ad = traj(t)
-        ctrl = controller.chunk(Qd, Vd, Ad)
-        (Q1, Q2, Q3), (V1, V2, V3) = Qd.T.tolist(), Vd.T.tolist()
+    (Q1, Q2, Q3), (V1, V2, V3) = Qd.T.tolist(), Vd.T.tolist()
+    if kv_rule:
+        G1, G2, G3 = goal.T.tolist()
+    se1 = se2 = se3 = sf1 = sf2 = sf3 = st1 = st2 = st3 = 0.0
+
+    def law(i, q1, q2, q3, v1, v2, v3):
+        nonlocal se1, se2, se3, sf1, sf2, sf3, st1, st2, st3
+        e1, e2, e3 = Q1[i] - q1, Q2[i] - q2, Q3[i] - q3
+        if not e1 * e1 + e2 * e2 + e3 * e3 < limit:
+            err = math.sqrt(e1 * e1 + e2 * e2 + e3 * e3)
+            raise Diverged(f"the tracking error reached {err:.3g} rad at t = {t[i]:.3f} s")
         if kv_rule:
-            G1, G2, G3 = traj.goal(t).T.tolist()
-        se1 = se2 = se3 = sf1 = sf2 = sf3 = st1 = st2 = st3 = 0.0
-        for i in range(n):
-            q1, q2, q3, v1, v2, v3 = x
-            e1, e2, e3 = Q1[i] - q1, Q2[i] - q2, Q3[i] - q3
-            if not e1 * e1 + e2 * e2 + e3 * e3 < limit:
-                err = math.sqrt(e1 * e1 + e2 * e2 + e3 * e3)
-                raise Diverged(f"the tracking error reached {err:.3g} rad at t = {t[i]:.3f} s")
-            if kv_rule:
-                k1 = kv1 if abs(q1 - G1[i]) < eps else 0.0
-                k2 = kv2 if abs(q2 - G2[i]) < eps else 0.0
-                k3 = kv3 if abs(q3 - G3[i]) < eps else 0.0
-            else:
-                k1, k2, k3 = kv1, kv2, kv3
-            f1 = kp1 * e1 + k1 * (V1[i] - v1)
-            f2 = kp2 * e2 + k2 * (V2[i] - v2)
-            f3 = kp3 * e3 + k3 * (V3[i] - v3)
-            t1, t2, t3, b1, b2, b3 = ctrl(i, q1, q2, q3, v1, v2, v3, f1, f2, f3)
-            se1 += e1 * e1
-            se2 += e2 * e2
-            se3 += e3 * e3
-            sf1 += b1 * b1
-            sf2 += b2 * b2
-            sf3 += b3 * b3
-            st1 += t1 * t1
-            st2 += t2 * t2
-            st3 += t3 * t3
-            if i % record_every == 0:
-                record.append((t[i], Q1[i], Q2[i], Q3[i], q1, q2, q3))
-            x = step(q1, q2, q3, v1, v2, v3, t1, t2, t3)
-        sums[s] = se1, se2, se3, sf1, sf2, sf3, st1, st2, st3
-        cell.seconds += 1
-        if progress:
-            progress(s + 1, seconds)
-    return Tracking(sums[:, 0:3], sums[:, 3:6], sums[:, 6:9], n, np.array(record))
+            k1 = kv1 if abs(q1 - G1[i]) < eps else 0.0
+            k2 = kv2 if abs(q2 - G2[i]) < eps else 0.0
+            k3 = kv3 if abs(q3 - G3[i]) < eps else 0.0
+        else:
+            k1, k2, k3 = kv1, kv2, kv3
+        f1 = kp1 * e1 + k1 * (V1[i] - v1)
+        f2 = kp2 * e2 + k2 * (V2[i] - v2)
+        f3 = kp3 * e3 + k3 * (V3[i] - v3)
+        t1, t2, t3, b1, b2, b3 = ctrl(i, q1, q2, q3, v1, v2, v3, f1, f2, f3)
+        se1 += e1 * e1
+        se2 += e2 * e2
+        se3 += e3 * e3
+        sf1 += b1 * b1
+        sf2 += b2 * b2
+        sf3 += b3 * b3
+        st1 += t1 * t1
+        st2 += t2 * t2
+        st3 += t3 * t3
+        if i % record_every == 0:
+            record.append((t[i], Q1[i], Q2[i], Q3[i], q1, q2, q3))
+        return t1, t2, t3
+
+    def totals() -> tuple[float, ...]:
+        return se1, se2, se3, sf1, sf2, sf3, st1, st2, st3
+
+    return law, totals
 
 
 def frozen_tests(

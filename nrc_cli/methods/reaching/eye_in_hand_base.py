@@ -132,9 +132,9 @@ class EyeInHandMethod(Method):
         self.perturbed_at_: int | None = None
         objects, starts = [], []
         for k in range(1, trials + 1):
-            if plant.due(k - 1):  # "at: T" happens after T trials
-                plant.apply_due(k - 1)
-                self.perturbed_at_ = self.perturbed_at_ or k
+            plant.apply_due()  # the plant's clock is plant calls: wear due now comes before reach k
+            if plant.happened and self.perturbed_at_ is None:  # (or came during the last reach)
+                self.perturbed_at_ = k  # the first reach made wholly on the changed plant
             obj = plant.targets(1, rng)[0]
             theta = start_posture(plant, self.model_, obj, self.config, rng)
             objects.append(obj)

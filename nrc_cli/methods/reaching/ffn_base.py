@@ -239,11 +239,15 @@ class FFNMethod(Method):
         next_eval = plant.moves if not self.curve_["plant_calls"] else plant.moves + every
         per = per_sample or self.calls_per_sample(plant)
         idle = 0  # updates in a row that moved the arm not once
+        met = len(plant.happened)  # the plant meets its wear on its own clock, plant calls
         while plant.moves + per <= until:
-            if plant.due():
+            if plant.due():  # look at the network just before the plant changes, and just after
                 before = self.record(plant)
                 plant.apply_due()
                 self.events_.append((before, self.record(plant)))
+            elif len(plant.happened) > met:  # met during the last update's moves: after it, then
+                self.events_.append((len(self.curve_["plant_calls"]) - 1, self.record(plant)))
+            met = len(plant.happened)
             if plant.moves >= next_eval:
                 self.record(plant)
                 next_eval += every

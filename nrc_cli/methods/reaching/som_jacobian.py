@@ -147,11 +147,15 @@ class SOMJacobian(Method):
         seen_targets = self.setup(plant, rng, trials)
         every = cfg.eval_every or max(1, trials // 100)
         lat = self.lattice_
+        met = 0  # the wear met so far (the plant meets it on its own clock, plant calls)
         for t in range(trials):
-            if plant.due(t):
+            if plant.due():  # look at the map just before the plant changes, and just after
                 before = self.record(plant, t)
-                plant.apply_due(t)
+                plant.apply_due()
                 self.events_.append((before, self.record(plant, t)))
+            elif len(plant.happened) > met:  # met during the last trial's moves: after it, then
+                self.events_.append((len(self.curve_["trial"]) - 1, self.record(plant, t)))
+            met = len(plant.happened)
             if t % every == 0:
                 self.record(plant, t)
                 if progress:
