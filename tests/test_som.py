@@ -55,7 +55,12 @@ def test_widrow_hoff_update_recovers_a_linear_map_from_explored_moves():
         d_theta = rng.normal(size=3) * 0.01 + A @ rng.normal(size=4) * 0.01
         A = widrow_hoff(A, d_theta, B @ d_theta)
     assert np.allclose(A @ B, np.eye(3), atol=1e-6)
-    assert widrow_hoff(A, np.ones(3), np.zeros(4)) is A  # the hand did not move: nothing learned
+    assert np.array_equal(widrow_hoff(A, np.ones(3), np.zeros(4)), A)  # the hand did not move: nothing learned
+    # on a batch of maps (lock-step training) it is the same rule, map by map, to the last bit
+    As, moves = rng.normal(size=(5, 3, 4)), rng.normal(size=(5, 3))
+    seen = np.vstack([(B @ moves[:4].T).T, np.zeros(4)])  # the last hand did not move
+    batch = widrow_hoff(As, moves, seen)
+    assert all(np.array_equal(batch[i], widrow_hoff(As[i], moves[i], seen[i])) for i in range(5))
     # one step maps the move seen onto the move made exactly
     d_theta, A0 = rng.normal(size=3), rng.normal(size=(3, 4))
     assert np.allclose(widrow_hoff(A0, d_theta, B @ d_theta) @ (B @ d_theta), d_theta)
@@ -116,6 +121,6 @@ def test_lock_step_training_ends_where_the_single_runs_do():
     for seed, together in zip((1, 2), batch, strict=True):
         alone = SOMJacobian(cfg).fit(plant_cfg.build(), np.random.default_rng(seed), 300)
         for name in ("w", "theta", "A"):
-            assert np.allclose(getattr(together.lattice_, name), getattr(alone.lattice_, name), atol=1e-8)
+            assert np.allclose(getattr(together.lattice_, name), getattr(alone.lattice_, name), atol=1e-12)
         assert np.array_equal(together.lattice_.wins, alone.lattice_.wins)
         assert together.plant_calls_ == alone.plant_calls_

@@ -60,13 +60,11 @@ class JacobianLattice:
 
     def learn_input(self, x: np.ndarray, g: np.ndarray, rate: float) -> None:
         """w_j += gamma g_jk (x - w_j)."""
-        self.w += (rate * g)[:, None] * (x - self.w)
+        learn_input(self.w, x, rate * g)
 
     def learn_output(self, theta_star: np.ndarray, A_star: np.ndarray, g: np.ndarray, rate: float) -> None:
         """(theta, A)_j += gamma' g'_jk ((theta, A)* - (theta, A)_j)."""
-        h = rate * g
-        self.theta += h[:, None] * (theta_star - self.theta)
-        self.A += h[:, None, None] * (A_star - self.A)
+        learn_output(self.theta, self.A, theta_star, A_star, rate * g)
 
     def edges(self) -> np.ndarray:
         """Pairs of lattice neighbours (index pairs), for drawing the lattice."""
@@ -77,3 +75,17 @@ class JacobianLattice:
             b = np.take(idx, range(1, self.shape[axis]), axis=axis).ravel()
             pairs.append(np.stack([a, b], axis=1))
         return np.concatenate(pairs)
+
+
+# The learning steps in place, on one lattice or on a batch of lattices (a leading axis over
+# maps, as in lock-step training): h = gamma g the per-neuron step, (..., n).
+def learn_input(w: np.ndarray, x: np.ndarray, h: np.ndarray) -> None:
+    """w_j += h_j (x - w_j): w (..., n, d_in), x (..., d_in)."""
+    w += h[..., None] * (x[..., None, :] - w)
+
+
+def learn_output(theta: np.ndarray, A: np.ndarray, theta_star: np.ndarray, A_star: np.ndarray, h: np.ndarray) -> None:
+    """(theta, A)_j += h_j ((theta, A)* - (theta, A)_j): theta (..., n, d_out), A (..., n,
+    d_out, d_in), theta* (..., d_out), A* (..., d_out, d_in)."""
+    theta += h[..., None] * (theta_star[..., None, :] - theta)
+    A += h[..., None, None] * (A_star[..., None, :, :] - A)

@@ -37,7 +37,7 @@ from nrc_cli.errors import Diverged, Stalled
 from nrc_cli.methods.base import Evaluation, Method, Progress, collapse_reason, targets_memory
 from nrc_cli.methods.reaching.base import PERTURB_METRICS, recovery_metrics
 from nrc_cli.methods.reaching.ffn_base import collapse_spread_ratio, true_inverse
-from nrc_cli.nets.som import JacobianLattice, exponential
+from nrc_cli.nets.som import JacobianLattice, exponential, learn_input, learn_output
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import Config
 
@@ -168,11 +168,11 @@ class SOMJacobian(Method):
             lat.wins[k] += 1
             x_g = cams.observe(plant.move(lat.theta[k]), rng)  # gross move
             xi = exponential(*cfg.explore, frac) * rng.normal(size=3) if cfg.explore[0] > 0 else np.zeros(3)
-            d_theta = lat.A[k] @ (x - lat.w[k]) + xi
+            d_theta = fine_move(lat.A[k], lat.w[k], x, xi)
             x_f = cams.observe(plant.move(lat.theta[k] + d_theta), rng)  # fine move (eq. 8.7)
             if np.isnan(x_g).any() or np.isnan(x_f).any():
                 continue
-            theta_star = lat.theta[k] + xi + lat.A[k] @ (x - x_f)  # eq. 8.8, from the move made
+            theta_star = posture_estimate(lat.theta[k], lat.A[k], x, x_f, xi)  # eq. 8.8
             A_star = widrow_hoff(lat.A[k], d_theta, x_f - x_g)  # eq. 8.9
             sig, sig_out = (
                 (exponential(*cfg.sigma, frac), exponential(*cfg.sigma_out, frac)) if cfg.neighbourhood else (0, 0)
@@ -327,12 +327,27 @@ class SOMJacobian(Method):
         return float(err.mean() / (10.0 * self.L_))
 
 
+# The learning rule's steps, for one map or (with a leading axis over maps) for many in lock-step.
+def fine_move(A_k: np.ndarray, w_k: np.ndarray, x: np.ndarray, xi: np.ndarray) -> np.ndarray:
+    """eq. 8.7: delta_theta = A_k (x - w_k) + xi, the fine move from the winner's posture (with
+    the exploration xi)."""
+    return (A_k @ (x - w_k)[..., :, None])[..., 0] + xi
+
+
+def posture_estimate(theta_k: np.ndarray, A_k: np.ndarray, x: np.ndarray, x_f: np.ndarray, xi: np.ndarray):
+    """eq. 8.8: theta* = theta_k + xi + A_k (x - x_f), the posture that would have hit x,
+    estimated from the fine move made and where it landed, x_f."""
+    return theta_k + xi + (A_k @ (x - x_f)[..., :, None])[..., 0]
+
+
 def widrow_hoff(A: np.ndarray, d_theta: np.ndarray, d_x: np.ndarray) -> np.ndarray:
     """eq. 8.9: A* = A + (delta_theta - A delta_x) delta_x^T / |delta_x|^2, the Widrow-Hoff step
     that makes A map the move seen, delta_x, onto the move made, delta_theta (A itself when the
     hand did not move)."""
-    nrm = float(d_x @ d_x)
-    return A + np.outer(d_theta - A @ d_x, d_x) / nrm if nrm > 1e-12 else A
+    nrm = (d_x[..., None, :] @ d_x[..., :, None])[..., 0, 0]
+    moved = nrm > 1e-12
+    step = (d_theta - (A @ d_x[..., :, None])[..., 0])[..., :, None] * d_x[..., None, :]
+    return np.where(moved[..., None, None], A + step / np.where(moved, nrm, 1.0)[..., None, None], A)
 
 
 def fit_lockstep(
@@ -384,7 +399,7 @@ def fit_lockstep(
         k = np.argmin(np.sum((W - np.where(live[:, None], x, 0.0)[:, None, :]) ** 2, axis=2), axis=1)
         Ak, wk, thk = A[rows, k], W[rows, k], TH[rows, k]
         x_g = look(thk, n_g)  # gross moves
-        d_theta = np.einsum("sij,sj->si", Ak, np.nan_to_num(x - wk)) + xi
+        d_theta = fine_move(Ak, wk, np.where(live[:, None], x, wk), xi)
         x_f = look(thk + d_theta, n_f)  # fine moves (eq. 8.7)
         ok = live & np.isfinite(x_g).all(axis=1) & np.isfinite(x_f).all(axis=1)
         for s_ in np.flatnonzero(live):
@@ -392,12 +407,9 @@ def fit_lockstep(
             plants[s_].moves += 2
         if not ok.any():
             continue
-        theta_star = thk + xi + np.einsum("sij,sj->si", Ak, np.nan_to_num(x - x_f))
-        d_x = np.nan_to_num(x_f - x_g)
-        nrm = np.sum(d_x * d_x, axis=1)
-        safe = np.where(nrm > 1e-12, nrm, 1.0)
-        corr = np.einsum("si,sj->sij", d_theta - np.einsum("sij,sj->si", Ak, d_x), d_x) / safe[:, None, None]
-        A_star = Ak + np.where((nrm > 1e-12)[:, None, None], corr, 0.0)
+        x_f_ok = np.where(ok[:, None], x_f, 0.0)  # the maps whose trial failed learn nothing (h = 0)
+        theta_star = posture_estimate(thk, Ak, np.where(ok[:, None], x, 0.0), x_f_ok, xi)
+        A_star = widrow_hoff(Ak, d_theta, x_f_ok - np.where(ok[:, None], x_g, 0.0))
         d2 = np.sum((grid[None, :, :] - grid[k][:, None, :]) ** 2, axis=2)  # (S, n)
         if cfg.neighbourhood:
             g = np.exp(-d2 / (2 * exponential(*cfg.sigma, frac) ** 2))
@@ -406,10 +418,8 @@ def fit_lockstep(
             g = g_out = (d2 == 0).astype(float)
         h = exponential(*cfg.gamma, frac) * g * ok[:, None]
         h_out = exponential(*cfg.gamma_out, frac) * g_out * ok[:, None]
-        xs = np.nan_to_num(x)
-        W += h[..., None] * (xs[:, None, :] - W)
-        TH += h_out[..., None] * (theta_star[:, None, :] - TH)
-        A += h_out[..., None, None] * (A_star[:, None] - A)
+        learn_input(W, np.nan_to_num(x), h)  # the same steps as a single map's, over the maps
+        learn_output(TH, A, theta_star, A_star, h_out)
     for m, p in zip(maps, plants, strict=True):
         m.record(p, trials)
         m.plant_calls_ = p.moves
