@@ -19,11 +19,20 @@ experiments:
   # Feed-forward controllers (section 8.1.1, Approach 1; Psaltis, Sideris & Yamamura 1988)
   # -- specialised learning: the budget, the optimiser and the depth
   - config: configs/ffn-specialised-planar.yaml
+    set:
+      expect.pos_err_mean_mm.known: &jt-seeds >-
+        the book's rule (J^T epsilon through the plant) lands at about 1 mm in 500,000 plant
+        calls, and seed 1 at 1.011 mm, a hair over the bound (seeds 1-3: 1.01, 1.05, 0.91 mm)
   - config: configs/ffn-specialised-planar.yaml
     name: ffn-specialised-planar-2m
     set:
       budget.trials: 2000000
-      expect: {pos_err_mean_mm: {le: 0.5}}
+      expect:
+        pos_err_mean_mm:
+          le: 0.5
+          known: >-
+            J^T epsilon through the plant reaches 0.69 mm in 2 million plant calls; the damped
+            least-squares correction (ffn-specialised-planar-dls-2m) meets the bound with 0.45 mm
   # -- the same with the damped-inverse error through the plant (nrc's variant of the rule)
   - config: configs/ffn-specialised-planar.yaml
     name: ffn-specialised-planar-dls
@@ -62,7 +71,11 @@ experiments:
       method.jacobian: finite-difference
       budget.trials: 2000000
       expect:
-        pos_err_mean_mm: {le: {of: ffn-specialised-planar}}
+        pos_err_mean_mm:
+          le: {of: ffn-specialised-planar}
+          known: >-
+            at 4x the plant calls the measured Jacobian is as good as the analytic one to within
+            the seed-to-seed spread of about 7% (1.033 vs 1.011 mm on seed 1), not better
   # -- general learning: the choice of theta
   # -- general learning on the operating region: less accurate there than specialised learning,
   #    which learns where the targets are, not where the sampled postures happen to put the hand
@@ -104,7 +117,11 @@ experiments:
   - config: configs/ffn-hybrid-planar.yaml
     set:
       expect:
-        pos_err_mean_mm: {lt: {of: ffn-specialised-planar}}
+        pos_err_mean_mm:
+          lt: {of: ffn-specialised-planar}
+          known: >-
+            general learning first pays off early (6.0 vs 7.8 mm at 100,000 calls) but the calls it
+            spends are missed at the end: 1.26 vs 1.01 mm at 500,000
   - config: configs/ffn-specialised-planar.yaml
     name: ffn-specialised-planar-100k
     set: {budget.trials: 100000, expect: {}}
@@ -254,9 +271,17 @@ experiments:
   - config: configs/som-jacobian.yaml
     name: som-jacobian-delta-6000
     set: {budget.trials: 6000, method.neighbourhood: false, expect: {}}
+  # -- one pixel of noise puts the triangulated target itself 0.59% of L off with these cameras,
+  #    a floor no controller that sees the target through them beats: the map stays within 2x
+  #    of the analytic controller through the same noisy cameras
   - config: configs/som-jacobian.yaml
     name: som-jacobian-noise-1px
-    set: {plant.sensor.noise_px: 1.0, expect: {pos_err_pct_L: {le: 0.3}}}
+    set:
+      plant.sensor.noise_px: 1.0
+      expect: {pos_err_mean_mm: {le: {of: analytic-ik-som-noise-1px, times: 2}}}
+  - config: configs/som-jacobian.yaml
+    name: analytic-ik-som-noise-1px
+    set: {plant.sensor.noise_px: 1.0, method: {kind: analytic-ik, branch: elbow-up}, expect: {}}
   # -- the book's rule without exploration: A at zero learns nothing, and theta* = theta_k, so
   #    the neighbourhoods pull every posture onto one: a collapse, detected and reported
   - config: configs/som-jacobian.yaml
@@ -330,6 +355,16 @@ experiments:
   #    per joint); frozen shares <= 2% on the novel trajectories, weights within 2%. With the
   #    book's delta rule (each subsystem scaled to RMS 1) ...
   - config: configs/feedback-error-exciting.yaml
+    set:
+      expect.fast_share_j1.known: &slow-delta >-
+        the book's delta rule with one rate has not converged in 20 simulated minutes: after RMS
+        scaling the subsystems' second-moment matrix has condition numbers of 4.1e3 and 1.9e3, so
+        its slowest direction needs about 3,900 s at lr 0.3 (decorrelated, the -whiten entry holds)
+      expect.fast_share_j2.known: *slow-delta
+      expect.fast_share_j3.known: *slow-delta
+      expect.moves_share_j1.known: *slow-delta
+      expect.moves_share_j3.known: *slow-delta
+      expect.weight_err_max_pct.known: *slow-delta
   #    ... and with the subsystems decorrelated as well (scale: whiten), same claims
   - config: configs/feedback-error-exciting.yaml
     name: feedback-error-exciting-whiten

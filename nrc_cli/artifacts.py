@@ -178,7 +178,7 @@ def read_run(folder: Path) -> RunResult:
     claims = []
     for i, c in enumerate(_field(summary, "claims", list, result_path)):
         try:
-            claims.append(Claim(**c))
+            claims.append(Claim.from_dict(c))
         except TypeError:
             raise RunFolderError(result_path, f"claims[{i}] is not a claim") from None
     status = _field(summary, "status", str, result_path)
@@ -198,6 +198,7 @@ def read_run(folder: Path) -> RunResult:
         wall_s=float(wall_s),
         status=status,
         error=summary.get("error"),
+        quick=bool(summary.get("quick", False)),
         run_dir=str(folder),
         warnings=list(warnings),
     )

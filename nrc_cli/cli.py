@@ -228,10 +228,18 @@ def run(
             help="Refuse a run estimated to need more memory than this (8GiB, 500MB); default the memory available.",
         ),
     ] = None,
+    strict: Annotated[
+        bool,
+        typer.Option("--strict", help="Also exit 1 when a claim marked known now holds (time to remove the mark)."),
+    ] = False,
+    verbose: Annotated[
+        bool, typer.Option("--verbose", "-v", help="For several experiments, each one's metric table too.")
+    ] = False,
     fmt: FormatOpt = Format.table,
     debug: DebugOpt = False,
 ) -> None:
-    """Run experiments and check their claims (exit 0: all held; 1: a claim failed or a run diverged)."""
+    """Run experiments and check their claims (exit 0: every claim held or is a known deviation;
+    1: a claim failed or a run diverged; under --quick claims are shown, not judged)."""
     results, unsaved = [], []
     with _guard(debug):
         if not out.strip():
@@ -249,7 +257,12 @@ def run(
             except OSError as exc:
                 raise UsageError(f"--out {out}: cannot write run folders there: {_os_problem(exc)}") from None
         command = shlex.join(
-            ["nrc", "run", *map(str, paths), *_flags(only, set_, seed, quick, out, no_save, max_memory, fmt)]
+            [
+                "nrc",
+                "run",
+                *map(str, paths),
+                *_flags(only, set_, seed, quick, out, no_save, max_memory, fmt, strict, verbose),
+            ]
         )
         with _stdout_is_stderr():
             for _source, spec in specs:
@@ -267,11 +280,12 @@ def run(
 
         def write() -> None:
             console = _out()
-            for r in results:
-                console.print(report.run_table(r))
-                console.print()
+            if len(results) == 1 or verbose:
+                for r in results:
+                    console.print(report.run_table(r))
+                    console.print()
             if len(results) > 1:
-                console.print(report.suite_table(results))
+                console.print(report.suite_table(results) if verbose else report.claims_table(results))
 
         _write_out(write)
     else:
@@ -279,7 +293,20 @@ def run(
     if unsaved:
         _say(f"error: {len(unsaved)} run(s) could not be saved: {', '.join(unsaved)} (their results are above)", "red")
         raise typer.Exit(2)
-    raise typer.Exit(0 if all(r.passed for r in results) else 1)
+    raise typer.Exit(_exit_code(results, strict))
+
+
+def _exit_code(results: list, strict: bool) -> int:
+    """0 when every run passed (a known deviation does not fail it), 1 otherwise; under
+    --strict also 1 when a known claim now holds, said on stderr."""
+    stale = [(r.spec.name, c) for r in results for c in r.claims if c.status == "now holds"]
+    for name, c in stale:
+        _say(
+            f"{name}: the claim {c} is marked known but now holds (measured {report.fmt_number(c.measured)}): "
+            "remove the mark",
+            "magenta",
+        )
+    return 0 if all(r.passed for r in results) and not (strict and stale) else 1
 
 
 def _resolved(spec: ExperimentSpec, quick: bool) -> ExperimentSpec:
@@ -303,10 +330,12 @@ def _save(result, out: Path, command: str) -> bool:
     return True
 
 
-def _flags(only, set_, seed, quick, out, no_save, max_memory, fmt) -> list[str]:
+def _flags(only, set_, seed, quick, out, no_save, max_memory, fmt, strict=False, verbose=False) -> list[str]:
     flags = [f"--only={o}" for o in only or []] + [f"--set={s}" for s in set_ or []]
     flags += [f"--seed={seed}"] if seed is not None else []
     flags += ["--quick"] if quick else []
+    flags += ["--strict"] if strict else []
+    flags += ["--verbose"] if verbose else []
     flags += [f"--out={out}"] if str(out) != "runs" else []
     flags += ["--no-save"] if no_save else []
     flags += [f"--max-memory={max_memory}"] if max_memory is not None else []
@@ -340,7 +369,7 @@ def _resolve_references(results: list) -> None:
     others = {r.spec.name: r.metrics for r in results}
     for r in results:
         if r.spec.refs():
-            r.claims = check_claims(r.spec, r.metrics, others)
+            r.claims = check_claims(r.spec, r.metrics, others, judged=not r.quick)
             if r.run_dir:
                 try:
                     artifacts.update_result(r)

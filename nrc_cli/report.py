@@ -85,6 +85,8 @@ def run_table(result: RunResult) -> Group:
     status = {True: Text("PASS", style="bold green"), None: Text("PENDING", style="bold yellow")}.get(
         result.passed, Text("FAIL", style="bold red")
     )
+    if result.quick:
+        status = Text.assemble(status, (" (quick: claims shown, not judged)", "dim"))
     header = Text.assemble(
         (f"{s.name}", "bold"),
         "  ",
@@ -117,10 +119,49 @@ def run_table(result: RunResult) -> Group:
     return Group(header, table)
 
 
+#: How each claim status shows in a table (results.STATUSES).
+STATUS_STYLE = {
+    "holds": "[green]ok[/]",
+    "failed": "[red]FAILED[/]",
+    "known": "[yellow]known[/]",
+    "now holds": "[magenta]now holds[/]",
+    "pending": "[yellow]pending[/]",
+    "not judged": "[dim]not judged[/]",
+}
+
+
 def _mark(claims: Sequence) -> str:
-    if any(c.passed is False for c in claims):
-        return "[red]FAILED[/]"
-    return "[yellow]pending[/]" if any(c.pending for c in claims) else "[green]ok[/]"
+    """The worst status of a metric's claims, styled."""
+    order = ("failed", "now holds", "known", "pending", "not judged", "holds")
+    return STATUS_STYLE[min((c.status for c in claims), key=order.index)]
+
+
+def run_outcome(result: RunResult) -> str:
+    """The run as one styled word: pass, fail, pending, or how it ended (diverged, ...)."""
+    if result.passed:
+        return "[green]pass[/]" + (" [dim](quick)[/]" if result.quick else "")
+    if result.passed is None:
+        return "[yellow]pending[/]"
+    return f"[red]{result.status if result.status != result.spec.expect_status else 'fail'}[/]"
+
+
+def claims_table(results: Sequence[RunResult]) -> Table:
+    """The suite's verdict, one line per claim: experiment, claim, measured, status, time (a run
+    that claims nothing but its outcome has one line for that)."""
+    table = Table(title="claims", title_justify="left")
+    for col in ("experiment", "claim", "measured", "status", "wall (s)"):
+        table.add_column(col, justify="right" if col in ("measured", "wall (s)") else "left", overflow="fold")
+    for r in results:
+        rows = [(str(c), fmt_number(c.measured), STATUS_STYLE[c.status]) for c in r.claims]
+        if r.status != "ok" or r.spec.expect_status != "ok" or not rows:
+            expected = r.status == r.spec.expect_status or (r.quick and r.status == "ok")
+            outcome = f"status = {r.spec.expect_status}"
+            rows.insert(0, (outcome, r.status, "[green]ok[/]" if expected else f"[red]{r.status}[/]"))
+        for i, (claim, measured, status) in enumerate(rows):
+            table.add_row(
+                str(r.spec.name) if i == 0 else "", claim, measured, status, f"{r.wall_s:.2f}" if i == 0 else ""
+            )
+    return table
 
 
 def suite_table(results: Sequence[RunResult]) -> Table:
@@ -129,14 +170,13 @@ def suite_table(results: Sequence[RunResult]) -> Table:
     for col in ("experiment", "method", "plant", "seed", "claims", "status", "wall (s)"):
         table.add_column(col, justify="right" if col in ("seed", "claims", "wall (s)") else "left")
     for r in results:
-        held = sum(c.passed is True for c in r.claims)
-        failed = [str(c) + f" (measured {fmt_number(c.measured)})" for c in r.claims if c.passed is False]
-        if r.passed:
-            status = "[green]pass[/]"
-        elif r.passed is None:
-            status = "[yellow]pending[/]"
-        else:
-            status = f"[red]{r.status if r.status != r.spec.expect_status else 'fail'}[/]"
+        held = sum(c.status in ("holds", "now holds") for c in r.claims)
+        failed = [
+            f"{c} (measured {fmt_number(c.measured)}, {c.status})"
+            for c in r.claims
+            if c.status in ("failed", "known", "now holds")
+        ]
+        status = run_outcome(r)
         if failed:
             status += "\n[dim]" + "\n".join(failed) + "[/]"
         table.add_row(

@@ -118,7 +118,8 @@ def run(spec: ExperimentSpec, *, quick: bool = False, progress: Progress | None 
     return RunResult(
         spec=spec,
         metrics=metrics,
-        claims=check_claims(spec, metrics),
+        claims=check_claims(spec, metrics, judged=not quick),
+        quick=quick,
         history=out.history,
         arrays=out.arrays,
         timings=out.timings,

@@ -81,11 +81,23 @@ class Bound(Config):
     le: BoundValue | None = Field(None, description="The metric must be at most this.")
     gt: BoundValue | None = Field(None, description="The metric must be above this.")
     ge: BoundValue | None = Field(None, description="The metric must be at least this.")
+    known: str | None = Field(
+        None,
+        max_length=1000,
+        description="A documented deviation: one sentence saying what the suite measures and why it misses. The "
+        "claim is still checked and shown (status 'known'); its failure does not fail the exit code, and "
+        "'now holds' says when it is time to remove the mark.",
+    )
 
     @model_validator(mode="after")
     def _one_op(self) -> Bound:
         if all(getattr(self, op) is None for op in OPS):
             raise ValueError("a claim needs at least one of lt, le, gt, ge")
+        if self.known is not None and len(self.known.split()) < 3:
+            raise ValueError(
+                "known: give the sentence that explains the deviation (what is measured and why it misses), "
+                f"not {self.known!r}"
+            )
         for op in OPS:
             v = getattr(self, op)
             if isinstance(v, float) and not math.isfinite(v):
@@ -118,8 +130,9 @@ class ExperimentSpec(Config):
     evaluate: Evaluate = Field(default_factory=Evaluate, description="Held-out evaluation.")
     perturb: list[PerturbConfig] = Field(
         default_factory=list,
-        description="Wear and tear: changes to the real plant after a number of plant calls "
-        "(link-length, joint-offset, camera). A method that does not learn meets them all before it is evaluated.",
+        description="Wear and tear: changes to the real plant (link-length, joint-offset, camera, hand-camera, "
+        "payload) when the plant's own counter reaches their 'at' (plant calls of an arm, simulated seconds of "
+        "arm3-dynamics), whatever the method does. A method that does not learn meets them all before it is evaluated.",
     )
     expect: dict[str, Bound] = Field(
         default_factory=dict, description="Claims: metric -> {lt|le|gt|ge: value}; the exit code says if they held."

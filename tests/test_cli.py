@@ -62,7 +62,8 @@ def test_json_output_shape(tmp_path):
     assert {"name", "method", "plant", "seed", "metrics", "claims", "run_dir", "wall_s"} <= set(run)
     assert run["run_dir"] is None and run["method"] == "analytic-ik" and run["plant"] == "arm3"
     claim = run["claims"][0]
-    assert set(claim) == {"metric", "op", "value", "measured", "passed", "against"}
+    assert set(claim) == {"metric", "op", "value", "measured", "passed", "against", "status", "known", "judged"}
+    assert claim["status"] == "holds" and claim["known"] is None and claim["judged"] is True
 
 
 def test_jsonl_and_csv_output():
