@@ -7,6 +7,7 @@ errors go to stderr. Exit codes: 0 every claim held, 1 a claim failed or a run d
 
 from __future__ import annotations
 
+import functools
 import io
 import json
 import os
@@ -25,7 +26,7 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 from rich.text import Text
 
-from nrc_cli import __version__, artifacts, report, runner
+from nrc_cli import __version__, artifacts, engines, report, runner
 from nrc_cli.errors import NrcError, SpecError, UsageError, did_you_mean
 from nrc_cli.methods import METHODS
 from nrc_cli.plants import PLANTS
@@ -235,6 +236,12 @@ def run(
     verbose: Annotated[
         bool, typer.Option("--verbose", "-v", help="For several experiments, each one's metric table too.")
     ] = False,
+    jobs: Annotated[
+        int | None,
+        typer.Option(
+            "--jobs", "-j", min=1, max=1024, help="Runs at once, each in its own process; default the machine's cores."
+        ),
+    ] = None,
     fmt: FormatOpt = Format.table,
     debug: DebugOpt = False,
 ) -> None:
@@ -264,9 +271,16 @@ def run(
                 *_flags(only, set_, seed, quick, out, no_save, max_memory, fmt, strict, verbose),
             ]
         )
-        with _stdout_is_stderr():
-            for _source, spec in specs:
-                result = _run_with_progress(spec, quick)
+        runs = [spec for _, spec in specs]
+        jobs = min(jobs or engines.cores(), len(runs)) or 1
+        with _stdout_is_stderr(), engines.executor("local", jobs) as pool:
+            finished: dict[int, object] = {}
+            one = functools.partial(_run_with_progress, quick=quick)
+            beat = functools.partial(_heartbeat, total=len(runs), finished=finished)
+            for i, result in engines.run_all(runs, pool, quick, one=one, heartbeat=beat):
+                spec = runs[i]
+                if pool is not None:
+                    _say(f"{spec.name}: finished in {result.wall_s:.1f} s ({len(finished) + 1} of {len(runs)})")
                 if result.status != "ok":
                     expected = result.status == spec.expect_status
                     _say(f"{spec.name}: {result.status}: {result.error}" + (" (expected)" * expected), "red")
@@ -274,7 +288,8 @@ def run(
                     _say(f"{spec.name}: warning: {warning}", "yellow")
                 if not no_save and not _save(result, Path(out), command):
                     unsaved.append(spec.name)
-                results.append(result)
+                finished[i] = result
+            results = [finished[i] for i in range(len(runs))]  # in the order of the specs
             _resolve_references(results)
     if fmt is Format.table:
 
@@ -330,12 +345,13 @@ def _save(result, out: Path, command: str) -> bool:
     return True
 
 
-def _flags(only, set_, seed, quick, out, no_save, max_memory, fmt, strict=False, verbose=False) -> list[str]:
+def _flags(only, set_, seed, quick, out, no_save, max_memory, fmt, strict=False, verbose=False, jobs=None) -> list[str]:
     flags = [f"--only={o}" for o in only or []] + [f"--set={s}" for s in set_ or []]
     flags += [f"--seed={seed}"] if seed is not None else []
     flags += ["--quick"] if quick else []
     flags += ["--strict"] if strict else []
     flags += ["--verbose"] if verbose else []
+    flags += [f"--jobs={jobs}"] if jobs is not None else []
     flags += [f"--out={out}"] if str(out) != "runs" else []
     flags += ["--no-save"] if no_save else []
     flags += [f"--max-memory={max_memory}"] if max_memory is not None else []
@@ -379,6 +395,14 @@ def _resolve_references(results: list) -> None:
 
 #: Off a terminal (a log file, CI), a line of progress this often, so a long run is never silent.
 HEARTBEAT_S = 60.0
+
+
+def _heartbeat(elapsed: float, running: list[str], total: int, finished: dict) -> None:
+    """While runs are in flight on a pool: a line a minute, so a long suite is never silent."""
+    _say(
+        f"{len(finished)} of {total} runs finished after {elapsed:.0f} s; running: {', '.join(running[:4])}"
+        + (f" and {len(running) - 4} more" if len(running) > 4 else "")
+    )
 
 
 def _run_with_progress(spec: ExperimentSpec, quick: bool):

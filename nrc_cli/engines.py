@@ -1,0 +1,97 @@
+"""Where runs execute: in this process, on a pool of processes on this machine, or on a Dask
+cluster. Every engine is a :class:`concurrent.futures.Executor` (Dask's through
+``Client.get_executor()``), so a suite or a sweep goes through one code path whatever runs it,
+and a run's metrics do not depend on where it ran: each run draws only from its own seed.
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+import time
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import FIRST_COMPLETED, Executor, ProcessPoolExecutor, wait
+from contextlib import contextmanager
+
+from nrc_cli import runner
+from nrc_cli.errors import UsageError
+from nrc_cli.results import RunResult
+from nrc_cli.spec import ExperimentSpec
+
+ENGINES = ("local", "dask")
+
+
+def cores() -> int:
+    """The cores this process may run on (its CPU affinity where the system says)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)
+
+
+@contextmanager
+def executor(engine: str = "local", jobs: int | None = None, address: str | None = None):
+    """The executor of an engine: ``local`` with ``jobs`` processes (None for one: the runs then
+    go one after the other in this process), or ``dask`` on the scheduler at ``address``
+    (default ``DASK_SCHEDULER_ADDRESS``, else a LocalCluster of ``jobs`` workers started here)."""
+    if engine == "local":
+        if (jobs or cores()) == 1:
+            yield None
+            return
+        with ProcessPoolExecutor(max_workers=jobs or cores()) as pool:
+            yield pool
+        return
+    if engine != "dask":
+        raise UsageError(f"--engine must be one of {', '.join(ENGINES)}, got {engine!r}")
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:
+        raise UsageError("--engine dask needs dask's distributed scheduler: pip install 'nrc[dask]'") from None
+    address = address or os.environ.get("DASK_SCHEDULER_ADDRESS")
+    if address:
+        try:
+            client = Client(address, timeout="10s")
+        except OSError as exc:
+            raise UsageError(f"--address {address}: no Dask scheduler answers there ({exc})") from None
+        with client:
+            yield client.get_executor(pure=False)
+        return
+    with (
+        LocalCluster(n_workers=jobs or cores(), threads_per_worker=1, processes=True) as cluster,
+        Client(cluster) as client,
+    ):
+        yield client.get_executor(pure=False)
+
+
+def run_all(
+    specs: Sequence[ExperimentSpec],
+    pool: Executor | None,
+    quick: bool = False,
+    one: Callable[[ExperimentSpec], RunResult] | None = None,
+    heartbeat: Callable[[float, list[str]], None] | None = None,
+    every_s: float = 60.0,
+) -> Iterator[tuple[int, RunResult]]:
+    """Run every spec; yield (index in ``specs``, result) as each finishes. Without a pool the
+    runs go one after the other here, through ``one(spec)`` (a run with its progress bar;
+    default :func:`runner.run`). On a pool, ``heartbeat(elapsed_s, running names)`` is called
+    every ``every_s`` seconds while runs are in flight, so a long suite is never silent."""
+    task = functools.partial(runner.run, quick=quick)
+    if pool is None:
+        for i, spec in enumerate(specs):
+            yield i, (one or task)(spec)
+        return
+    futures = {pool.submit(task, spec): i for i, spec in enumerate(specs)}
+    start = last = time.monotonic()
+    pending = set(futures)
+    try:
+        while pending:
+            done, pending = wait(pending, timeout=every_s, return_when=FIRST_COMPLETED)
+            for future in sorted(done, key=futures.__getitem__):
+                yield futures[future], future.result()
+            now = time.monotonic()
+            if heartbeat and pending and now - last >= every_s:
+                last = now
+                heartbeat(now - start, [specs[futures[f]].name for f in sorted(pending, key=futures.__getitem__)])
+    finally:
+        for future in pending:
+            future.cancel()
