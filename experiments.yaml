@@ -11,15 +11,21 @@ experiments:
   #    target (the closed form on the factory model is exact), to within the IK's 1e-9 m
   - config: configs/analytic-ik-arm3-noisy-stereo.yaml
     set:
-      expect.pos_err_mean_mm: {le: {metric: target_est_err_mean_mm, times: 1.001}}
+      seeds: 5
+      expect.pos_err_mean_mm: {le: {metric: target_est_err_mean_mm, times: 1.001}, over: median}
   - config: configs/analytic-ik-planar.yaml
+  # -- the damped least-squares solver reaches every target to its 1 um tolerance, on every seed
   - config: configs/dls-ik-arm3.yaml
+    set: {seeds: 5, expect.success_rate.over: min, expect.pos_err_max_mm.over: max}
   - config: configs/dls-ik-planar3.yaml
 
   # Feed-forward controllers (section 8.1.1, Approach 1; Psaltis, Sideris & Yamamura 1988)
   # -- specialised learning: the budget, the optimiser and the depth
+  # -- claims near their bound are judged over 5 seeds (errors by their median)
   - config: configs/ffn-specialised-planar.yaml
     set:
+      seeds: 5
+      expect.pos_err_mean_mm.over: median
       expect.pos_err_mean_mm.known: &jt-seeds >-
         the book's rule (J^T epsilon through the plant) lands at about 1 mm in 500,000 plant
         calls, and seed 1 at 1.011 mm, a hair over the bound (seeds 1-3: 1.01, 1.05, 0.91 mm)
@@ -70,9 +76,11 @@ experiments:
     set:
       method.jacobian: finite-difference
       budget.trials: 2000000
+      seeds: 5
       expect:
         pos_err_mean_mm:
           le: {of: ffn-specialised-planar}
+          over: median
           known: >-
             at 4x the plant calls the measured Jacobian is as good as the analytic one to within
             the seed-to-seed spread of about 7% (1.033 vs 1.011 mm on seed 1), not better
@@ -116,9 +124,11 @@ experiments:
   # -- hybrid: general first, then specialised, at the default budget and at 100,000 calls
   - config: configs/ffn-hybrid-planar.yaml
     set:
+      seeds: 5
       expect:
         pos_err_mean_mm:
           lt: {of: ffn-specialised-planar}
+          over: median
           known: >-
             general learning first pays off early (6.0 vs 7.8 mm at 100,000 calls) but the calls it
             spends are missed at the end: 1.26 vs 1.01 mm at 500,000
@@ -158,8 +168,15 @@ experiments:
   #    size; an output that is not odd in x dithers near the goal): both take more steps
   - config: configs/eye-in-hand.yaml
     set:
+      seeds: 5
+      expect.success_rate_from_5.over: min
+      expect.success_rate_50_100.over: min
+      expect.steps_31_40.over: median
+      expect.hand_err_median_mm.over: median
+      expect.hand_err_p95_mm.over: median
       expect.steps_steady:
         le: {of: visual-servo}
+        over: median
   - config: configs/eye-in-hand.yaml
     name: eye-in-hand-raw-features
     set: {method.features: raw, expect: {steps_steady: {gt: {of: eye-in-hand}}}}
@@ -258,9 +275,13 @@ experiments:
   # Topology-conserving map (section 8.1.1, Approach 2; Ritter, Martinetz & Schulten 1989)
   # -- and the book's local-versus-global point: with the same 60,000 plant moves the map of
   #    local linear models beats one global network trained by specialised learning
+  # -- over 10 seeds: no failed run (every seed within 0.3% of L), and the median's other claims
   - config: configs/som-jacobian.yaml
     set:
-      expect.pos_err_mean_mm: {lt: {of: ffn-specialised-som-workspace}}
+      seeds: 10
+      expect.pos_err_pct_L.over: all
+      expect.limit_ratio.over: median
+      expect.pos_err_mean_mm: {lt: {of: ffn-specialised-som-workspace}, over: median}
   - config: configs/som-jacobian.yaml
     name: som-jacobian-6000
     set:
@@ -287,34 +308,6 @@ experiments:
   - config: configs/som-jacobian.yaml
     name: som-jacobian-book-rule-6000
     set: {budget.trials: 6000, method.explore: [0.0, 0.0], expect: {}, expect_status: collapsed}
-  # -- no failed run over 10 seeds
-  - config: configs/som-jacobian.yaml
-    name: som-jacobian-seed-2
-    set: {seed: 2, expect: {pos_err_pct_L: {le: 0.3}}}
-  - config: configs/som-jacobian.yaml
-    name: som-jacobian-seed-3
-    set: {seed: 3, expect: {pos_err_pct_L: {le: 0.3}}}
-  - config: configs/som-jacobian.yaml
-    name: som-jacobian-seed-4
-    set: {seed: 4, expect: {pos_err_pct_L: {le: 0.3}}}
-  - config: configs/som-jacobian.yaml
-    name: som-jacobian-seed-5
-    set: {seed: 5, expect: {pos_err_pct_L: {le: 0.3}}}
-  - config: configs/som-jacobian.yaml
-    name: som-jacobian-seed-6
-    set: {seed: 6, expect: {pos_err_pct_L: {le: 0.3}}}
-  - config: configs/som-jacobian.yaml
-    name: som-jacobian-seed-7
-    set: {seed: 7, expect: {pos_err_pct_L: {le: 0.3}}}
-  - config: configs/som-jacobian.yaml
-    name: som-jacobian-seed-8
-    set: {seed: 8, expect: {pos_err_pct_L: {le: 0.3}}}
-  - config: configs/som-jacobian.yaml
-    name: som-jacobian-seed-9
-    set: {seed: 9, expect: {pos_err_pct_L: {le: 0.3}}}
-  - config: configs/som-jacobian.yaml
-    name: som-jacobian-seed-10
-    set: {seed: 10, expect: {pos_err_pct_L: {le: 0.3}}}
   # -- wear and tear: the upper arm grows 5% after 20,000 trials (40,000 plant calls: the plant's
   #    clock; a trial is a gross and a fine move)
   - config: configs/som-jacobian.yaml

@@ -30,7 +30,7 @@ from nrc_cli import __version__, artifacts, engines, report, runner
 from nrc_cli.errors import NrcError, SpecError, UsageError, did_you_mean
 from nrc_cli.methods import METHODS
 from nrc_cli.plants import PLANTS
-from nrc_cli.results import check_claims
+from nrc_cli.results import Experiment, check_claims, check_seed_claims
 from nrc_cli.spec import ExperimentSpec, Suite, load, reference_problems
 
 app = typer.Typer(
@@ -255,8 +255,13 @@ def run(
         specs = _select(_load_all(paths, set_ or [], seed, only), only or [])
         if problems := reference_problems(specs):
             raise SpecError(problems)
-        specs = [(src, _resolved(spec, quick)) for src, spec in specs]
-        if problems := [p for _, spec in specs if (p := runner.memory_problem(spec, limit, max_memory is None))]:
+        experiments = [spec for _, spec in specs]
+        owner, runs = [], []  # every run of every experiment (one per seed), and whose it is
+        for e, spec in enumerate(experiments):
+            for one in _per_seed(spec):
+                owner.append(e)
+                runs.append(_resolved(one, quick))
+        if problems := [p for spec in runs if (p := runner.memory_problem(spec, limit, max_memory is None))]:
             raise UsageError("\n".join(problems))
         if not no_save:
             try:
@@ -271,7 +276,6 @@ def run(
                 *_flags(only, set_, seed, quick, out, no_save, max_memory, fmt, strict, verbose),
             ]
         )
-        runs = [spec for _, spec in specs]
         jobs = min(jobs or engines.cores(), len(runs)) or 1
         with _stdout_is_stderr(), engines.executor("local", jobs) as pool:
             finished: dict[int, object] = {}
@@ -289,7 +293,7 @@ def run(
                 if not no_save and not _save(result, Path(out), command):
                     unsaved.append(spec.name)
                 finished[i] = result
-            results = [finished[i] for i in range(len(runs))]  # in the order of the specs
+            results = _experiments(experiments, owner, [finished[i] for i in range(len(runs))])  # in spec order
             _resolve_references(results)
     if fmt is Format.table:
 
@@ -297,7 +301,7 @@ def run(
             console = _out()
             if len(results) == 1 or verbose:
                 for r in results:
-                    console.print(report.run_table(r))
+                    console.print(report.seeds_table(r) if isinstance(r, Experiment) else report.run_table(r))
                     console.print()
             if len(results) > 1:
                 console.print(report.suite_table(results) if verbose else report.claims_table(results))
@@ -379,18 +383,41 @@ def _select(specs: list[tuple[str, ExperimentSpec]], only: list[str]) -> list[tu
     return [(src, s) for src, s in specs if s.name in wanted]
 
 
+def _per_seed(spec: ExperimentSpec) -> list[ExperimentSpec]:
+    """The runs of an experiment: one per seed of ``seeds``, or the spec itself."""
+    seeds = spec.seed_list()
+    return [spec.for_seed(s) for s in seeds] if spec.seeds is not None else [spec]
+
+
+def _experiments(experiments: list[ExperimentSpec], owner: list[int], runs: list) -> list:
+    """Each experiment's outcome, in the order of the specs: its run, or an Experiment over its
+    seeds' runs."""
+    out = []
+    for e, spec in enumerate(experiments):
+        mine = [r for r, o in zip(runs, owner, strict=True) if o == e]
+        out.append(Experiment(spec, mine) if spec.multi_seed else mine[0])
+    return out
+
+
 def _resolve_references(results: list) -> None:
-    """Check claims that compare with other runs, now that every run has been measured, and
-    bring the saved result.json files up to date."""
-    others = {r.spec.name: r.metrics for r in results}
-    for r in results:
-        if r.spec.refs():
-            r.claims = check_claims(r.spec, r.metrics, others, judged=not r.quick)
+    """Check claims that compare with other runs, now that every run has been measured (a run
+    of one seed against the other experiment's run of the same seed when that one has several),
+    judge the multi-seed experiments' claims over their seeds, and bring the saved
+    result.json files up to date."""
+    by_seed = {r.spec.name: (r.per_seed() if isinstance(r, Experiment) else {r.spec.seed: r.metrics}) for r in results}
+    for item in results:
+        for r in item.runs if isinstance(item, Experiment) else [item]:
+            if not r.spec.refs():
+                continue
+            others = {n: d.get(r.spec.seed) if len(d) > 1 else next(iter(d.values())) for n, d in by_seed.items()}
+            r.claims = check_claims(r.spec, r.metrics, {n: m for n, m in others.items() if m is not None}, not r.quick)
             if r.run_dir:
                 try:
                     artifacts.update_result(r)
                 except OSError as exc:
                     _say(f"{r.spec.name}: could not update {r.run_dir}/result.json: {_os_problem(exc)}", "red")
+        if isinstance(item, Experiment):
+            item.claims = check_seed_claims(item.spec, item.per_seed(), by_seed, judged=not item.quick)
 
 
 #: Off a terminal (a log file, CI), a line of progress this often, so a long run is never silent.

@@ -73,7 +73,8 @@ def run_all(
 ) -> Iterator[tuple[int, RunResult]]:
     """Run every spec; yield (index in ``specs``, result) as each finishes. Without a pool the
     runs go one after the other here, through ``one(spec)`` (a run with its progress bar;
-    default :func:`runner.run`). On a pool, ``heartbeat(elapsed_s, running names)`` is called
+    default :func:`runner.run`). On a pool, ``heartbeat(elapsed_s, names of the runs under
+    way)`` is called
     every ``every_s`` seconds while runs are in flight, so a long suite is never silent."""
     task = functools.partial(runner.run, quick=quick)
     if pool is None:
@@ -91,7 +92,8 @@ def run_all(
             now = time.monotonic()
             if heartbeat and pending and now - last >= every_s:
                 last = now
-                heartbeat(now - start, [specs[futures[f]].name for f in sorted(pending, key=futures.__getitem__)])
+                running = [f for f in sorted(pending, key=futures.__getitem__) if f.running()]
+                heartbeat(now - start, [specs[futures[f]].name for f in running])
     finally:
         for future in pending:
             future.cancel()

@@ -17,7 +17,7 @@ from rich.console import Group
 from rich.table import Table
 from rich.text import Text
 
-from nrc_cli.results import RunResult, jsonable
+from nrc_cli.results import Experiment, RunResult, jsonable
 
 
 def fmt_number(v: float | None) -> str:
@@ -105,7 +105,7 @@ def run_table(result: RunResult) -> Group:
     for name, value in result.metrics.items():
         cs = claims.get(name, [])
         mark = "" if not cs else _mark(cs)
-        table.add_row(name, fmt_number(value), "  and  ".join(map(str, cs)), mark)
+        table.add_row(name, fmt_number(value), Text("  and  ".join(map(str, cs))), mark)
     for name, cs in claims.items():
         if name not in result.metrics:
             table.add_row(name, "-", "  and  ".join(map(str, cs)), "[red]FAILED[/]")
@@ -117,6 +117,56 @@ def run_table(result: RunResult) -> Group:
         colour, note = ("green", " (as the spec expects)") if result.status == s.expect_status else ("red", "")
         table.caption = f"[{colour}]{result.status}: {result.error}{note}[/]"
     return Group(header, table)
+
+
+def seeds_table(exp: Experiment) -> Group:
+    """A multi-seed experiment: each metric as mean +- std and [min, max] over the seeds, with
+    its claims judged over them."""
+    s = exp.spec
+    status = {True: Text("PASS", style="bold green"), None: Text("PENDING", style="bold yellow")}.get(
+        exp.passed, Text("FAIL", style="bold red")
+    )
+    if exp.quick:
+        status = Text.assemble(status, (" (quick: claims shown, not judged)", "dim"))
+    header = Text.assemble(
+        (f"{s.name}", "bold"),
+        "  ",
+        (f"{s.method.kind} on {s.plant.kind}, seeds {seed_text(exp.seeds)}, {exp.wall_s:.2f} s", "dim"),
+        "  ",
+        status,
+    )
+    table = Table()
+    for col, just in (("metric", "left"), ("mean ± std", "right"), ("[min, max]", "right"), ("claim", "left")):
+        table.add_column(Text(col), justify=just)
+    table.add_column("", justify="center")
+    claims: dict[str, list] = {}
+    for c in exp.claims:
+        claims.setdefault(c.metric, []).append(c)
+    agg = exp.aggregate()
+    for name, a in agg.items():
+        cs = claims.get(name, [])
+        table.add_row(
+            name,
+            f"{fmt_number(a['mean'])} ± {fmt_number(a['std'])}",
+            Text(f"[{fmt_number(a['min'])}, {fmt_number(a['max'])}]"),
+            Text("  and  ".join(f"{c}, measured {fmt_number(c.measured)}" for c in cs)),
+            _mark(cs) if cs else "",
+        )
+    for name, cs in claims.items():
+        if name not in agg:
+            table.add_row(name, "-", "-", "  and  ".join(map(str, cs)), "[red]FAILED[/]")
+    odd = [r for r in exp.runs if r.status != s.expect_status]
+    if odd:
+        table.caption = "[red]" + "; ".join(f"seed {r.spec.seed}: {r.status}: {r.error}" for r in odd) + "[/]"
+    return Group(header, table)
+
+
+def seed_text(seeds: Sequence[int]) -> str:
+    """1..5 for a run of consecutive seeds, else the list."""
+    seeds = list(seeds)
+    if len(seeds) > 2 and seeds == list(range(seeds[0], seeds[0] + len(seeds))):
+        return f"{seeds[0]}..{seeds[-1]}"
+    return ", ".join(map(str, seeds))
 
 
 #: How each claim status shows in a table (results.STATUSES).
@@ -159,7 +209,7 @@ def claims_table(results: Sequence[RunResult]) -> Table:
             rows.insert(0, (outcome, r.status, "[green]ok[/]" if expected else f"[red]{r.status}[/]"))
         for i, (claim, measured, status) in enumerate(rows):
             table.add_row(
-                str(r.spec.name) if i == 0 else "", claim, measured, status, f"{r.wall_s:.2f}" if i == 0 else ""
+                str(r.spec.name) if i == 0 else "", Text(claim), measured, status, f"{r.wall_s:.2f}" if i == 0 else ""
             )
     return table
 
@@ -183,7 +233,7 @@ def suite_table(results: Sequence[RunResult]) -> Table:
             str(r.spec.name),
             r.spec.method.kind,
             r.spec.plant.kind,
-            str(r.spec.seed),
+            seed_text(r.seeds) if isinstance(r, Experiment) else str(r.spec.seed),
             f"{held}/{len(r.claims)}",
             status,
             f"{r.wall_s:.2f}",

@@ -48,6 +48,9 @@ class Claim:
     against: str | None = None
     known: str | None = None
     judged: bool = True
+    #: For a multi-seed experiment: the statistic over the seeds, and how many seeds.
+    over: str | None = None
+    seeds: int = 1
 
     @property
     def pending(self) -> bool:
@@ -76,6 +79,8 @@ class Claim:
             "status": self.status,
             "known": self.known,
             "judged": self.judged,
+            "over": self.over,
+            "seeds": self.seeds,
         }
 
     @classmethod
@@ -86,7 +91,10 @@ class Claim:
     def __str__(self) -> str:
         symbol = {"lt": "<", "le": "<=", "gt": ">", "ge": ">="}[self.op]
         value = ("pending" if self.pending else "?") if self.value is None else f"{self.value:.4g}"
-        return f"{self.metric} {symbol} {value}" + (f" ({self.against})" if self.against else "")
+        text = f"{self.metric} {symbol} {value}" + (f" ({self.against})" if self.against else "")
+        if self.seeds > 1:
+            text += f" ({'every one' if self.over == 'all' else self.over} of {self.seeds} seeds)"
+        return text
 
 
 def check_claims(
@@ -167,6 +175,7 @@ class RunResult:
             "method": self.spec.method.kind,
             "plant": self.spec.plant.kind,
             "seed": self.spec.seed,
+            "seeds": [self.spec.seed],
             "status": self.status,
             "error": self.error,
             "passed": self.passed,
@@ -176,5 +185,184 @@ class RunResult:
             "warnings": list(self.warnings),
             "timings": jsonable(self.timings),
             "run_dir": self.run_dir,
+            "wall_s": self.wall_s,
+        }
+
+
+# -- experiments over several seeds ----------------------------------------------------------------
+#: The statistics a claim over seeds may name (besides ``all``: every seed must hold).
+STATISTICS = {"mean": np.mean, "median": np.median, "min": np.min, "max": np.max}
+
+
+def over_seeds(over: str, op: str, m: list, b: list, paired: bool) -> tuple[float | None, float | None, bool]:
+    """(measured, bound, held) of one bound over the seeds: ``m`` the per-seed measurements,
+    ``b`` the per-seed bounds. ``all``: every seed holds; measured and bound are the worst seed's.
+    A statistic with one bound for every seed: the statistic of the measurements against it.
+    Paired per-seed bounds (a claim against another multi-seed run or another metric of this
+    one): the statistic of the per-seed margins m - b against zero, shown as the statistic of
+    the measurements against the bound that makes the two the same test."""
+    finite = [x for x in m if x is not None and math.isfinite(x)]
+    if len(finite) < len(m) or any(x is None or not math.isfinite(x) for x in b):
+        return (float(STATISTICS.get(over, np.median)(finite)) if finite else None), None, False
+    mm, bb = np.asarray(m, float), np.asarray(b, float)
+    cmp = _COMPARE[op]
+    if over == "all":
+        margin = mm - bb
+        w = int(np.argmax(margin) if op in ("lt", "le") else np.argmin(margin))
+        return float(mm[w]), float(bb[w]), bool(all(cmp(x, y) for x, y in zip(mm, bb, strict=True)))
+    f = STATISTICS[over]
+    measured = float(f(mm))
+    if not paired:
+        return measured, float(bb[0]), bool(cmp(measured, float(bb[0])))
+    d = float(f(mm - bb))
+    return measured, measured - d, bool(cmp(d, 0.0))
+
+
+def check_seed_claims(
+    spec: ExperimentSpec,
+    per_seed: dict[int, dict[str, float]],
+    others: dict[str, dict[int, dict[str, float]]] | None = None,
+    judged: bool = True,
+) -> list[Claim]:
+    """The claims of a multi-seed experiment, each over its statistic (:func:`over_seeds`).
+    ``per_seed``: seed -> metrics of this experiment's runs; ``others``: name -> (seed -> metrics)
+    of the suite's experiments that have finished. A reference to another multi-seed experiment
+    pairs the runs by seed; to a single-seed one, its one value bounds every seed."""
+    others = others or {}
+    seeds = list(per_seed)
+    claims = []
+    for metric, bound in spec.expect.items():
+        m = [per_seed[s].get(metric) for s in seeds]
+        mark = {"known": bound.known, "judged": judged, "over": bound.over, "seeds": len(seeds)}
+        for op, raw in bound.items():
+            against, paired = None, False
+            if isinstance(raw, Ref):
+                against = raw.describe(metric)
+                name = raw.metric or metric
+                if raw.of in (None, spec.name):
+                    ref, paired = per_seed, True
+                elif raw.of in others:
+                    ref = others[raw.of]
+                    paired = len(ref) > 1
+                else:
+                    claims.append(Claim(metric, op, None, _stat(bound.over, m), None, against, **mark))
+                    continue
+                if paired:
+                    b = [_times(raw.times, ref.get(s, {}).get(name)) for s in seeds]
+                else:
+                    b = [_times(raw.times, next(iter(ref.values())).get(name))] * len(seeds)
+            else:
+                b = [float(raw)] * len(seeds)
+            measured, value, ok = over_seeds(bound.over or "all", op, m, b, paired)
+            claims.append(Claim(metric, op, value, measured, ok, against, **mark))
+    return claims
+
+
+def _times(k: float, v: float | None) -> float | None:
+    return None if v is None else k * v
+
+
+def _stat(over: str | None, m: list) -> float | None:
+    finite = [x for x in m if x is not None and math.isfinite(x)]
+    return float(STATISTICS.get(over or "median", np.median)(finite)) if finite else None
+
+
+@dataclass
+class Experiment:
+    """An experiment run over several seeds: its runs (in the order of its seeds), the claims
+    judged over them, and the aggregate of every metric."""
+
+    spec: ExperimentSpec
+    runs: list[RunResult]
+    claims: list[Claim] = field(default_factory=list)
+
+    @property
+    def seeds(self) -> list[int]:
+        return [r.spec.seed for r in self.runs]
+
+    @property
+    def quick(self) -> bool:
+        return any(r.quick for r in self.runs)
+
+    @property
+    def wall_s(self) -> float:
+        return sum(r.wall_s for r in self.runs)
+
+    @property
+    def status(self) -> str:
+        """The outcome the spec claims if every seed ended so, else the first seed's that did not."""
+        odd = [r.status for r in self.runs if r.status != self.spec.expect_status]
+        return odd[0] if odd else self.spec.expect_status
+
+    @property
+    def error(self) -> str | None:
+        errors = [f"seed {r.spec.seed}: {r.error}" for r in self.runs if r.error]
+        return "; ".join(errors) or None
+
+    @property
+    def warnings(self) -> list[str]:
+        return [f"seed {r.spec.seed}: {w}" for r in self.runs for w in r.warnings]
+
+    def per_seed(self) -> dict[int, dict[str, float]]:
+        return {r.spec.seed: r.metrics for r in self.runs}
+
+    def aggregate(self) -> dict[str, dict[str, float]]:
+        """Per metric over the seeds: mean, std (population), min, max, median (non-finite values
+        left out; a metric no seed measured is absent)."""
+        out = {}
+        for name in dict.fromkeys(k for r in self.runs for k in r.metrics):
+            v = np.array([r.metrics.get(name, math.nan) for r in self.runs], float)
+            v = v[np.isfinite(v)]
+            if v.size:
+                out[name] = {
+                    "mean": float(v.mean()),
+                    "std": float(v.std()),
+                    "min": float(v.min()),
+                    "max": float(v.max()),
+                    "median": float(np.median(v)),
+                }
+        return out
+
+    @property
+    def passed(self) -> bool | None:
+        """As :attr:`RunResult.passed`, over every seed: each run ended as the spec says, and
+        every claim over the seeds held or is known."""
+        if self.quick:
+            return all(r.status in ("ok", self.spec.expect_status) for r in self.runs)
+        if self.status != self.spec.expect_status or any(c.status == "failed" for c in self.claims):
+            return False
+        return None if any(c.pending for c in self.claims) else True
+
+    def summary(self) -> dict[str, Any]:
+        """The JSON of a multi-seed experiment: the run summary's fields over the seeds, with
+        ``metrics`` the mean over the seeds, ``aggregate`` and ``per_seed``."""
+        agg = self.aggregate()
+        return {
+            "name": self.spec.name,
+            "method": self.spec.method.kind,
+            "plant": self.spec.plant.kind,
+            "seed": self.seeds[0],
+            "seeds": self.seeds,
+            "status": self.status,
+            "error": self.error,
+            "passed": self.passed,
+            "quick": self.quick,
+            "metrics": jsonable({k: v["mean"] for k, v in agg.items()}),
+            "aggregate": jsonable(agg),
+            "per_seed": [
+                {
+                    "seed": r.spec.seed,
+                    "status": r.status,
+                    "error": r.error,
+                    "metrics": jsonable(r.metrics),
+                    "run_dir": r.run_dir,
+                    "wall_s": r.wall_s,
+                }
+                for r in self.runs
+            ],
+            "claims": [c.as_dict() for c in self.claims],
+            "warnings": self.warnings,
+            "timings": {},
+            "run_dir": None,
             "wall_s": self.wall_s,
         }

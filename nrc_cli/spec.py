@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Annotated, Any, Literal, Union, get_args, get_origin
 
 import yaml
-from pydantic import BaseModel, Field, ValidationError, model_validator
+from pydantic import BaseModel, Field, ValidationError, field_validator, model_validator
 
 from nrc_cli.errors import SpecError, did_you_mean
 from nrc_cli.methods import METHODS
@@ -81,6 +81,12 @@ class Bound(Config):
     le: BoundValue | None = Field(None, description="The metric must be at most this.")
     gt: BoundValue | None = Field(None, description="The metric must be above this.")
     ge: BoundValue | None = Field(None, description="The metric must be at least this.")
+    over: Literal["mean", "median", "min", "max", "all"] | None = Field(
+        None,
+        description="For an experiment run over several seeds: the statistic over the seeds the claim is about "
+        "(all: every seed must hold). A claim against another multi-seed experiment pairs the runs by seed and "
+        "applies the statistic to the per-seed comparison.",
+    )
     known: str | None = Field(
         None,
         max_length=1000,
@@ -119,6 +125,15 @@ class ExperimentSpec(Config):
     )
     description: str = Field("", description="What the experiment shows, in a sentence or two.")
     seed: int | None = Field(None, ge=0, lt=2**63, description="Random seed; drawn and recorded if absent.")
+    seeds: (
+        Annotated[int, Field(ge=1, le=1000)]
+        | Annotated[list[Annotated[int, Field(ge=0, lt=2**63)]], Field(min_length=1, max_length=1000)]
+        | None
+    ) = Field(
+        None,
+        description="Run over several seeds: a count (the seed and the ones after it) or a list. Each claim then "
+        "names its statistic over the seeds (over: mean, median, min, max or all).",
+    )
     plant: PlantConfig = Field(
         default_factory=lambda: PLANTS.get("arm3")(kind="arm3"), description="What is controlled."
     )
@@ -142,6 +157,47 @@ class ExperimentSpec(Config):
         description="The outcome claimed: 'diverged' for an experiment showing that a divergence is detected "
         "and reported, 'collapsed' for one showing a learner collapse (it then passes only if the run does).",
     )
+
+    @field_validator("seeds", mode="before")
+    @classmethod
+    def _seeds_shape(cls, v: Any) -> Any:
+        """One sentence for a wrong ``seeds``, whichever of its two forms was meant."""
+        ok_int = isinstance(v, int) and not isinstance(v, bool)
+        if v is None or (ok_int and 1 <= v <= 1000):
+            return v
+        if ok_int:
+            raise ValueError(f"a number of seeds must be 1..1000, got {v}")
+        if isinstance(v, list) and 1 <= len(v) <= 1000:
+            if all(isinstance(x, int) and not isinstance(x, bool) and 0 <= x < 2**63 for x in v):
+                return v
+        raise ValueError(f"give a number of seeds (1..1000) or a list of 1..1000 seeds (each 0..2^63-1), got {v!r}")
+
+    @model_validator(mode="after")
+    def _seeds(self) -> ExperimentSpec:
+        if isinstance(self.seeds, list) and len(set(self.seeds)) != len(self.seeds):
+            raise ValueError("seeds: each seed once")
+        if isinstance(self.seeds, list) and self.seed is not None and self.seed not in self.seeds:
+            raise ValueError(f"seed {self.seed} is not among seeds {self.seeds}: give one or the other")
+        return self
+
+    def seed_list(self) -> list[int] | None:
+        """The seeds an experiment runs (None: one, drawn if the spec has no seed). ``seeds: n``
+        is the spec's seed and the n - 1 after it (from 1 when the spec has none)."""
+        if self.seeds is None:
+            return None if self.seed is None else [self.seed]
+        if isinstance(self.seeds, list):
+            return list(self.seeds)
+        first = 1 if self.seed is None else self.seed
+        return list(range(first, first + self.seeds))
+
+    @property
+    def multi_seed(self) -> bool:
+        return len(self.seed_list() or [0]) > 1
+
+    def for_seed(self, seed: int) -> ExperimentSpec:
+        """This experiment's run on one of its seeds: a single-seed spec (its claims judged by the
+        suite over all the seeds, not by this run alone)."""
+        return self.model_copy(update={"seed": seed, "seeds": None})
 
     def refs(self) -> list[tuple[str, Ref]]:
         """(claim metric, reference) for every bound given as a reference."""
@@ -384,6 +440,16 @@ def semantic_problems(spec: ExperimentSpec) -> list[str]:
     for i, event in enumerate(spec.perturb):
         if why := event.problem(spec.plant):
             problems.append(f"perturb[{i}]: {why}")
+    if spec.multi_seed:
+        n = len(spec.seed_list())
+        for metric, bound in spec.expect.items():
+            if bound.over is None:
+                problems.append(
+                    f"expect.{metric}: this experiment runs {n} seeds; say which statistic over them the claim is "
+                    "about (over: mean, median, min, max, or all for every seed)"
+                )
+        if why := entry.seed_independent(spec.method):
+            problems.append(f"seeds: {entry.name}'s results do not depend on the seed here ({why}): run it once")
     metrics = reported_metrics(spec)
     own = [*spec.expect, *(r.metric for _, r in spec.refs() if r.of in (None, spec.name) and r.metric)]
     for metric in dict.fromkeys(own):
@@ -413,7 +479,19 @@ def reference_problems(specs: list[tuple[str, ExperimentSpec]]) -> list[str]:
                     f"{source}: expect.{metric}: experiment {ref.of!r} reports no metric {m!r}"
                     f"{did_you_mean(m, reported_metrics(other))}"
                 )
+            elif other.multi_seed and (why := _unpaired(spec, other)):
+                problems.append(f"{source}: expect.{metric}: refers to {ref.of!r}, {why}")
     return problems
+
+
+def _unpaired(spec: ExperimentSpec, other: ExperimentSpec) -> str | None:
+    """Why a claim of ``spec`` cannot be paired by seed with the multi-seed ``other``."""
+    mine, theirs = spec.seed_list(), other.seed_list()
+    if spec.multi_seed and mine != theirs:
+        return f"which runs seeds {theirs}, not this experiment's {mine}: give both the same seeds to pair them"
+    if not spec.multi_seed and (mine is None or mine[0] not in theirs):
+        return f"which runs seeds {theirs}: give this experiment one of them (or the same seeds) to pair them by seed"
+    return None
 
 
 def load(

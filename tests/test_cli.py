@@ -62,7 +62,19 @@ def test_json_output_shape(tmp_path):
     assert {"name", "method", "plant", "seed", "metrics", "claims", "run_dir", "wall_s"} <= set(run)
     assert run["run_dir"] is None and run["method"] == "analytic-ik" and run["plant"] == "arm3"
     claim = run["claims"][0]
-    assert set(claim) == {"metric", "op", "value", "measured", "passed", "against", "status", "known", "judged"}
+    assert set(claim) == {
+        "metric",
+        "op",
+        "value",
+        "measured",
+        "passed",
+        "against",
+        "status",
+        "known",
+        "judged",
+        "over",
+        "seeds",
+    }
     assert claim["status"] == "holds" and claim["known"] is None and claim["judged"] is True
 
 
@@ -189,7 +201,7 @@ def test_every_config_validates_and_runs_quick(path: Path):
 def test_every_suite_entry_runs_quick(tmp_path):
     r = nrc("run", SUITE, "--quick", "--out", tmp_path, "--format", "json")
     runs = json.loads(r.stdout)
-    assert r.exit_code == (0 if all(x["passed"] for x in runs) else 1), r.stderr
+    assert r.exit_code == 0 and all(x["passed"] for x in runs), r.stderr  # a smoke run judges no claim
     expected = {spec.name: spec.expect_status for _, spec in load(SUITE)}
     # a collapse takes learning to happen (the book's SOM rule needs more than the quick 500
     # trials to pull its postures together): at a smoke budget such an entry may still be ok
@@ -198,7 +210,8 @@ def test_every_suite_entry_runs_quick(tmp_path):
     assert [(x["name"], x["status"]) for x in runs if x["status"] not in allowed[x["name"]]] == []
     assert {"diverged", "collapsed"} <= set(expected.values())  # the suite shows both being caught
     assert any(x["status"] == "collapsed" for x in runs)  # and indirect learning collapses even here
-    assert all(Path(x["run_dir"]).is_dir() for x in runs)
+    folders = [s["run_dir"] for x in runs for s in x.get("per_seed", [x])]
+    assert all(Path(f).is_dir() for f in folders) and len(folders) > len(runs)  # a folder per seed
 
 
 REF_SUITE = """

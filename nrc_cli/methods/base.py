@@ -53,7 +53,8 @@ class Method:
     - ``learns``; ``budget_unit`` (what a trial is: plant calls, reaches, simulated seconds);
       ``default_trials`` and ``quick_trials`` (its budget and its smoke budget; 0 for a method
       with no trials); ``quick_caps``: method settings a ``--quick`` run caps too;
-    - ``seeded``: what the run's seed draws in it;
+    - ``seeded``: what the run's seed draws in it (and ``seed_independent(config)``: why a
+      configuration would not depend on it at all);
     - ``check(plant_config, config)``: a sentence refusing a pair it cannot work with, or None;
     - ``memory(spec)``: the memory a run of a resolved spec needs, as (bytes, what for) terms;
     - ``figures``: the figures of its run folder (names of :mod:`nrc_cli.plots` figures).
@@ -83,6 +84,12 @@ class Method:
     @classmethod
     def config_metrics(cls, config: Any) -> tuple[str, ...]:
         return ()
+
+    @classmethod
+    def seed_independent(cls, config: Any) -> str | None:
+        """Why this configuration's results would not depend on the run's seed (a multi-seed
+        experiment of it is refused), or None when they do."""
+        return None
 
     @classmethod
     def memory(cls, spec: Any) -> list[tuple[float, str]]:

@@ -51,6 +51,10 @@ class ComputedTorque(TrackingMethod, Controller):
     reference = "ch. 8 introduction (dynamics); Craig 1989, ch. 10"
     seeded = f"the signs of the model's errors; {TrackingMethod.seeded}"
 
+    @classmethod
+    def draws_more(cls, config) -> bool:
+        return config.model_error != 0  # the signs of the model's errors
+
     def fit(self, plant: DynamicWorkcell, rng: np.random.Generator, trials: int, progress=None) -> ComputedTorque:
         p = plant.dyn.p
         signs = rng.choice([-1.0, 1.0], size=len(MODEL_PARAMETERS))

@@ -309,6 +309,10 @@ class FeedbackError(TrackingMethod, Controller):
     figures = ("learning_curve", "joint_patterns")
 
     @classmethod
+    def draws_more(cls, config: FeedbackErrorConfig) -> bool:
+        return config.basis == "random-features"  # the features' frequencies and phases
+
+    @classmethod
     def config_metrics(cls, config: FeedbackErrorConfig) -> tuple[str, ...]:
         """The weight comparison exists only for the hand-chosen subsystems."""
         return () if config.basis == "random-features" else WEIGHT_METRICS

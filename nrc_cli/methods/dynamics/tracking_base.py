@@ -251,6 +251,17 @@ class TrackingMethod(Method):
     def memory(cls, spec) -> list[tuple[float, str]]:
         return tracking_memory(spec)
 
+    @classmethod
+    def seed_independent(cls, config) -> str | None:
+        """The seed draws only the point-to-point test moves, unless method.moves.seed fixes them
+        (a method drawing more says so in ``draws_more``)."""
+        fixed = config.moves.kind != "moves" or config.moves.seed is not None
+        return None if not fixed or cls.draws_more(config) else "its trajectories are fixed and it draws nothing else"
+
+    @classmethod
+    def draws_more(cls, config) -> bool:
+        return False
+
 
 # -- the loop ---------------------------------------------------------------------------------------
 #: One chunk's controller: step(i, q1, q2, q3, v1, v2, v3, f1, f2, f3) -> (tau1..3, fb1..3), with
