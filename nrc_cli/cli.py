@@ -26,7 +26,7 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 from rich.text import Text
 
-from nrc_cli import __version__, artifacts, engines, report, runner
+from nrc_cli import __version__, artifacts, compare, engines, report, runner
 from nrc_cli.errors import NrcError, SpecError, UsageError, did_you_mean
 from nrc_cli.methods import METHODS
 from nrc_cli.plants import PLANTS
@@ -486,6 +486,56 @@ def validate(
             for src, s in specs
         ]
         _emit(report.rows_as_table(rows, "valid") if fmt is Format.table else report.rows_as_text(rows, fmt.value), fmt)
+
+
+@app.command("compare")
+def compare_cmd(
+    a: Annotated[Path, typer.Argument(help="A run folder, or a folder of run folders (a suite's --out).")],
+    b: Annotated[Path, typer.Argument(help="The other one.")],
+    tolerance: Annotated[
+        float,
+        typer.Option(
+            "--tolerance", min=0.0, help="Relative difference still counted as the same; default 0 (bit for bit)."
+        ),
+    ] = 0.0,
+    show_all: Annotated[bool, typer.Option("--all", help="Show every metric, not only those that differ.")] = False,
+    fmt: FormatOpt = Format.table,
+    debug: DebugOpt = False,
+) -> None:
+    """Every metric of two sets of runs side by side, matched by experiment and seed (exit 0: all
+    equal within --tolerance; 1: a metric changed, or a run or metric is on one side only)."""
+    with _guard(debug):
+        rows, runs = compare.compare(a, b)
+        statuses = [r.status(tolerance) for r in rows]
+        data = [
+            {
+                "experiment": r.experiment,
+                "seed": r.seed,
+                "metric": r.metric,
+                "a": r.a,
+                "b": r.b,
+                "abs_diff": r.abs_diff,
+                "rel_diff": r.rel_diff,
+                "status": st,
+            }
+            for r, st in zip(rows, statuses, strict=True)
+        ]
+        counts = {k: statuses.count(k) for k in ("equal", "within", "changed", "only in A", "only in B")}
+        line = f"{len(rows)} metrics of {runs} runs: " + ", ".join(f"{v} {k}" for k, v in counts.items() if v)
+        if fmt is Format.table:
+            shown = [d for d in data if show_all or d["status"] != "equal"]
+            table = report.compare_table(shown, f"{a}  vs  {b}")
+
+            def write() -> None:
+                console = _out()
+                if shown:
+                    console.print(table)
+                console.print(Text(line))
+
+            _write_out(write)
+        else:
+            _write_out(lambda: sys.stdout.write(report.rows_as_text(data, fmt.value)))
+    raise typer.Exit(1 if counts["changed"] or counts["only in A"] or counts["only in B"] else 0)
 
 
 @app.command("list-methods")

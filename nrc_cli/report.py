@@ -239,3 +239,23 @@ def suite_table(results: Sequence[RunResult]) -> Table:
             f"{r.wall_s:.2f}",
         )
     return table
+
+
+def compare_table(rows: Sequence[dict[str, Any]], title: str) -> Table:
+    """``nrc compare``: each metric on both sides, and how far apart."""
+    table = Table(title=Text(title), title_justify="left")
+    for col in ("experiment", "seed", "metric", "A", "B", "difference", "status"):
+        table.add_column(col, justify="right" if col in ("seed", "A", "B", "difference") else "left")
+    style = {"equal": "green", "within": "yellow", "changed": "red", "only in A": "red", "only in B": "red"}
+    for r in rows:
+        diff = "" if r["abs_diff"] is None else f"{fmt_number(r['abs_diff'])} ({fmt_number(100 * r['rel_diff'])}%)"
+        table.add_row(
+            r["experiment"],
+            "-" if r["seed"] is None else str(r["seed"]),
+            r["metric"],
+            fmt_number(r["a"]) if r["a"] is not None else "-",
+            fmt_number(r["b"]) if r["b"] is not None else "-",
+            diff,
+            Text(r["status"], style=style[r["status"]]),
+        )
+    return table
