@@ -222,6 +222,14 @@ def run(
     ] = False,
     out: Annotated[str, typer.Option("--out", help="Folder for run folders.")] = "runs",
     no_save: Annotated[bool, typer.Option("--no-save", help="Do not write run folders.")] = False,
+    resume: Annotated[
+        Path | None,
+        typer.Option(
+            "--resume",
+            help="Skip the runs whose finished run folders are in this suite output, with the same resolved spec; "
+            "new runs are saved there too unless --out says otherwise.",
+        ),
+    ] = None,
     max_memory: Annotated[
         str | None,
         typer.Option(
@@ -263,6 +271,14 @@ def run(
                 runs.append(_resolved(one, quick))
         if problems := [p for spec in runs if (p := runner.memory_problem(spec, limit, max_memory is None))]:
             raise UsageError("\n".join(problems))
+        done: dict[int, object] = {}
+        if resume is not None:
+            done = _finished_runs(resume, runs)
+            for r in done.values():  # judged as this command judges (a --quick run shows its claims only)
+                r.quick = quick
+                r.claims = check_claims(r.spec, r.metrics, judged=not quick)
+            out = str(resume) if out == "runs" else out
+            _say(f"--resume {resume}: {len(done)} of {len(runs)} runs already finished there; running the rest")
         if not no_save:
             try:
                 artifacts.check_writable(Path(out))
@@ -273,15 +289,17 @@ def run(
                 "nrc",
                 "run",
                 *map(str, paths),
-                *_flags(only, set_, seed, quick, out, no_save, max_memory, fmt, strict, verbose),
+                *_flags(only, set_, seed, quick, out, no_save, max_memory, fmt, strict, verbose, jobs, resume),
             ]
         )
-        jobs = min(jobs or engines.cores(), len(runs)) or 1
-        with _stdout_is_stderr(), engines.executor("local", jobs) as pool:
-            finished: dict[int, object] = {}
+        todo = [i for i in range(len(runs)) if i not in done]
+        workers = min(jobs or engines.cores(), len(todo)) or 1
+        with _stdout_is_stderr(), engines.executor("local", workers) as pool:
+            finished: dict[int, object] = dict(done)
             one = functools.partial(_run_with_progress, quick=quick)
             beat = functools.partial(_heartbeat, total=len(runs), finished=finished)
-            for i, result in engines.run_all(runs, pool, quick, one=one, heartbeat=beat):
+            for k, result in engines.run_all([runs[i] for i in todo], pool, quick, one=one, heartbeat=beat):
+                i = todo[k]
                 spec = runs[i]
                 if pool is not None:
                     _say(f"{spec.name}: finished in {result.wall_s:.1f} s ({len(finished) + 1} of {len(runs)})")
@@ -349,13 +367,16 @@ def _save(result, out: Path, command: str) -> bool:
     return True
 
 
-def _flags(only, set_, seed, quick, out, no_save, max_memory, fmt, strict=False, verbose=False, jobs=None) -> list[str]:
+def _flags(
+    only, set_, seed, quick, out, no_save, max_memory, fmt, strict=False, verbose=False, jobs=None, resume=None
+) -> list[str]:
     flags = [f"--only={o}" for o in only or []] + [f"--set={s}" for s in set_ or []]
     flags += [f"--seed={seed}"] if seed is not None else []
     flags += ["--quick"] if quick else []
     flags += ["--strict"] if strict else []
     flags += ["--verbose"] if verbose else []
     flags += [f"--jobs={jobs}"] if jobs is not None else []
+    flags += [f"--resume={resume}"] if resume is not None else []
     flags += [f"--out={out}"] if str(out) != "runs" else []
     flags += ["--no-save"] if no_save else []
     flags += [f"--max-memory={max_memory}"] if max_memory is not None else []
@@ -381,6 +402,29 @@ def _select(specs: list[tuple[str, ExperimentSpec]], only: list[str]) -> list[tu
                 todo.append(ref.of)
                 _say(f"also running {ref.of} (a claim refers to it)")
     return [(src, s) for src, s in specs if s.name in wanted]
+
+
+def _finished_runs(folder: Path, runs: list[ExperimentSpec]) -> dict[int, object]:
+    """The runs (by index) that a suite output already holds finished: a run folder of the
+    same name whose resolved spec is the same (the newest such), read back. A folder that is
+    not a suite output is a usage error."""
+    if not folder.is_dir():
+        raise UsageError(f"--resume {folder}: no such folder")
+    if not any(compare.is_run(p) for p in folder.glob("*/*")):
+        raise UsageError(f"--resume {folder}: not a suite's output (no run folders in it); give the --out of a run")
+    found: dict[int, object] = {}
+    for i, spec in enumerate(runs):
+        for candidate in sorted((folder / str(spec.name)).glob("*"), reverse=True):
+            if not compare.is_run(candidate):
+                continue
+            try:
+                old = artifacts.read_run(candidate)
+            except artifacts.RunFolderError:
+                continue  # a damaged folder is run again, not trusted
+            if old.spec == spec:
+                found[i] = old
+                break
+    return found
 
 
 def _per_seed(spec: ExperimentSpec) -> list[ExperimentSpec]:

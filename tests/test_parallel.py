@@ -45,3 +45,31 @@ def test_jobs_2_prints_in_the_suites_order_and_writes_the_same_metrics_as_jobs_1
     for name in names:
         [one], [two] = ((tmp_path / f"j{j}" / name).iterdir() for j in (1, 2))
         assert (one / "metrics.json").read_bytes() == (two / "metrics.json").read_bytes()
+
+
+def test_resume_runs_only_what_the_output_lacks(write, tmp_path):
+    suite = write(SUITE.format(root=ROOT), "suite.yaml")
+    out = tmp_path / "out"
+    first = nrc("run", suite, "--out", out, "--format", "json")
+    before = {r["name"]: r["metrics"] for r in json.loads(first.stdout)}
+    import shutil
+
+    shutil.rmtree(out / "eye-in-hand")  # as if the suite had been killed before this one finished
+    again = nrc("run", suite, "--resume", out, "--format", "json")
+    assert again.exit_code == first.exit_code, again.stderr
+    assert "4 of 5 runs already finished there" in again.stderr
+    assert again.stderr.count("saved") == 1 and "eye-in-hand: saved" in again.stderr
+    assert {r["name"]: r["metrics"] for r in json.loads(again.stdout)} == before
+    assert len(list((out / "ffn-specialised-planar").iterdir())) == 1  # nothing finished was run again
+    # a changed spec is not the same run: it runs again
+    changed = nrc(
+        "run", suite, "--resume", out, "--set", "evaluate.n_targets=300", "--only", "analytic-ik-arm3-noisy-stereo"
+    )
+    assert "0 of 1 runs already finished" in changed.stderr
+
+
+def test_resume_refuses_a_folder_that_is_not_a_suite_output(write, tmp_path):
+    suite = write(SUITE.format(root=ROOT), "suite.yaml")
+    for bad in (tmp_path / "missing", tmp_path):
+        r = nrc("run", suite, "--resume", bad)
+        assert r.exit_code == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
