@@ -31,7 +31,7 @@ from nrc_cli.errors import NrcError, SpecError, UsageError, did_you_mean
 from nrc_cli.methods import METHODS
 from nrc_cli.plants import PLANTS
 from nrc_cli.results import Experiment, check_claims, check_seed_claims
-from nrc_cli.spec import ExperimentSpec, Suite, load, reference_problems
+from nrc_cli.spec import ExperimentSpec, Suite, load, parse_set, reference_problems
 
 app = typer.Typer(
     name="nrc",
@@ -530,6 +530,104 @@ def validate(
             for src, s in specs
         ]
         _emit(report.rows_as_table(rows, "valid") if fmt is Format.table else report.rows_as_text(rows, fmt.value), fmt)
+
+
+class Engine(StrEnum):
+    local = "local"
+    dask = "dask"
+
+
+@app.command("sweep")
+def sweep_cmd(
+    path: Annotated[Path, typer.Argument(help="The experiment spec to sweep.", show_default=False)],
+    grid: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--grid", help="KEY=V1,V2,... or KEY=START:STOP:N (N points, both ends); repeatable: the product is swept."
+        ),
+    ] = None,
+    seeds: Annotated[
+        int | None, typer.Option("--seeds", help="Seeds per point: the spec's seed and the ones after it.")
+    ] = None,
+    set_: Annotated[list[str] | None, typer.Option("--set", help="Override a spec value first: a.b.c=value.")] = None,
+    metric: Annotated[
+        list[str] | None,
+        typer.Option("--metric", "-m", help="A metric to report and plot (repeatable); default the spec's claims."),
+    ] = None,
+    jobs: Annotated[int | None, typer.Option("--jobs", "-j", min=1, max=1024, help="Runs at once.")] = None,
+    engine: Annotated[Engine, typer.Option("--engine", help="Where runs execute.")] = Engine.local,
+    address: Annotated[
+        str | None,
+        typer.Option(
+            "--address",
+            help="The Dask scheduler (tcp://HOST:8786); default DASK_SCHEDULER_ADDRESS, else a LocalCluster.",
+        ),
+    ] = None,
+    out: Annotated[Path | None, typer.Option("--out", help="The sweep folder; default sweeps/<spec name>.")] = None,
+    resume: Annotated[
+        Path | None, typer.Option("--resume", help="Go on with the sweep in this folder: rerun nothing finished.")
+    ] = None,
+    quick: Annotated[bool, typer.Option("--quick", help="Each method's quick budget.")] = False,
+    no_figures: Annotated[bool, typer.Option("--no-figures", help="Write no PNGs (run folders and plots).")] = False,
+    fmt: FormatOpt = Format.table,
+    debug: DebugOpt = False,
+) -> None:
+    """Run one experiment over a grid of settings times several seeds, each run independent and
+    recorded as it finishes (exit 0: every run finished; 1: one failed or diverged)."""
+    from nrc_cli import sweep as sw
+
+    with _guard(debug):
+        overrides = [(*parse_set(a), f"--set {a}") for a in set_ or []]
+        sweep = sw.build(path, grid or [], seeds, overrides)
+        if resume is not None and out is not None and out != resume:
+            raise UsageError("--out and --resume name different folders; a resumed sweep stays in its folder")
+        folder = resume or out or Path("sweeps") / str(sweep.base.name)
+        records = sw.start(folder, sweep, resume is not None)
+        runs = sweep.runs()
+        todo = [(p, s, spec) for p, s, spec in runs if sw._key(p.params, s) not in records]
+        if resume is not None:
+            _say(f"--resume {folder}: {len(runs) - len(todo)} of {len(runs)} runs already finished there")
+        command = shlex.join(
+            ["nrc", "sweep", str(path), *(f"--grid={g}" for g in grid or []), *(f"--set={a}" for a in set_ or [])]
+            + ([f"--seeds={seeds}"] if seeds else [])
+            + (["--quick"] if quick else [])
+        )
+        lines = folder / "sweep.jsonl"
+        specs = [spec for _, _, spec in todo]
+        workers = min(jobs or engines.cores(), len(specs)) or 1
+        with _stdout_is_stderr(), engines.executor(engine.value, workers if specs else 1, address) as pool:
+            for done, (k, result) in enumerate(engines.run_all(specs, pool, quick, keep_going=True), 1):
+                point, seed, spec = todo[k]
+                if isinstance(result, BaseException):
+                    rec = sw.record(point, seed, None, f"{type(result).__name__}: {result}")
+                else:
+                    try:
+                        artifacts.write_run(result, folder / "runs", command, figures=not no_figures)
+                    except OSError as exc:
+                        _say(f"{spec.name}: could not save the run folder: {_os_problem(exc)}", "red")
+                    rec = sw.record(point, seed, result)
+                sw.append(lines, rec)
+                records[sw._key(point.params, seed)] = rec
+                bad = rec["status"] not in ("ok", spec.expect_status)
+                params = ", ".join(f"{k}={v}" for k, v in point.params.items())
+                _say(
+                    f"{params}, seed {seed}: {rec['status']}"
+                    + (f": {rec['error']}" if bad else "")
+                    + f" ({done} of {len(todo)})",
+                    "red" if bad else None,
+                )
+        metrics = list(metric or sw.default_metrics(sweep, records))
+        rows = sw.aggregate(sweep, records, metrics)
+        if not no_figures and metrics:
+            for png in sw.plot(sweep, rows, metrics, folder):
+                _say(f"wrote {png}")
+        if fmt is Format.table:
+            table = report.sweep_table(sweep, rows, metrics)
+            _write_out(lambda: _out().print(table))
+        else:
+            _write_out(lambda: sys.stdout.write(report.rows_as_text(rows, fmt.value)))
+        failed = sum(r["status"] not in ("ok", sweep.base.expect_status) for r in records.values())
+    raise typer.Exit(1 if failed else 0)
 
 
 @app.command("compare")

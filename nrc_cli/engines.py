@@ -70,16 +70,24 @@ def run_all(
     one: Callable[[ExperimentSpec], RunResult] | None = None,
     heartbeat: Callable[[float, list[str]], None] | None = None,
     every_s: float = 60.0,
-) -> Iterator[tuple[int, RunResult]]:
+    keep_going: bool = False,
+) -> Iterator[tuple[int, RunResult | BaseException]]:
     """Run every spec; yield (index in ``specs``, result) as each finishes. Without a pool the
     runs go one after the other here, through ``one(spec)`` (a run with its progress bar;
     default :func:`runner.run`). On a pool, ``heartbeat(elapsed_s, names of the runs under
     way)`` is called
-    every ``every_s`` seconds while runs are in flight, so a long suite is never silent."""
+    every ``every_s`` seconds while runs are in flight, so a long suite is never silent. With
+    ``keep_going`` a run that raised is yielded as its exception (a sweep records it and goes
+    on); else the exception stops everything."""
     task = functools.partial(runner.run, quick=quick)
     if pool is None:
         for i, spec in enumerate(specs):
-            yield i, (one or task)(spec)
+            try:
+                yield i, (one or task)(spec)
+            except Exception as exc:
+                if not keep_going:
+                    raise
+                yield i, exc
         return
     futures = {pool.submit(task, spec): i for i, spec in enumerate(specs)}
     start = last = time.monotonic()
@@ -88,7 +96,10 @@ def run_all(
         while pending:
             done, pending = wait(pending, timeout=every_s, return_when=FIRST_COMPLETED)
             for future in sorted(done, key=futures.__getitem__):
-                yield futures[future], future.result()
+                exc = future.exception()
+                if exc is not None and not keep_going:
+                    raise exc
+                yield futures[future], exc if exc is not None else future.result()
             now = time.monotonic()
             if heartbeat and pending and now - last >= every_s:
                 last = now

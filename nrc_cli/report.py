@@ -259,3 +259,20 @@ def compare_table(rows: Sequence[dict[str, Any]], title: str) -> Table:
             Text(r["status"], style=style[r["status"]]),
         )
     return table
+
+
+def sweep_table(sweep, rows: Sequence[dict[str, Any]], metrics: Sequence[str]) -> Table:
+    """``nrc sweep``: a line per grid point, each metric over its seeds as mean ± std [min, max]."""
+    table = Table(title=Text(f"{sweep.base.name}: {len(rows)} points x {len(sweep.seeds)} seeds"), title_justify="left")
+    for a in sweep.axes:
+        table.add_column(a.key, justify="right")
+    table.add_column("seeds ok", justify="right")
+    for m in metrics:
+        table.add_column(Text(f"{m}\nmean ± std [min, max]"), justify="right")
+    for r in rows:
+        cells = [str(r[a.key]) for a in sweep.axes] + [f"{r['seeds_ok']}/{r['seeds']}"]
+        for m in metrics:
+            mean, std, lo, hi = (r[f"{m}_{k}"] for k in ("mean", "std", "min", "max"))
+            cells.append(Text(f"{fmt_number(mean)} ± {fmt_number(std)} [{fmt_number(lo)}, {fmt_number(hi)}]"))
+        table.add_row(*cells)
+    return table
