@@ -26,9 +26,9 @@ experiments:
     set:
       seeds: 5
       expect.pos_err_mean_mm.over: median
-      expect.pos_err_mean_mm.known: &jt-seeds >-
+      expect.pos_err_mean_mm.known: >-
         the book's rule (J^T epsilon through the plant) lands at about 1 mm in 500,000 plant
-        calls, and seed 1 at 1.011 mm, a hair over the bound (seeds 1-3: 1.01, 1.05, 0.91 mm)
+        calls: the median of seeds 1-5 is 1.011 mm, a hair over the bound (0.885 to 1.057 mm)
   - config: configs/ffn-specialised-planar.yaml
     name: ffn-specialised-planar-2m
     set:
@@ -81,9 +81,6 @@ experiments:
         pos_err_mean_mm:
           le: {of: ffn-specialised-planar}
           over: median
-          known: >-
-            at 4x the plant calls the measured Jacobian is as good as the analytic one to within
-            the seed-to-seed spread of about 7% (1.033 vs 1.011 mm on seed 1), not better
   # -- general learning: the choice of theta
   # -- general learning on the operating region: less accurate there than specialised learning,
   #    which learns where the targets are, not where the sampled postures happen to put the hand

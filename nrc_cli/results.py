@@ -27,6 +27,10 @@ def jsonable(v: Any) -> Any:
     return v
 
 
+#: The version of the JSON shape of a run (``nrc run --format json``, ``result.json``): raised
+#: when a field changes meaning or goes away (adding one does not).
+SCHEMA_VERSION = 2
+
 #: What a claim's outcome means for the exit code: only "failed" fails a run ("now holds" too
 #: under --strict).
 STATUSES = ("holds", "failed", "known", "now holds", "pending", "not judged")
@@ -171,6 +175,7 @@ class RunResult:
     def summary(self) -> dict[str, Any]:
         """The stable JSON shape of ``nrc run --format json`` (one object per run)."""
         return {
+            "schema_version": SCHEMA_VERSION,
             "name": self.spec.name,
             "method": self.spec.method.kind,
             "plant": self.spec.plant.kind,
@@ -338,6 +343,7 @@ class Experiment:
         ``metrics`` the mean over the seeds, ``aggregate`` and ``per_seed``."""
         agg = self.aggregate()
         return {
+            "schema_version": SCHEMA_VERSION,
             "name": self.spec.name,
             "method": self.spec.method.kind,
             "plant": self.spec.plant.kind,
