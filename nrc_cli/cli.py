@@ -630,6 +630,46 @@ def sweep_cmd(
     raise typer.Exit(1 if failed else 0)
 
 
+class ReportFormat(StrEnum):
+    html = "html"
+    md = "md"
+
+
+@app.command("report")
+def report_cmd(
+    paths: Annotated[
+        list[Path], typer.Argument(help="Run folders, suite outputs (--out) or sweep folders.", show_default=False)
+    ],
+    output: Annotated[
+        Path | None, typer.Option("--output", "-o", help="Write the report here; default report.html (md: stdout).")
+    ] = None,
+    fmt: Annotated[ReportFormat, typer.Option("--format", "-f", help="html: the whole report; md: its summary.")] = (
+        ReportFormat.html
+    ),
+    title: Annotated[str, typer.Option("--title", help="The report's title.")] = "nrc report",
+    debug: DebugOpt = False,
+) -> None:
+    """One self-contained HTML file of what runs measured (the summary of claims, each
+    experiment with its baselines and figures, each sweep), or its summary as Markdown."""
+    from nrc_cli import pages
+
+    with _guard(debug):
+        entries, sweeps = pages.collect(paths)
+        text = pages.markdown(entries, sweeps) if fmt is ReportFormat.md else pages.html_page(entries, sweeps, title)
+        if output is None and fmt is ReportFormat.md:
+            _write_out(lambda: sys.stdout.write(text))
+            return
+        target = output or Path("report.html")
+        tmp = target.with_name(f".{target.name}.tmp")
+        try:
+            tmp.write_text(text, encoding="utf-8")
+            os.replace(tmp, target)
+        except OSError as exc:
+            tmp.unlink(missing_ok=True)
+            raise UsageError(f"-o {target}: cannot write the report: {_os_problem(exc)}") from None
+        _say(f"wrote {target} ({len(entries)} experiments, {len(sweeps)} sweeps, {len(text) / 1e6:.1f} MB)")
+
+
 @app.command("compare")
 def compare_cmd(
     a: Annotated[Path, typer.Argument(help="A run folder, or a folder of run folders (a suite's --out).")],

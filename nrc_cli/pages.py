@@ -1,0 +1,335 @@
+"""A report a person can open: one self-contained HTML file (``nrc report ... -o report.html``),
+or its summary as Markdown (``--format md``, which is how the README's Results table is made).
+
+Everything is read from what runs saved: run folders (grouped by experiment; an experiment
+with runs of several seeds is judged over them exactly as the suite judges it), and sweep
+folders (``sweep.json``). The HTML has no script and loads nothing: its figures are inlined as
+``data:`` URIs, so it can be mailed, archived or opened offline.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from nrc_cli import artifacts
+from nrc_cli.compare import find_runs, is_run
+from nrc_cli.errors import UsageError
+from nrc_cli.report import fmt_number
+from nrc_cli.results import Claim, Experiment, RunResult, check_claims, check_seed_claims
+
+SYMBOL = {"lt": "<", "le": "≤", "gt": ">", "ge": "≥"}
+#: How a claim's status reads in the summary (results.STATUSES).
+VERDICT = {
+    "holds": "yes",
+    "failed": "**no**",
+    "known": "known",
+    "now holds": "now holds",
+    "pending": "pending",
+    "not judged": "not judged",
+}
+
+
+@dataclass
+class Entry:
+    """One experiment of the report: its runs (one per seed), their verdict, where its figures are."""
+
+    name: str
+    item: RunResult | Experiment
+    folders: list[Path]
+
+    @property
+    def spec(self):
+        return self.item.spec
+
+    @property
+    def claims(self) -> list[Claim]:
+        return self.item.claims
+
+
+@dataclass
+class SweepEntry:
+    folder: Path
+    ident: dict
+    rows: list[dict]
+    metrics: list[str]
+    pngs: list[Path] = field(default_factory=list)
+
+
+def collect(paths: list[Path]) -> tuple[list[Entry], list[SweepEntry]]:
+    """The experiments and sweeps under ``paths`` (run folders, suite outputs, sweep folders)."""
+    runs: dict[tuple[str, int | None], Path] = {}
+    sweeps = []
+    for path in paths:
+        if (path / "sweep.json").is_file():
+            sweeps.append(_sweep(path))
+            continue
+        if not path.is_dir():
+            raise UsageError(f"{path}: no such folder")
+        if (
+            not is_run(path)
+            and not any(is_run(p) for p in path.glob("*/*"))
+            and not any(is_run(p) for p in path.glob("*"))
+        ):
+            raise UsageError(f"{path}: not a run folder, a suite's output or a sweep folder")
+        runs |= find_runs(path)
+    by_name: dict[str, list[tuple[int | None, Path]]] = {}
+    for (name, seed), folder in runs.items():
+        by_name.setdefault(name, []).append((seed, folder))
+    read = {
+        name: [(s, f, artifacts.read_run(f)) for s, f in sorted(v, key=lambda x: x[0] or 0)]
+        for name, v in by_name.items()
+    }
+    per_seed = {name: {s: r.metrics for s, _, r in v} for name, v in read.items()}
+    entries = []
+    for name, v in sorted(read.items(), key=lambda kv: min(f.name for _, f, _ in kv[1])):
+        results = [r for _, _, r in v]
+        folders = [f for _, f, _ in v]
+        if len(results) > 1:
+            seeds = [r.spec.seed for r in results]
+            spec = results[0].spec.model_copy(update={"seeds": seeds})
+            exp = Experiment(spec, results)
+            exp.claims = check_seed_claims(spec, per_seed[name], per_seed, judged=not exp.quick)
+            entries.append(Entry(name, exp, folders))
+        else:
+            r = results[0]
+            others = {n: d.get(r.spec.seed) if len(d) > 1 else next(iter(d.values())) for n, d in per_seed.items()}
+            r.claims = check_claims(r.spec, r.metrics, {n: m for n, m in others.items() if m is not None}, not r.quick)
+            entries.append(Entry(name, r, folders))
+    return entries, sweeps
+
+
+def _sweep(folder: Path) -> SweepEntry:
+    from nrc_cli import sweep as sw
+
+    try:
+        ident = json.loads((folder / "sweep.json").read_text())
+    except (OSError, ValueError):
+        raise UsageError(f"{folder}/sweep.json: cannot be read") from None
+    records = sw.read_records(folder / "sweep.jsonl")
+    grid = [(a["key"], a["values"]) for a in ident.get("grid", [])]
+    seeds = ident.get("seeds", [])
+    metrics = (
+        list(ident.get("spec", {}).get("expect", {}))
+        or list(dict.fromkeys(m for r in records.values() for m in r.get("metrics", {})))[:3]
+    )
+    points = {}
+    for rec in records.values():
+        points.setdefault(json.dumps(rec["params"], sort_keys=True), []).append(rec)
+    rows = []
+    for key, recs in sorted(points.items()):
+        ok = [r for r in recs if r["status"] == "ok"]
+        row = dict(json.loads(key)) | {"seeds_ok": len(ok), "seeds": len(seeds)}
+        for m in metrics:
+            vals = [r["metrics"][m] for r in ok if r["metrics"].get(m) is not None]
+            row[m] = (sum(vals) / len(vals), min(vals), max(vals)) if vals else None
+        rows.append(row)
+    del grid
+    return SweepEntry(folder, ident, rows, metrics, sorted(folder.glob("*.png")))
+
+
+# -- Markdown ---------------------------------------------------------------------------------------
+def claim_text(c: Claim) -> str:
+    value = "pending" if c.value is None else fmt_number(c.value)
+    text = f"{c.metric} {SYMBOL[c.op]} {value}" + (f" ({c.against})" if c.against else "")
+    if c.seeds > 1:
+        text += f", {'every one' if c.over == 'all' else c.over} of {c.seeds} seeds"
+    return text
+
+
+def summary_rows(entries: list[Entry]) -> list[tuple[str, str, str, str]]:
+    """(experiment, claim, measured, verdict) for every claim, and the outcome of runs that
+    claim one (a divergence or a collapse shown on purpose)."""
+    rows = []
+    for e in entries:
+        if e.spec.expect_status != "ok" or e.item.status != "ok":
+            held = e.item.status == e.spec.expect_status
+            rows.append((e.name, f"status = {e.spec.expect_status}", f"{e.item.status}", "yes" if held else "**no**"))
+        for c in e.claims:
+            rows.append((e.name, claim_text(c), fmt_number(c.measured), VERDICT[c.status]))
+    return rows
+
+
+def markdown(entries: list[Entry], sweeps: list[SweepEntry]) -> str:
+    """The summary as a Markdown table (what the README's Results section shows)."""
+    rows = summary_rows(entries)
+    claims = [c for e in entries for c in e.claims]
+    counts = {s: sum(c.status == s for c in claims) for s in VERDICT}
+    head = (
+        f"{len(claims)} claims over {len(entries)} experiments: {counts['holds']} hold"
+        + (f", {counts['known']} known deviations" if counts["known"] else "")
+        + (f", {counts['failed']} fail" if counts["failed"] else "")
+        + (f", {counts['now holds']} marked known now hold" if counts["now holds"] else "")
+        + ".\n\n"
+    )
+    lines = ["| experiment | claim | measured | held |", "| --- | --- | --- | --- |"]
+    lines += [f"| `{n}` | {_md(c)} | {_md(m)} | {v} |" for n, c, m, v in rows]
+    out = head + "\n".join(lines) + "\n"
+    for s in sweeps:
+        out += f"\nSweep `{s.folder}`: {len(s.rows)} points x {len(s.ident.get('seeds', []))} seeds.\n"
+    return out
+
+
+def _md(text: str) -> str:
+    return text.replace("|", "\\|")
+
+
+# -- HTML -----------------------------------------------------------------------------------------------
+CSS = """
+body { font: 15px/1.45 system-ui, sans-serif; max-width: 72rem; margin: 2rem auto; padding: 0 1rem; color: #222; }
+table { border-collapse: collapse; margin: 0.6rem 0 1.2rem; font-size: 13px; }
+th, td { border: 1px solid #ccc; padding: 0.2rem 0.5rem; text-align: left; vertical-align: top; }
+td.num { text-align: right; font-variant-numeric: tabular-nums; }
+.holds, .yes { color: #176f2c; } .failed, .no { color: #b00020; font-weight: bold; }
+.known { color: #9a6700; } .now-holds { color: #8250df; } .pending, .not-judged { color: #666; }
+section { border-top: 2px solid #eee; margin-top: 2rem; }
+img { max-width: 100%; border: 1px solid #eee; margin: 0.3rem 0; }
+code { background: #f4f4f4; padding: 0 0.2rem; }
+"""
+
+
+def _id(name: str) -> str:
+    return "exp-" + re.sub(r"[^A-Za-z0-9_-]", "-", name)
+
+
+def _png(path: Path) -> str:
+    return "data:image/png;base64," + base64.b64encode(path.read_bytes()).decode("ascii")
+
+
+def _cls(status: str) -> str:
+    return status.replace(" ", "-")
+
+
+def html_page(entries: list[Entry], sweeps: list[SweepEntry], title: str = "nrc report") -> str:
+    """The whole report: the summary (each experiment a link to its section), then each
+    experiment (description, claims, its metrics beside those of the experiments its claims
+    refer to, its figures), then each sweep (its aggregated table and plots)."""
+    esc = html.escape
+    names = {e.name for e in entries}
+    out = [f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>{esc(title)}</title>",
+           f"<style>{CSS}</style></head><body>", f"<h1>{esc(title)}</h1>"]  # fmt: skip
+    claims = [c for e in entries for c in e.claims]
+    out.append(
+        f"<p>{len(claims)} claims over {len(entries)} experiments: "
+        + ", ".join(f"{sum(c.status == s for c in claims)} {s}" for s in VERDICT if any(c.status == s for c in claims))
+        + "</p>"
+    )
+    out.append(
+        "<h2 id='summary'>Summary</h2><table><tr><th>experiment</th><th>claim</th><th>measured</th><th>status</th></tr>"
+    )
+    for e in entries:
+        for c in e.claims:
+            known = f" title='{esc(c.known)}'" if c.known else ""
+            out.append(
+                f"<tr><td><a href='#{_id(e.name)}'>{esc(e.name)}</a></td><td>{esc(claim_text(c))}</td>"
+                f"<td class='num'>{esc(fmt_number(c.measured))}</td>"
+                f"<td class='{_cls(c.status)}'{known}>{esc(c.status)}</td></tr>"
+            )
+        if not e.claims:
+            out.append(
+                f"<tr><td><a href='#{_id(e.name)}'>{esc(e.name)}</a></td><td>status = {esc(e.spec.expect_status)}</td>"
+                f"<td>{esc(e.item.status)}</td><td class='{'holds' if e.item.passed else 'failed'}'>"
+                f"{'holds' if e.item.passed else 'failed'}</td></tr>"
+            )
+    out.append("</table>")
+    if sweeps:
+        out.append(
+            "<p>Sweeps: "
+            + ", ".join(f"<a href='#sweep-{i}'>{esc(str(s.folder))}</a>" for i, s in enumerate(sweeps))
+            + "</p>"
+        )
+    for e in entries:
+        out.append(_experiment(e, entries, names))
+    for i, s in enumerate(sweeps):
+        out.append(_sweep_html(i, s))
+    out.append("</body></html>")
+    return "\n".join(out)
+
+
+def _experiment(e: Entry, entries: list[Entry], names: set[str]) -> str:
+    esc = html.escape
+    spec = e.spec
+    seeds = e.item.seeds if isinstance(e.item, Experiment) else [spec.seed]
+    parts = [f"<section id='{_id(e.name)}'><h2>{esc(e.name)}</h2>"]
+    parts.append(f"<p><code>{esc(spec.method.kind)}</code> on <code>{esc(spec.plant.kind)}</code>, "
+                 f"seed{'s' if len(seeds) > 1 else ''} {esc(', '.join(map(str, seeds)))}; status {esc(e.item.status)}. "
+                 f"<a href='#summary'>back to the summary</a></p>")  # fmt: skip
+    if spec.description:
+        parts.append(f"<p>{esc(spec.description)}</p>")
+    if e.claims:
+        parts.append("<table><tr><th>claim</th><th>measured</th><th>status</th><th>note</th></tr>")
+        for c in e.claims:
+            parts.append(
+                f"<tr><td>{esc(claim_text(c))}</td><td class='num'>{esc(fmt_number(c.measured))}</td>"
+                f"<td class='{_cls(c.status)}'>{esc(c.status)}</td><td>{esc(c.known or '')}</td></tr>"
+            )
+        parts.append("</table>")
+    refs = [r.of for _, r in spec.refs() if r.of and r.of != e.name and r.of in names]
+    baselines = [x for x in entries if x.name in dict.fromkeys(refs)]
+    cols = [e, *baselines]
+    metrics = list(_metrics(e.item))
+    heads = "".join(f"<th>{'' if x is e else 'baseline '}<a href='#{_id(x.name)}'>{esc(x.name)}</a></th>" for x in cols)
+    parts.append(f"<table><tr><th>metric</th>{heads}</tr>")
+    for m in metrics:
+        parts.append(
+            f"<tr><td>{esc(m)}</td>" + "".join(f"<td class='num'>{esc(_value(x.item, m))}</td>" for x in cols) + "</tr>"
+        )
+    parts.append("</table>")
+    pngs = sorted(e.folders[0].glob("*.png"))
+    if pngs:
+        note = f" (seed {seeds[0]})" if len(seeds) > 1 else ""
+        for p in pngs:
+            parts.append(
+                f"<figure><img src='{_png(p)}' alt='{esc(p.stem)}{note}'>"
+                f"<figcaption>{esc(p.stem)}{note}</figcaption></figure>"
+            )
+    parts.append("</section>")
+    return "\n".join(parts)
+
+
+def _metrics(item) -> dict[str, None]:
+    if isinstance(item, Experiment):
+        return dict.fromkeys(item.aggregate())
+    return dict.fromkeys(item.metrics)
+
+
+def _value(item, m: str) -> str:
+    if isinstance(item, Experiment):
+        a = item.aggregate().get(m)
+        return (
+            "-"
+            if a is None
+            else f"{fmt_number(a['mean'])} ± {fmt_number(a['std'])} [{fmt_number(a['min'])}, {fmt_number(a['max'])}]"
+        )
+    return fmt_number(item.metrics.get(m))
+
+
+def _sweep_html(i: int, s: SweepEntry) -> str:
+    esc = html.escape
+    keys = [a["key"] for a in s.ident.get("grid", [])]
+    parts = [f"<section id='sweep-{i}'><h2>Sweep {esc(str(s.folder))}</h2>",
+             f"<p>{esc(s.ident.get('spec', {}).get('name', ''))}: {len(s.rows)} points x "
+             f"{len(s.ident.get('seeds', []))} seeds. <a href='#summary'>back to the summary</a></p>",
+             "<table><tr>" + "".join(f"<th>{esc(k)}</th>" for k in keys) + "<th>seeds ok</th>"
+             + "".join(f"<th>{esc(m)} mean [min, max]</th>" for m in s.metrics) + "</tr>"]  # fmt: skip
+    for r in s.rows:
+        cells = (
+            "".join(f"<td class='num'>{esc(str(r.get(k)))}</td>" for k in keys)
+            + f"<td>{r['seeds_ok']}/{r['seeds']}</td>"
+        )
+        for m in s.metrics:
+            v = r.get(m)
+            shown = "-" if v is None else f"{fmt_number(v[0])} [{fmt_number(v[1])}, {fmt_number(v[2])}]"
+            cells += f"<td class='num'>{esc(shown)}</td>"
+        parts.append(f"<tr>{cells}</tr>")
+    parts.append("</table>")
+    for p in s.pngs:
+        parts.append(
+            f"<figure><img src='{_png(p)}' alt='{esc(p.stem)}'><figcaption>{esc(p.stem)}</figcaption></figure>"
+        )
+    parts.append("</section>")
+    return "\n".join(parts)
