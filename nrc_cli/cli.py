@@ -71,9 +71,31 @@ def _err() -> Console:
     return Console(stderr=True)
 
 
+#: The console of a progress bar on the screen, while one is: lines go above it, not through it.
+_LIVE: list[Console] = []
+
+
 def _say(message: str, style: str | None = None) -> None:
     """One line on stderr, never wrapped, never read as markup."""
-    _err().print(Text(message, style=style or ""), soft_wrap=True, highlight=False)
+    (_LIVE[-1] if _LIVE else _err()).print(Text(message, style=style or ""), soft_wrap=True, highlight=False)
+
+
+@contextmanager
+def _overall(total: int, on: bool):
+    """On a terminal, a bar of the runs finished out of ``total`` (when they run on a pool, each
+    without a bar of its own); yields a function to call as each finishes."""
+    err = _err()
+    if not (on and err.is_terminal):
+        yield lambda: None
+        return
+    columns = (SpinnerColumn(), TextColumn("runs"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())
+    with Progress(*columns, console=err, transient=True) as bar:
+        task = bar.add_task("runs", total=total)
+        _LIVE.append(bar.console)
+        try:
+            yield lambda: bar.advance(task)
+        finally:
+            _LIVE.pop()
 
 
 def _fail(exc: NrcError, debug: bool) -> typer.Exit:
@@ -294,7 +316,11 @@ def run(
         )
         todo = [i for i in range(len(runs)) if i not in done]
         workers = min(jobs or engines.cores(), len(todo)) or 1
-        with _stdout_is_stderr(), engines.executor("local", workers) as pool:
+        with (
+            _stdout_is_stderr(),
+            engines.executor("local", workers) as pool,
+            _overall(len(todo), pool is not None) as tick,
+        ):
             finished: dict[int, object] = dict(done)
             one = functools.partial(_run_with_progress, quick=quick)
             beat = functools.partial(_heartbeat, total=len(runs), finished=finished)
@@ -311,6 +337,7 @@ def run(
                 if not no_save and not _save(result, Path(out), command):
                     unsaved.append(spec.name)
                 finished[i] = result
+                tick()
             results = _experiments(experiments, owner, [finished[i] for i in range(len(runs))])  # in spec order
             _resolve_references(results)
     if fmt is Format.table:
