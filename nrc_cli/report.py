@@ -79,21 +79,22 @@ def runs_as_text(results: Sequence[RunResult], fmt: str) -> str:
     return rows_as_text(rows, "csv")
 
 
+def _header(item: RunResult | Experiment, seeds: str) -> Text:
+    """An experiment's first line: name, method on plant, seed(s), time, and its verdict."""
+    s = item.spec
+    status = {True: Text("PASS", style="bold green"), None: Text("PENDING", style="bold yellow")}.get(
+        item.passed, Text("FAIL", style="bold red")
+    )
+    if item.quick:
+        status = Text.assemble(status, (" (quick: claims shown, not judged)", "dim"))
+    where = f"{s.method.kind} on {s.plant.kind}, {seeds}, {item.wall_s:.2f} s"
+    return Text.assemble((f"{s.name}", "bold"), "  ", (where, "dim"), "  ", status)
+
+
 def run_table(result: RunResult) -> Group:
     """One run: each metric with its value and, where the spec claims something, the claim."""
     s = result.spec
-    status = {True: Text("PASS", style="bold green"), None: Text("PENDING", style="bold yellow")}.get(
-        result.passed, Text("FAIL", style="bold red")
-    )
-    if result.quick:
-        status = Text.assemble(status, (" (quick: claims shown, not judged)", "dim"))
-    header = Text.assemble(
-        (f"{s.name}", "bold"),
-        "  ",
-        (f"{s.method.kind} on {s.plant.kind}, seed {s.seed}, {result.wall_s:.2f} s", "dim"),
-        "  ",
-        status,
-    )
+    header = _header(result, f"seed {s.seed}")
     table = Table()
     table.add_column("metric")
     table.add_column("value", justify="right")
@@ -123,18 +124,7 @@ def seeds_table(exp: Experiment) -> Group:
     """A multi-seed experiment: each metric as mean +- std and [min, max] over the seeds, with
     its claims judged over them."""
     s = exp.spec
-    status = {True: Text("PASS", style="bold green"), None: Text("PENDING", style="bold yellow")}.get(
-        exp.passed, Text("FAIL", style="bold red")
-    )
-    if exp.quick:
-        status = Text.assemble(status, (" (quick: claims shown, not judged)", "dim"))
-    header = Text.assemble(
-        (f"{s.name}", "bold"),
-        "  ",
-        (f"{s.method.kind} on {s.plant.kind}, seeds {seed_text(exp.seeds)}, {exp.wall_s:.2f} s", "dim"),
-        "  ",
-        status,
-    )
+    header = _header(exp, f"seeds {seed_text(exp.seeds)}")
     table = Table()
     for col, just in (("metric", "left"), ("mean ± std", "right"), ("[min, max]", "right"), ("claim", "left")):
         table.add_column(Text(col), justify=just)
