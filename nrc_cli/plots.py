@@ -24,9 +24,40 @@ def figures(result: RunResult) -> dict[str, Figure]:
         "learning_curve": (curve_figure, bool(result.history) and len(next(iter(result.history.values()))) > 1),
         "lattice": (lattice_figure, "lattice_hand" in a),
         "joint_patterns": (joint_patterns_figure, len(a.get("record_t_qd_q", ())) > 0),
+        "rooms": (rooms_figure, "rooms" in a and "recalled" in a),
     }
     declared = METHODS.get(result.spec.method.kind).figures
     return {name: drawable[name][0](result) for name in declared if drawable[name][1]}
+
+
+def rooms_figure(result: RunResult) -> Figure:
+    """Figure 8.8 of the book, as a run saw it: the stored maps of the rooms, one trial's door
+    scan (grey: unknown), the map recalled from it, and the planned path on the true room
+    (red if it failed)."""
+    a = result.arrays
+    stored, rooms = a["stored"], a["rooms"]
+    room, goal = int(a["trial"][0]), a["trial"][1:]
+    k = min(len(stored), 6)
+    fig = Figure(figsize=(2.2 * (k + 3), 2.8), layout="constrained")
+    axes = fig.subplots(1, k + 3, squeeze=False)[0]
+
+    def show(ax, grid, title):
+        ax.imshow(np.where(grid > 0, 0.0, np.where(grid < 0, 1.0, 0.6)), cmap="gray", vmin=0, vmax=1)
+        ax.set_title(title, fontsize=8)
+        ax.set_xticks([])
+        ax.set_yticks([])
+
+    for i in range(k):
+        show(axes[i], stored[i], f"stored room {i}" + (" (entered)" if i == room else ""))
+    show(axes[k], a["scan"], "door scan")
+    show(axes[k + 1], a["recalled"], "recalled")
+    show(axes[k + 2], np.where(rooms[room] > 0, 1, -1), "path on the true room")
+    path = a["path"]
+    reached = len(path) > 1 and tuple(path[-1]) == tuple(goal)
+    axes[k + 2].plot(path[:, 1], path[:, 0], color="tab:blue" if reached else "tab:red", lw=1.5)
+    axes[k + 2].plot([goal[1]], [goal[0]], "*", color="tab:orange", ms=9)
+    fig.suptitle(_title(result), fontsize=9)
+    return fig
 
 
 def joint_patterns_figure(result: RunResult, seconds: float = 10.0) -> Figure:

@@ -89,7 +89,7 @@ def run(spec: ExperimentSpec, *, quick: bool = False, progress: Progress | None 
     spec = resolve(spec, quick=quick)
     entry = METHODS.get(spec.method.kind)
     rng = streams(spec.seed)
-    plant = spec.plant.build(spec.perturb)
+    plant = spec.plant.build(spec.perturb, rng.plant)
     method = entry(spec.method)
     start = time.perf_counter()
     status, error, metrics, out, missed = "ok", None, {}, Evaluation({}), []

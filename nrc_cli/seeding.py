@@ -4,9 +4,9 @@ Nothing in nrc touches numpy's global random state. ``SeedSequence(seed).spawn(3
 learning and the held-out evaluation streams of their own (the second and third children), so
 adding a random draw to training never changes the evaluation targets. Sensor noise is drawn
 from the stream of whoever looks: the training stream while a method learns, the evaluation
-stream while it is measured. The first child is reserved for randomness of a plant's own (none
-of today's plants draws any); it stays spawned so that the other two streams, and with them
-every run's results, do not move when one does.
+stream while it is measured. The first child is the plant's own: what a plant draws to be
+built (the rooms of the grid world; the arms draw nothing), so the same seed gives the same
+world whatever the method does.
 """
 
 from __future__ import annotations
@@ -26,8 +26,9 @@ def draw_seed() -> int:
 class Streams:
     train: np.random.Generator
     evaluate: np.random.Generator
+    plant: np.random.Generator
 
 
 def streams(seed: int) -> Streams:
-    _reserved_for_the_plant, train, evaluate = np.random.SeedSequence(seed).spawn(3)
-    return Streams(np.random.default_rng(train), np.random.default_rng(evaluate))
+    plant, train, evaluate = np.random.SeedSequence(seed).spawn(3)
+    return Streams(np.random.default_rng(train), np.random.default_rng(evaluate), np.random.default_rng(plant))

@@ -337,7 +337,7 @@ def check_contract(method: type[Method], plant: str) -> None:
     the budget for a method that counts plant calls."""
     spec = runner.resolve(smoke_spec(method, plant), quick=True)
     rng = streams(spec.seed)
-    cell = spec.plant.build(spec.perturb)
+    cell = spec.plant.build(spec.perturb, rng.plant)
     m = method(spec.method)
     assert m.fit(cell, rng.train, spec.budget.trials) is m, f"{method.name}: fit does not return self"
     if method.budget_unit == "plant calls":
@@ -359,13 +359,13 @@ def check_wear(method: type[Method], plant: str) -> None:
     (the plant owns the clock; no method can skip it). Applies to learning methods on a plant
     kind that names an ``example_wear``."""
     spec = runner.resolve(smoke_spec(method, plant), quick=True)
-    clean = spec.plant.build()
+    clean = spec.plant.build((), streams(spec.seed).plant)
     method(spec.method).fit(clean, streams(spec.seed).train, spec.budget.trials)
     half = clean.cost // 2
     assert half > 0, f"{method.name}: learning cost the plant nothing ({clean.cost} {clean.cost_unit})"
     data = spec.model_dump(mode="json") | {"perturb": [PLANTS.get(plant).example_wear | {"at": half}]}
     worn = validate_spec(data, "<conformance>")
-    cell = worn.plant.build(worn.perturb)
+    cell = worn.plant.build(worn.perturb, streams(spec.seed).plant)
     method(worn.method).fit(cell, streams(spec.seed).train, spec.budget.trials)
     assert not cell.pending, f"{method.name}: wear at {half} {cell.cost_unit} was not met in {cell.cost} of learning"
     [(clock, _)] = cell.happened

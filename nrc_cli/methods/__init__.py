@@ -9,6 +9,8 @@ from nrc_cli.methods.base import Method
 from nrc_cli.methods.dynamics.computed_torque import ComputedTorque
 from nrc_cli.methods.dynamics.feedback_error import FeedbackError
 from nrc_cli.methods.dynamics.pd_feedback import PDFeedback
+from nrc_cli.methods.mobile.baselines import NearestMap, ScanOnly, StoredMap
+from nrc_cli.methods.mobile.hopfield_map import HopfieldMap
 from nrc_cli.methods.reaching.analytic_ik import AnalyticIK
 from nrc_cli.methods.reaching.dls_ik import DLSIK
 from nrc_cli.methods.reaching.eye_in_hand import EyeInHand
@@ -37,6 +39,10 @@ METHODS: Registry[type[Method]] = Registry(
         FeedbackError,
         PDFeedback,
         ComputedTorque,
+        HopfieldMap,
+        NearestMap,
+        ScanOnly,
+        StoredMap,
     ],
 )
 

@@ -243,6 +243,7 @@ class Arm3Config(Config):
     def problems(self) -> list[str]:
         return workspace_problems(self)
 
-    def build(self, perturb: Sequence[PerturbConfig] = ()) -> Workcell:
+    def build(self, perturb: Sequence[PerturbConfig] = (), rng: np.random.Generator | None = None) -> Workcell:
+        """The runtime plant (an arm draws nothing at random to be built: ``rng`` is unused)."""
         arm = Arm3(self.l1, self.l2, self.l3, self.lower, self.upper)
         return Workcell(arm, self.sensor.build(3), self.workspace.build(arm), pending=list(perturb))

@@ -584,7 +584,8 @@ class Arm3DynamicsConfig(Config):
         """The forearm's mass, kg (what a payload's ``forearm_fraction`` is a fraction of)."""
         return (default_links(self.l1, self.l2, self.l3) if self.links is None else self.links)[2].m
 
-    def build(self, perturb: Sequence[PerturbConfig] = ()) -> DynamicWorkcell:
+    def build(self, perturb: Sequence[PerturbConfig] = (), rng: np.random.Generator | None = None) -> DynamicWorkcell:
+        """The runtime plant (an arm draws nothing at random to be built: ``rng`` is unused)."""
         arm = Arm3(self.l1, self.l2, self.l3)
         links = default_links(self.l1, self.l2, self.l3) if self.links is None else [k.build() for k in self.links]
         dyn = Arm3Dynamics(arm, links, payload=self.payload, gravity_accel=self.gravity)

@@ -218,6 +218,7 @@ class PlanarArmConfig(Config):
     def problems(self) -> list[str]:
         return workspace_problems(self)
 
-    def build(self, perturb: Sequence[PerturbConfig] = ()) -> Workcell:
+    def build(self, perturb: Sequence[PerturbConfig] = (), rng: np.random.Generator | None = None) -> Workcell:
+        """The runtime plant (an arm draws nothing at random to be built: ``rng`` is unused)."""
         arm = PlanarArm(self.lengths, self.lower, self.upper)
         return Workcell(arm, self.sensor.build(2), self.workspace.build(arm), pending=list(perturb))

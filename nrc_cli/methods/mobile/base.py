@@ -1,0 +1,229 @@
+"""What the room-map methods share (section 8.3.1, Jorgensen 1987): the stored maps, the
+trial, and its report.
+
+``fit`` builds the stored map of each of the K rooms as Jorgensen did (``budget.trials`` sonar
+scans from poses spread over the room, fused, unknown stored as occupied) and hands the maps to
+the method's memory. ``evaluate`` makes ``evaluate.n_targets`` trials: the robot enters a random
+room, scans once from just inside the door, the memory turns the scan into a map of the room
+(``recall``), the room is identified as the stored map with the largest overlap, a goal is
+drawn from the room's free cells, the planner plans from the door on the recalled map, and the
+path is executed open loop on the true room (a collision, no path, or stopping short is a
+failure). With ``anticipatory``, the robot also follows its path, scans again every ``every``
+cells, clamps all it has seen so far, recalls, and re-plans: the chapter's third way.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import ClassVar
+
+import numpy as np
+from pydantic import Field
+
+from nrc_cli.methods.base import Evaluation, Method
+from nrc_cli.planning import PLANNERS
+from nrc_cli.planning.grid import grid_optimum, path_length
+from nrc_cli.plants.rooms import Rooms
+from nrc_cli.registry import Config
+from nrc_cli.sensors.sonar import fuse
+
+#: The book's recall time on an IBM AT: "more than 2.5 hours" (Jorgensen 1987).
+BOOK_RECALL_S = 2.5 * 3600
+
+PLAN_METRICS = (
+    "plan_success_rate",
+    "collision_rate",
+    "no_path_rate",
+    "path_ratio_mean",
+)
+RECALL_METRICS = (
+    "identification_rate",
+    "unknown_overlap",
+    "accuracy_true",
+    "exact_recall_rate",
+    "spurious_rate",
+)
+WORLD_METRICS = ("stored_map_accuracy", "scan_seen_fraction", "memory_bytes")
+ANTICIPATORY_METRICS = ("anticipatory_success_rate", "anticipatory_scans_mean")
+
+
+class MapMethodConfig(Config):
+    """The settings every room-map method shares: the planner and the trial."""
+
+    planner: str = Field("distance-transform", description=f"The planner: {', '.join(PLANNERS)}.")
+    anticipatory: bool = Field(False, description="Also follow the path, rescan, recall and re-plan on the way.")
+    every: int = Field(5, ge=1, le=1000, description="Anticipatory: cells between scans on the way.")
+    min_goal_cells: int = Field(8, ge=1, le=1000, description="Goals at least this far from the door (chessboard).")
+
+
+def check_planner(plant_config, config) -> str | None:
+    if config.planner not in PLANNERS:
+        from nrc_cli.errors import did_you_mean
+
+        return f"method.planner: unknown planner {config.planner!r}{did_you_mean(config.planner, PLANNERS)}"
+    return None
+
+
+class MapMethod(Method):
+    """A memory of room maps on the rooms plant; subclasses say how a scan becomes a map
+    (``recall``) and what they store (``store``)."""
+
+    plants = ("rooms",)
+    sensors = ("sonar",)
+    learns = True
+    budget_unit = "sonar scans per stored map"
+    default_trials = 8
+    quick_trials = 4
+    seeded = "the rooms (the plant's stream), stored-map poses, sonar noise, trial rooms and goals"
+    figures: ClassVar[tuple[str, ...]] = ("rooms",)
+    check = staticmethod(check_planner)
+    #: Whether the memory identifies the room (the scan-only baselines do not).
+    identifies: ClassVar[bool] = True
+
+    @classmethod
+    def config_metrics(cls, config) -> tuple[str, ...]:
+        return ANTICIPATORY_METRICS if config.anticipatory else ()
+
+    @classmethod
+    def memory(cls, spec) -> list[tuple[float, str]]:
+        n = spec.plant.height * spec.plant.width
+        return [(4.0 * n * n * 3, f"{n:,} x {n:,} weights and their workspace")]
+
+    # -- learning ---------------------------------------------------------------------------------
+    def fit(self, plant: Rooms, rng: np.random.Generator, trials: int, progress=None) -> MapMethod:
+        k = len(plant.rooms)
+        maps = []
+        for room in range(k):
+            maps.append(plant.stored_map(room, rng, positions=max(1, int(trials))))
+            if progress:
+                progress(room + 1, k)
+        self.maps_ = np.stack(maps)
+        self.store(self.maps_)
+        return self
+
+    def store(self, maps: np.ndarray) -> None:
+        """Build the memory from the stored maps (K, N) in {+1, -1}."""
+
+    def recall(
+        self, x: np.ndarray, observed: np.ndarray, rng: np.random.Generator, room: int | None = None
+    ) -> tuple[np.ndarray, dict]:
+        """A map (N,) in {+1, -1} of the room from the observation x (N,) in {+1, -1, 0}
+        (``room``, the true one, is for the ceiling baseline alone: a memory must not look)."""
+        raise NotImplementedError
+
+    def memory_bytes(self) -> int:
+        return int(self.maps_.astype(np.int8).nbytes)
+
+    # -- measurement -----------------------------------------------------------------------------------
+    def evaluate(self, plant: Rooms, rng: np.random.Generator, n: int) -> Evaluation:
+        cfg = self.config
+        k, shape = len(plant.rooms), plant.rooms.shape[1:]
+        pose = plant.layout.entry_pose
+        start = plant.layout.entry
+        planner = PLANNERS[cfg.planner]
+        keys = ("ident", "unk", "acc", "exact", "spur", "outcome", "ratio", "seen", "iters", "cycles", "ms")
+        rec: dict[str, list] = {key: [] for key in keys}
+        anticip, scans_used = [], []
+        first = None
+        for _ in range(n):
+            room = int(rng.integers(k))
+            x = plant.scan(room, pose, rng)
+            observed = x != 0
+            t0 = time.perf_counter()
+            m, info = self.recall(x, observed, rng, room)
+            rec["ms"].append(1e3 * (time.perf_counter() - t0))
+            rec["iters"].append(info.get("iterations", 0))
+            rec["cycles"].append(bool(info.get("cycle", False)))
+            overlaps = self.maps_.astype(np.float32) @ m.astype(np.float32) / m.size
+            rec["ident"].append(int(np.argmax(overlaps)) == room)
+            unknown = ~observed
+            stored = self.maps_[room]
+            unk = float(np.mean(m[unknown] == stored[unknown])) if unknown.any() else 1.0
+            rec["unk"].append(unk)
+            rec["acc"].append(float(np.mean(m == plant.truth(room))))
+            rec["exact"].append(unk >= 0.99)
+            rec["spur"].append(float(overlaps.max()) < 0.9 * 1.0 and not np.any(np.all(self.maps_ == m, axis=1)))
+            rec["seen"].append(float(observed.mean()))
+            goal = tuple(int(v) for v in plant.goals(room, 1, rng, cfg.min_goal_cells)[0])
+            free = (m == -1).reshape(shape).copy()
+            free[start] = free[goal] = True
+            plan = planner(free, start, goal, rng=rng)
+            outcome = plant.execute(room, plan.path, goal)
+            rec["outcome"].append(outcome)
+            if outcome == "reached":
+                rec["ratio"].append(path_length(plan.path) / grid_optimum(~plant.rooms[room], start, goal))
+            if first is None:
+                first = {"room": room, "scan": x.reshape(shape), "recalled": m.reshape(shape), "goal": goal,
+                         "path": np.array(plan.path if plan.path else [start]), "outcome": outcome}  # fmt: skip
+            if cfg.anticipatory:
+                ok, used = self._anticipate(plant, room, x, start, goal, rng)
+                anticip.append(ok)
+                scans_used.append(used)
+        out = rec["outcome"]
+        metrics = {
+            "plan_success_rate": float(np.mean([o == "reached" for o in out])),
+            "collision_rate": float(np.mean([o == "collided" for o in out])),
+            "no_path_rate": float(np.mean([o == "no path" for o in out])),
+            "path_ratio_mean": float(np.mean(rec["ratio"])) if rec["ratio"] else math.nan,
+            "stored_map_accuracy": float(np.mean([np.mean(self.maps_[r] == plant.truth(r)) for r in range(k)])),
+            "scan_seen_fraction": float(np.mean(rec["seen"])),
+            "memory_bytes": float(self.memory_bytes()),
+        }
+        if self.identifies:
+            metrics |= {
+                "identification_rate": float(np.mean(rec["ident"])),
+                "unknown_overlap": float(np.mean(rec["unk"])),
+                "accuracy_true": float(np.mean(rec["acc"])),
+                "exact_recall_rate": float(np.mean(rec["exact"])),
+                "spurious_rate": float(np.mean(rec["spur"])),
+            }
+        metrics |= self.extra_metrics(rec)
+        if cfg.anticipatory:
+            metrics["anticipatory_success_rate"] = float(np.mean(anticip))
+            metrics["anticipatory_scans_mean"] = float(np.mean(scans_used))
+        ms = float(np.median(rec["ms"]))
+        timings = {"recall_ms_median": ms, "recall_speedup_vs_book": BOOK_RECALL_S / max(ms / 1e3, 1e-12)}
+        arrays = {"rooms": plant.rooms.astype(np.int8), "stored": self.maps_.reshape(k, *shape)}
+        if first:
+            arrays |= {
+                "scan": first["scan"],
+                "recalled": first["recalled"],
+                "path": first["path"],
+                "trial": np.array([first["room"], *first["goal"]]),
+            }
+        return Evaluation(metrics, arrays=arrays, timings=timings)
+
+    def extra_metrics(self, rec: dict) -> dict[str, float]:
+        return {}
+
+    def _anticipate(self, plant: Rooms, room: int, x: np.ndarray, start, goal, rng) -> tuple[bool, int]:
+        """Follow the plan, scanning every ``every`` cells from where the robot is (facing the
+        next cell), all scans fused and clamped; re-plan after each. Success: the goal reached
+        with no collision on the true room."""
+        cfg = self.config
+        shape = plant.rooms.shape[1:]
+        counts = np.zeros((2, x.size), dtype=np.int32)
+        counts[0, x == 1] += 1
+        counts[1, x == -1] += 1
+        here, scans = tuple(start), 1
+        planner = PLANNERS[cfg.planner]
+        for _ in range(200):
+            obs = fuse(counts)
+            m, _ = self.recall(obs, obs != 0, rng, room)
+            free = (m == -1).reshape(shape).copy()
+            free[here] = free[goal] = True
+            plan = planner(free, here, goal, rng=rng)
+            if plan.path is None:
+                return False, scans
+            leg = plan.path[: cfg.every + 1]
+            if plant.execute(room, leg, leg[-1]) != "reached":
+                return False, scans
+            here = tuple(leg[-1])
+            if here == tuple(goal):
+                return True, scans
+            ahead = plan.path[min(len(plan.path) - 1, cfg.every + 1)]
+            heading = math.atan2(ahead[0] - here[0], ahead[1] - here[1])
+            counts += plant.scan_counts(room, (here[0] + 0.5, here[1] + 0.5, heading), rng)
+            scans += 1
+        return False, scans

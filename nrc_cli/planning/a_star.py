@@ -1,0 +1,51 @@
+"""A* on the grid (Hart, Nilsson & Raphael 1968): 8-connected, diagonal steps of sqrt 2, no
+corner cutting, the octile distance as the (consistent) heuristic, so the path is a shortest one."""
+
+from __future__ import annotations
+
+import heapq
+import math
+
+import numpy as np
+
+from nrc_cli.planning.grid import SQRT2, STEPS, Cell, Plan
+
+
+def octile(a: Cell, b: Cell) -> float:
+    dr, dc = abs(a[0] - b[0]), abs(a[1] - b[1])
+    return (SQRT2 - 1.0) * min(dr, dc) + max(dr, dc)
+
+
+def a_star(free: np.ndarray, start: Cell, goal: Cell, rng=None, **_) -> Plan:
+    h, w = free.shape
+    start, goal = tuple(start), tuple(goal)
+    g = {start: 0.0}
+    came: dict[Cell, Cell] = {}
+    heap = [(octile(start, goal), 0, start)]
+    tie = 0
+    expanded = 0
+    while heap:
+        _, _, cell = heapq.heappop(heap)
+        if cell == goal:
+            path = [cell]
+            while path[-1] in came:
+                path.append(came[path[-1]])
+            return Plan(path[::-1], {"expanded": float(expanded)})
+        expanded += 1
+        r, c = cell
+        for dr, dc, length in STEPS:
+            rr, cc = r + dr, c + dc
+            if not (0 <= rr < h and 0 <= cc < w and free[rr, cc]):
+                continue
+            if dr and dc and not (free[r + dr, c] and free[r, c + dc]):
+                continue
+            cost = g[cell] + length
+            if cost < g.get((rr, cc), math.inf) - 1e-12:
+                g[(rr, cc)] = cost
+                came[(rr, cc)] = cell
+                tie += 1
+                heapq.heappush(heap, (cost + octile((rr, cc), goal), tie, (rr, cc)))
+    return Plan(None, {"expanded": float(expanded)})
+
+
+plan = a_star

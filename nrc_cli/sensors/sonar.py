@@ -1,0 +1,117 @@
+"""A sonar ring's 180-degree scan over an occupancy grid (Jorgensen 1987; section 8.3.1).
+
+Coordinates are in cells: cell (r, c) covers rows [r, r + 1) and columns [c, c + 1); a pose is
+a point (y, x) and a heading theta, the beam direction being (sin theta, cos theta) in (row,
+column). A beam is traced exactly through the cells it crosses (Amanatides & Woo 1987): its
+echo, at the first occupied cell, is marked occupied and every cell before it free; a beam that
+meets nothing within range marks the cells it crossed free; a dropped beam marks nothing. The
+range of an echo has Gaussian noise (in cells), so a noisy echo may fall short of a wall or
+beyond it, as a real one does.
+
+An observation is a vector over the cells, row-major, in {+1 occupied, -1 free, 0 unknown};
+several scans are fused per cell by :func:`fuse`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+def traverse(grid_shape: tuple[int, int], y: float, x: float, theta: float, reach: float) -> tuple[list, list]:
+    """The cells a ray from (y, x) along theta crosses within ``reach`` cells, in order, and the
+    distance at which it leaves each (Amanatides & Woo's grid traversal)."""
+    h, w = grid_shape
+    dy, dx = math.sin(theta), math.cos(theta)
+    r, c = math.floor(y), math.floor(x)
+    step_r, step_c = (1 if dy > 0 else -1), (1 if dx > 0 else -1)
+    inf = math.inf
+    t_r = ((r + (step_r > 0)) - y) / dy if abs(dy) > 1e-12 else inf
+    t_c = ((c + (step_c > 0)) - x) / dx if abs(dx) > 1e-12 else inf
+    d_r = abs(1.0 / dy) if abs(dy) > 1e-12 else inf
+    d_c = abs(1.0 / dx) if abs(dx) > 1e-12 else inf
+    cells, exits = [], []
+    while 0 <= r < h and 0 <= c < w:
+        t_exit = min(t_r, t_c)
+        cells.append((r, c))
+        exits.append(min(t_exit, reach))
+        if t_exit >= reach:
+            break
+        if t_r < t_c:
+            r, t_r = r + step_r, t_r + d_r
+        else:
+            c, t_c = c + step_c, t_c + d_c
+    return cells, exits
+
+
+@dataclass
+class Sonar:
+    """``beams`` beams over 180 degrees, each ``sub_rays`` rays over a cone of ``cone_deg``
+    (the nearest echo of the cone is placed on the beam's axis), out to ``range_cells``; echo
+    range noise ``noise_cells`` (standard deviation) and a ``dropout`` probability per beam."""
+
+    beams: int = 45
+    range_cells: float = 40.0
+    noise_cells: float = 0.3
+    dropout: float = 0.05
+    cone_deg: float = 0.0
+    sub_rays: int = 1
+
+    def headings(self, theta: float) -> np.ndarray:
+        """The beams' directions: evenly over theta +- 90 degrees, both ends included."""
+        if self.beams == 1:
+            return np.array([theta])
+        return theta + np.linspace(-math.pi / 2, math.pi / 2, self.beams)
+
+    def scan(self, occupied: np.ndarray, y: float, x: float, theta: float, rng: np.random.Generator) -> np.ndarray:
+        """One scan of the grid ``occupied`` (H, W) bool from pose (y, x, theta): hit and free
+        counts per cell, (2, H * W) int."""
+        h, w = occupied.shape
+        counts = np.zeros((2, h * w), dtype=np.int32)
+        for phi in self.headings(theta):
+            # every beam draws its dropout and its noise, so one beam's luck never shifts another's
+            dropped = rng.random() < self.dropout
+            noise = rng.normal() * self.noise_cells
+            if dropped:
+                continue
+            hit = self._nearest_echo(occupied, y, x, phi)
+            cells, exits = traverse((h, w), y, x, phi, self.range_cells)
+            if hit is None:  # nothing within range: what the beam crossed is free
+                for r, c in cells:
+                    counts[1, r * w + c] += 1
+                continue
+            measured = min(max(hit + noise, 0.0), self.range_cells)
+            for (r, c), t_exit in zip(cells, exits, strict=True):
+                if t_exit <= measured:
+                    counts[1, r * w + c] += 1
+                else:  # the cell the echo range falls in
+                    counts[0, r * w + c] += 1
+                    break
+        return counts
+
+    def _nearest_echo(self, occupied: np.ndarray, y: float, x: float, phi: float) -> float | None:
+        """The distance at which the nearest ray of the beam's cone enters an occupied cell."""
+        spread = math.radians(self.cone_deg) / 2
+        rays = [phi] if self.sub_rays == 1 else list(phi + np.linspace(-spread, spread, self.sub_rays))
+        best = None
+        for ray in rays:
+            cells, exits = traverse(occupied.shape, y, x, ray, self.range_cells)
+            t_enter = 0.0
+            for (r, c), t_exit in zip(cells, exits, strict=True):
+                if occupied[r, c]:
+                    best = t_enter if best is None else min(best, t_enter)
+                    break
+                t_enter = t_exit
+        return best
+
+
+def fuse(counts: np.ndarray) -> np.ndarray:
+    """Per cell, from summed (hits, frees): +1 occupied when there are hits and 2 hits >= frees,
+    -1 free when frees > 2 hits, 0 unknown otherwise (no evidence, or too little either way)."""
+    hits, frees = counts
+    out = np.zeros(hits.shape, dtype=np.int8)
+    out[(hits > 0) & (2 * hits >= frees)] = 1
+    out[frees > 2 * hits] = -1
+    return out
