@@ -125,7 +125,7 @@ def check_claims(
                     claims.append(Claim(metric, op, None, measured, None, against, **mark))
                     continue
                 ref_value = (metrics if own else others[raw.of]).get(raw.metric or metric)
-                value = None if ref_value is None else raw.times * ref_value
+                value = raw.bound(ref_value)
             else:
                 value = float(raw)
             ok = (
@@ -253,18 +253,14 @@ def check_seed_claims(
                     claims.append(Claim(metric, op, None, _stat(bound.over, m), None, against, **mark))
                     continue
                 if paired:
-                    b = [_times(raw.times, ref.get(s, {}).get(name)) for s in seeds]
+                    b = [raw.bound(ref.get(s, {}).get(name)) for s in seeds]
                 else:
-                    b = [_times(raw.times, next(iter(ref.values())).get(name))] * len(seeds)
+                    b = [raw.bound(next(iter(ref.values())).get(name))] * len(seeds)
             else:
                 b = [float(raw)] * len(seeds)
             measured, value, ok = over_seeds(bound.over or "all", op, m, b, paired)
             claims.append(Claim(metric, op, value, measured, ok, against, **mark))
     return claims
-
-
-def _times(k: float, v: float | None) -> float | None:
-    return None if v is None else k * v
 
 
 def _stat(over: str | None, m: list) -> float | None:

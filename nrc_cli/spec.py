@@ -63,11 +63,17 @@ class Ref(Config):
     of: str | None = Field(None, description="Name of the other experiment; default this one.")
     metric: str | None = Field(None, description="Its metric; default the claim's own metric.")
     times: float = Field(1.0, description="Factor applied to the referenced value.")
+    plus: float = Field(0.0, description="Added to the referenced value after the factor (0.1: ten points more).")
 
     def describe(self, own_metric: str) -> str:
         name = f"{self.of}." if self.of else ""
         factor = "" if self.times == 1.0 else f"{self.times:g} x "
-        return f"{factor}{name}{self.metric or own_metric}"
+        offset = "" if self.plus == 0.0 else f" {'+' if self.plus > 0 else '-'} {abs(self.plus):g}"
+        return f"{factor}{name}{self.metric or own_metric}{offset}"
+
+    def bound(self, value: float | None) -> float | None:
+        """The bound this reference makes of the referenced value: times x value + plus."""
+        return None if value is None else self.times * value + self.plus
 
 
 BoundValue = float | Ref

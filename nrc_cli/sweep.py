@@ -64,7 +64,13 @@ def parse_grid(arg: str) -> Axis:
         values = tuple(float(v) for v in np.linspace(start, stop, n)) if n > 1 else (start,)
         return Axis(key, values, arg)
     try:
-        values = tuple(yaml.load(v, Loader=_UniqueKeyLoader) for v in raw.split(","))
+        if raw.lstrip().startswith("["):  # a YAML list, for values that hold commas: [{kind: a, x: 1}, {kind: b}]
+            listed = yaml.load(raw, Loader=_UniqueKeyLoader)
+            if not isinstance(listed, list) or not listed:
+                raise UsageError(f"{where}: a list of values is empty")
+            values = tuple(listed)
+        else:
+            values = tuple(yaml.load(v, Loader=_UniqueKeyLoader) for v in raw.split(","))
     except yaml.YAMLError:
         raise UsageError(f"{where}: a value is not valid YAML") from None
     if any(v is None for v in values):
@@ -266,10 +272,11 @@ def plot(sweep: Sweep, rows: list[dict[str, Any]], metrics: list[str], folder: P
             others = [a.key for a in sweep.axes if a.key != axis.key]
             numeric = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in axis.values)
             fig, ax = plt.subplots(figsize=(6, 4))
-            groups: dict[tuple, list[dict]] = {}
-            for r in rows:
-                groups.setdefault(tuple(r[k] for k in others), []).append(r)
-            for label, group in list(groups.items())[:8]:
+            groups: dict[str, list[dict]] = {}
+            for r in rows:  # a line per setting of the other parameters (settings may be mappings)
+                groups.setdefault(json.dumps([r[k] for k in others], sort_keys=True, default=str), []).append(r)
+            for group in list(groups.values())[:8]:
+                label = [group[0][k] for k in others]
                 group = sorted(group, key=lambda r: axis.values.index(r[axis.key]))
                 x = [r[axis.key] if numeric else axis.values.index(r[axis.key]) for r in group]
                 mean = np.array([r[f"{m}_mean"] for r in group])
@@ -277,10 +284,10 @@ def plot(sweep: Sweep, rows: list[dict[str, Any]], metrics: list[str], folder: P
                     mean - np.array([r[f"{m}_min"] for r in group]),
                     np.array([r[f"{m}_max"] for r in group]) - mean,
                 )
-                name = ", ".join(f"{k}={v}" for k, v in zip(others, label, strict=True)) or None
+                name = ", ".join(f"{k}={_short(v)}" for k, v in zip(others, label, strict=True)) or None
                 ax.errorbar(x, mean, yerr=[lo, hi], marker="o", capsize=3, label=name)
             if not numeric:
-                ax.set_xticks(range(len(axis.values)), [str(v) for v in axis.values])
+                ax.set_xticks(range(len(axis.values)), [_short(v) for v in axis.values], fontsize=7)
             ax.set_xlabel(axis.key)
             ax.set_ylabel(m)
             ax.set_title(f"{sweep.base.name}\nmean over {len(sweep.seeds)} seeds, bars from min to max", fontsize=9)
@@ -294,3 +301,8 @@ def plot(sweep: Sweep, rows: list[dict[str, Any]], metrics: list[str], folder: P
             os.replace(tmp, path)
             written.append(path)
     return written
+
+
+def _short(v: Any) -> str:
+    """A grid value for a label: a mapping as its values (``hopfield-map/hebb``), else as is."""
+    return "/".join(str(x) for x in v.values()) if isinstance(v, dict) else str(v)

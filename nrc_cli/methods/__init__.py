@@ -11,6 +11,7 @@ from nrc_cli.methods.dynamics.feedback_error import FeedbackError
 from nrc_cli.methods.dynamics.pd_feedback import PDFeedback
 from nrc_cli.methods.mobile.baselines import NearestMap, ScanOnly, StoredMap
 from nrc_cli.methods.mobile.hopfield_map import HopfieldMap
+from nrc_cli.methods.mobile.path_planning import PathPlanning
 from nrc_cli.methods.reaching.analytic_ik import AnalyticIK
 from nrc_cli.methods.reaching.dls_ik import DLSIK
 from nrc_cli.methods.reaching.eye_in_hand import EyeInHand
@@ -43,6 +44,7 @@ METHODS: Registry[type[Method]] = Registry(
         NearestMap,
         ScanOnly,
         StoredMap,
+        PathPlanning,
     ],
 )
 

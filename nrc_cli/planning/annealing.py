@@ -19,29 +19,19 @@ import numpy as np
 from nrc_cli.planning.grid import Cell, Plan
 
 
-def _samples(pts: np.ndarray, step: float = 0.2) -> tuple[np.ndarray, np.ndarray]:
-    """Points every ``step`` along each segment, and each sample's share of its segment's length."""
-    out, weights = [], []
-    for a, b in itertools.pairwise(pts):
-        seg = float(np.hypot(*(b - a)))
-        n = max(1, int(seg / step))
-        t = (np.arange(n) + 0.5) / n
-        out.append(a + t[:, None] * (b - a))
-        weights.append(np.full(n, seg / n))
-    return np.concatenate(out), np.concatenate(weights)
-
-
-def energy(occupied: np.ndarray, pts: np.ndarray, penalty: float) -> tuple[float, float, float]:
-    """(energy, length, length in collision) of a polyline in cell coordinates."""
-    length = float(np.sum(np.hypot(*(pts[1:] - pts[:-1]).T)))
-    s, wt = _samples(pts)
+def segment(occupied: np.ndarray, a: np.ndarray, b: np.ndarray, step: float = 0.2) -> tuple[float, float]:
+    """(length, length in collision) of the segment a-b, sampled every ``step`` cells (outside
+    the grid counts as collision)."""
+    seg = float(math.hypot(b[0] - a[0], b[1] - a[1]))
+    n = max(1, int(seg / step))
+    t = (np.arange(n) + 0.5) / n
+    r = np.floor(a[0] + t * (b[0] - a[0])).astype(int)
+    c = np.floor(a[1] + t * (b[1] - a[1])).astype(int)
     h, w = occupied.shape
-    r, c = np.floor(s[:, 0]).astype(int), np.floor(s[:, 1]).astype(int)
-    outside = (r < 0) | (r >= h) | (c < 0) | (c >= w)
-    hit = outside.copy()
-    hit[~outside] = occupied[r[~outside], c[~outside]]
-    bad = float(wt[hit].sum())
-    return length + penalty * bad, length, bad
+    inside = (r >= 0) & (r < h) & (c >= 0) & (c < w)
+    hit = ~inside
+    hit[inside] = occupied[r[inside], c[inside]]
+    return seg, seg * float(hit.sum()) / n
 
 
 def relax(
@@ -58,36 +48,39 @@ def relax(
 ) -> tuple[np.ndarray, dict[str, float]]:
     """The relaxed polyline (via + 2, 2) and: settle_11 / settle_10 (the first trial free of
     collisions within 1.1x / 1.0x ``reference``; -1 if never), collision-free at the end,
-    final length."""
+    final length. A trial re-measures only the two segments its via-point joins."""
     a = np.array(start, float) + 0.5
     b = np.array(goal, float) + 0.5
     pts = a + np.linspace(0.0, 1.0, via + 2)[:, None] * (b - a)
-    e, length, bad = energy(occupied, pts, penalty)
+    segs = np.array([segment(occupied, pts[k], pts[k + 1]) for k in range(via + 1)])  # (length, bad)
     settle = {1.1: -1.0, 1.0: -1.0}
 
-    def check(k: int, length: float, bad: float) -> None:
+    def check(k: int) -> None:
+        length, bad = segs[:, 0].sum(), segs[:, 1].sum()
         if bad == 0 and reference is not None:
             for f in settle:
                 if settle[f] < 0 and length <= f * reference + 1e-9:
                     settle[f] = float(k)
 
-    check(0, length, bad)
+    check(0)
     cool = (t1 / t0) ** (1.0 / max(1, trials - 1))
     temp = t0
     for k in range(1, trials + 1):
         i = int(rng.integers(1, via + 1))
-        moved = pts.copy()
-        moved[i] += rng.normal(size=2) * (0.5 + 4.0 * temp / t0)
-        e2, l2, b2 = energy(occupied, moved, penalty)
-        if e2 <= e or rng.random() < math.exp(-(e2 - e) / temp):
-            pts, e, length, bad = moved, e2, l2, b2
-            check(k, length, bad)
+        p = pts[i] + rng.normal(size=2) * (0.5 + 4.0 * temp / t0)
+        left, right = segment(occupied, pts[i - 1], p), segment(occupied, p, pts[i + 1])
+        old = segs[i - 1, 0] + segs[i, 0] + penalty * (segs[i - 1, 1] + segs[i, 1])
+        new = left[0] + right[0] + penalty * (left[1] + right[1])
+        if new <= old or rng.random() < math.exp(-(new - old) / temp):
+            pts[i] = p
+            segs[i - 1], segs[i] = left, right
+            check(k)
         temp *= cool
     info = {
         "settle_11": settle[1.1],
         "settle_10": settle[1.0],
-        "collision_free": float(bad == 0),
-        "length": length,
+        "collision_free": float(segs[:, 1].sum() == 0),
+        "length": float(segs[:, 0].sum()),
     }
     return pts, info
 

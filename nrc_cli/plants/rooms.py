@@ -244,7 +244,7 @@ class Rooms(WearAndTear):
 class SonarConfig(Config):
     """The sonar: a 180-degree scan of evenly spread beams."""
 
-    kind: Literal["sonar"]
+    kind: Literal["sonar"] = "sonar"
     beams: int = Field(45, ge=1, le=10_000, description="Beams over the 180 degrees in front.")
     range_m: float = Field(4.0, gt=0, le=1000, description="Range, m.")
     noise_cells: float = Field(0.3, ge=0, le=100, description="Standard deviation of an echo's range, cells.")

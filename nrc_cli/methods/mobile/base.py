@@ -55,6 +55,27 @@ class MapMethodConfig(Config):
     anticipatory: bool = Field(False, description="Also follow the path, rescan, recall and re-plan on the way.")
     every: int = Field(5, ge=1, le=1000, description="Anticipatory: cells between scans on the way.")
     min_goal_cells: int = Field(8, ge=1, le=1000, description="Goals at least this far from the door (chessboard).")
+    goal: tuple[int, int] | None = Field(None, description="A fixed goal cell (row, column) instead of drawn ones.")
+
+
+def check_goal(plant_config, config) -> str | None:
+    """A fixed goal must be a free cell of every room: inside the grid, off the outer walls, and
+    free in every room read from a file (a drawn room is checked when it is drawn)."""
+    goal = getattr(config, "goal", None)
+    if goal is None:
+        return None
+    given = plant_config.read()
+    h, w = given[0].shape[1:] if given else (plant_config.height, plant_config.width)
+    r, c = goal
+    if not (0 < r < h - 1 and 0 < c < w - 1):
+        return (
+            f"method.goal: {list(goal)} is outside the room or in its outer wall (rows 1..{h - 2}, columns 1..{w - 2})"
+        )
+    if given is not None:
+        for name, room in zip(plant_config.files, given[0], strict=True):
+            if room[r, c]:
+                return f"method.goal: {list(goal)} is inside a wall or furniture of {name}"
+    return None
 
 
 def check_planner(plant_config, config) -> str | None:
@@ -62,7 +83,18 @@ def check_planner(plant_config, config) -> str | None:
         from nrc_cli.errors import did_you_mean
 
         return f"method.planner: unknown planner {config.planner!r}{did_you_mean(config.planner, PLANNERS)}"
-    return None
+    return check_goal(plant_config, config)
+
+
+def trial_goal(plant: Rooms, room: int, config, rng: np.random.Generator) -> tuple[int, int]:
+    """The trial's goal: the fixed one (which must be free in this room), or one drawn."""
+    if config.goal is not None:
+        if plant.rooms[room][tuple(config.goal)]:
+            from nrc_cli.errors import Stalled
+
+            raise Stalled(f"method.goal {list(config.goal)} is inside an obstacle of drawn room {room}: choose another")
+        return tuple(config.goal)
+    return tuple(int(v) for v in plant.goals(room, 1, rng, config.min_goal_cells)[0])
 
 
 class MapMethod(Method):
@@ -145,7 +177,7 @@ class MapMethod(Method):
             rec["exact"].append(unk >= 0.99)
             rec["spur"].append(float(overlaps.max()) < 0.9 * 1.0 and not np.any(np.all(self.maps_ == m, axis=1)))
             rec["seen"].append(float(observed.mean()))
-            goal = tuple(int(v) for v in plant.goals(room, 1, rng, cfg.min_goal_cells)[0])
+            goal = trial_goal(plant, room, cfg, rng)
             free = (m == -1).reshape(shape).copy()
             free[start] = free[goal] = True
             plan = planner(free, start, goal, rng=rng)

@@ -1,0 +1,151 @@
+"""Path planning on a known map (section 8.3.1, Jorgensen's second question: is a network fast
+enough for path relaxation?): the planners of ``nrc_cli/planning`` side by side on the same
+door-start problems of the true rooms.
+
+Each problem: a random room, the robot just inside the door, a goal drawn from the room's free
+cells at least ``min_goal_cells`` away. Every planner plans on the true room and its path is
+executed there; lengths are compared with the grid optimum from ``scipy.sparse.csgraph``
+(8-connected, diagonal steps sqrt 2, no corner cutting) and with the any-angle Euclidean one.
+Annealing runs on the first ``sa_problems`` problems without line of sight from the door (the
+others it solves at trial 0), and reports its settling trials: the first at which its path is
+free of collisions and within 1.1x and 1.0x of the distance transform's length (a problem it
+never settles on counts as ``sa_trials + 1``, and ``sa_settled_fraction`` says how many did).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Literal
+
+import numpy as np
+from pydantic import Field, PositiveFloat
+
+from nrc_cli.methods.base import Evaluation, Method
+from nrc_cli.methods.mobile.base import check_goal, trial_goal
+from nrc_cli.planning import PLANNERS
+from nrc_cli.planning.grid import euclidean_optimum, grid_optimum, line_of_sight, path_length
+from nrc_cli.plants.rooms import Rooms
+from nrc_cli.registry import Config
+
+PLANNING_METRICS = (
+    "dt_success_rate",
+    "dt_optimal_fraction",
+    "dt_ratio_euclidean_mean",
+    "astar_success_rate",
+    "astar_optimal_fraction",
+    "pf_success_rate",
+    "pf_local_minimum_rate",
+    "pf_local_minimum_rate_no_sight",
+    "sa_success_rate",
+    "sa_settle_11_median",
+    "sa_settle_10_median",
+    "sa_settle_10_p90",
+    "sa_settled_fraction",
+    "line_of_sight_fraction",
+)
+
+
+class PathPlanningConfig(Config):
+    """The planners on the true rooms, and their settings."""
+
+    kind: Literal["path-planning"]
+    min_goal_cells: int = Field(8, ge=1, le=1000, description="Goals at least this far from the door (chessboard).")
+    pf_eta: PositiveFloat = Field(25.0, le=1e6, description="Potential field: the repulsion's gain eta.")
+    pf_rho0: PositiveFloat = Field(2.0, le=1e3, description="Potential field: the repulsion's reach rho_0, cells.")
+    sa_trials: int = Field(5000, ge=1, le=10**7, description="Annealing: the schedule's length in trials.")
+    sa_t0: PositiveFloat = Field(5.0, description="Annealing: the starting temperature T0.")
+    sa_t1: PositiveFloat = Field(0.02, description="Annealing: the final temperature.")
+    sa_via: int = Field(8, ge=1, le=1000, description="Annealing: movable via-points of the polyline.")
+    sa_penalty: PositiveFloat = Field(20.0, le=1e6, description="Annealing: energy per cell of path in collision.")
+    sa_problems: int = Field(30, ge=0, le=100_000, description="Annealing: at most this many problems without sight.")
+    goal: tuple[int, int] | None = Field(None, description="A fixed goal cell (row, column) instead of drawn ones.")
+
+
+class PathPlanning(Method):
+    name = "path-planning"
+    config_model = PathPlanningConfig
+    summary = "distance transform, A*, potential field and annealing path relaxation on the true rooms"
+    reference = "ch. 8.3.1; Jorgensen 1987; Khatib 1986; Kirkpatrick et al. 1983; Hart, Nilsson & Raphael 1968"
+    plants = ("rooms",)
+    sensors = ("sonar",)
+    metrics = PLANNING_METRICS
+    learns = False
+    budget_unit = "-"
+    seeded = "the rooms (the plant's stream), the problems' rooms and goals, annealing's moves"
+    check = staticmethod(check_goal)
+
+    def fit(self, plant: Rooms, rng: np.random.Generator, trials: int, progress=None) -> PathPlanning:
+        return self
+
+    def evaluate(self, plant: Rooms, rng: np.random.Generator, n: int) -> Evaluation:
+        cfg = self.config
+        start = plant.layout.entry
+        rec: dict[str, list] = {k: [] for k in ("dt_ok", "dt_opt", "dt_euc", "as_ok", "as_opt", "pf_ok", "pf_min",
+                                                  "pf_min_ns", "sa_ok", "s11", "s10", "los")}  # fmt: skip
+        ms: dict[str, list] = {k: [] for k in PLANNERS}
+        sa_done = 0
+        for _ in range(n):
+            room = int(rng.integers(len(plant.rooms)))
+            goal = trial_goal(plant, room, cfg, rng)
+            free = ~plant.rooms[room]
+            opt = grid_optimum(free, start, goal)
+            sight = line_of_sight(free, (start[0] + 0.5, start[1] + 0.5), (goal[0] + 0.5, goal[1] + 0.5))
+            rec["los"].append(sight)
+
+            def timed(name, free=free, goal=goal, **opts):
+                t0 = time.perf_counter()
+                p = PLANNERS[name](free, start, goal, rng=rng, **opts)
+                ms[name].append(1e3 * (time.perf_counter() - t0))
+                return p
+
+            dt = timed("distance-transform")
+            ok = plant.execute(room, dt.path, goal) == "reached"
+            rec["dt_ok"].append(ok)
+            rec["dt_opt"].append(ok and abs(path_length(dt.path) - opt) < 1e-9)
+            if ok:
+                rec["dt_euc"].append(path_length(dt.path) / euclidean_optimum(free, start, goal))
+            a = timed("a-star")
+            ok = plant.execute(room, a.path, goal) == "reached"
+            rec["as_ok"].append(ok)
+            rec["as_opt"].append(ok and abs(path_length(a.path) - opt) < 1e-9)
+            pf = timed("potential-field", eta=cfg.pf_eta, rho0=cfg.pf_rho0)
+            rec["pf_ok"].append(plant.execute(room, pf.path, goal) == "reached")
+            rec["pf_min"].append(pf.info.get("local_minimum", 0.0) > 0)
+            if not sight:
+                rec["pf_min_ns"].append(pf.info.get("local_minimum", 0.0) > 0)
+            if not sight and sa_done < cfg.sa_problems:
+                sa_done += 1
+                reference = path_length(dt.path) if dt.path else opt
+                sa = timed("annealing", reference=reference, trials=cfg.sa_trials, via=cfg.sa_via,
+                           penalty=cfg.sa_penalty, t0=cfg.sa_t0, t1=cfg.sa_t1)  # fmt: skip
+                rec["sa_ok"].append(sa.info["collision_free"] > 0)
+                rec["s11"].append(sa.info["settle_11"])
+                rec["s10"].append(sa.info["settle_10"])
+
+        def rate(key):
+            return float(np.mean(rec[key])) if rec[key] else math.nan
+
+        def settled(key, q):
+            v = np.array(rec[key], float)
+            v = np.where(v < 0, cfg.sa_trials + 1, v)  # never settled: counted as one past the schedule
+            return float(np.percentile(v, q)) if v.size else math.nan
+
+        metrics = {
+            "dt_success_rate": rate("dt_ok"),
+            "dt_optimal_fraction": rate("dt_opt"),
+            "dt_ratio_euclidean_mean": float(np.mean(rec["dt_euc"])) if rec["dt_euc"] else math.nan,
+            "astar_success_rate": rate("as_ok"),
+            "astar_optimal_fraction": rate("as_opt"),
+            "pf_success_rate": rate("pf_ok"),
+            "pf_local_minimum_rate": rate("pf_min"),
+            "pf_local_minimum_rate_no_sight": rate("pf_min_ns"),
+            "sa_success_rate": rate("sa_ok"),
+            "sa_settle_11_median": settled("s11", 50),
+            "sa_settle_10_median": settled("s10", 50),
+            "sa_settle_10_p90": settled("s10", 90),
+            "sa_settled_fraction": float(np.mean(np.array(rec["s10"]) >= 0)) if rec["s10"] else math.nan,
+            "line_of_sight_fraction": rate("los"),
+        }
+        timings = {f"{name}_ms_median": float(np.median(v)) for name, v in ms.items() if v}
+        return Evaluation(metrics, timings=timings)
