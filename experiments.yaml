@@ -421,3 +421,113 @@ experiments:
   - config: configs/computed-torque.yaml
     name: computed-torque-feedforward-20pct-off
     set: {method.model_error: 0.2, method.form: feedforward, expect: {share_max: {gt: 0.05}}}
+
+  # Mobile robots: Hopfield recall of sonar room maps (section 8.3.1; Jorgensen 1987). Five
+  # correlated rooms (configs/hopfield-map.yaml), one 45-beam door scan, 600 trials, over 3 seeds
+  # of room sets (the rooms come from the run's seed). Rates by their minimum over the seeds
+  # unless said; a claim against another entry is paired by seed.
+  # -- the book's "results ... not very encouraging": Hebbian storage of correlated rooms fails;
+  #    none of them is even a fixed point of the unclamped network
+  - config: configs/hopfield-map.yaml
+    name: hopfield-map-hebb
+    set:
+      method.rule: hebb
+      seeds: 3
+      expect:
+        identification_rate:
+          le: 0.5
+          over: max
+          known: >-
+            the claim's maximum is set by one of the three room sets (0.575; the others 0.20 and
+            0.25): Hebbian recall still ends in mixtures, no stored map being a fixed point on any
+            set, but on that set the mixture lies nearer the room entered often enough to pick it
+        stored_fixed_point_fraction: {le: 0.0, over: max}
+  # -- the pseudo-inverse rule stores them all; recall identifies the room and the recalled map
+  #    is good enough to plan on
+  - config: configs/hopfield-map.yaml
+    set:
+      seeds: 3
+      expect:
+        identification_rate: {ge: 0.85, over: min}
+        plan_success_rate: {ge: 0.90, over: min}
+  - config: configs/hopfield-map.yaml
+    name: hopfield-map-12
+    set:
+      plant.count: 12
+      seeds: 3
+      expect:
+        identification_rate:
+          ge: 0.80
+          over: min
+          known: >-
+            the minimum is set by one room set of the three (0.625, against 0.85 and 0.76): in
+            it one room is taken for another from the door in most of its trials, which also
+            fails the nearest-map matcher there (0.87)
+  # -- a nearest-stored-map matcher (K N values, not N^2 weights) does at least as well, and the
+  #    dense network is within 2 points of it
+  - config: configs/hopfield-map.yaml
+    name: nearest-map
+    set:
+      method: {kind: nearest-map}
+      seeds: 3
+      expect: {identification_rate: {ge: 0.93, over: min}}
+  - config: configs/hopfield-map.yaml
+    name: nearest-map-12
+    set:
+      method: {kind: nearest-map}
+      plant.count: 12
+      seeds: 3
+      expect:
+        identification_rate:
+          ge: 0.93
+          over: min
+          known: >-
+            on one room set of the three (seed 1) room 8 is taken for room 0 in 18 of its 25 or so
+            door scans (0.87); the other two sets give 0.99
+  - config: configs/hopfield-map.yaml
+    name: hopfield-map-dense
+    set:
+      method: {kind: hopfield-map, rule: dense, beta: 0.1}
+      seeds: 3
+      expect: {identification_rate: {ge: {of: nearest-map, plus: -0.02}, over: min}}
+  # -- what the memory adds: planning on the scan alone is at least 10 points worse on every seed;
+  #    planning on the true room's stored map (told the room) is the ceiling
+  - config: configs/hopfield-map.yaml
+    name: scan-only-free
+    set:
+      method: {kind: scan-only, unknown: free}
+      seeds: 3
+      expect: {plan_success_rate: {le: {of: hopfield-map, plus: -0.10}, over: all}}
+  - config: configs/hopfield-map.yaml
+    name: scan-only-occupied
+    set:
+      method: {kind: scan-only, unknown: occupied}
+      seeds: 3
+      expect: {plan_success_rate: {le: {of: hopfield-map, plus: -0.10}, over: all}}
+  - config: configs/hopfield-map.yaml
+    name: stored-map
+    set:
+      method: {kind: stored-map}
+      seeds: 3
+      expect: {plan_success_rate: {ge: {of: hopfield-map}, over: all}}
+  # -- anticipatory planning, the chapter's third way: follow, rescan every 5 cells, recall,
+  #    re-plan; it succeeds at least as often as the one-scan plan (A* for speed: the comparison
+  #    is within the run)
+  - config: configs/hopfield-map.yaml
+    name: hopfield-map-anticipatory
+    set:
+      method.anticipatory: true
+      method.planner: a-star
+      seeds: 3
+      expect: {anticipatory_success_rate: {ge: {metric: plan_success_rate}, over: mean}}
+  # -- the planners on the true rooms: the distance transform is the grid optimum on every
+  #    problem; the potential field ends in a local minimum on a quarter of the door starts or
+  #    more; annealing needs more than 1000 settling trials to match the distance transform
+  - config: configs/path-planning.yaml
+    set:
+      seeds: 3
+      expect:
+        dt_success_rate: {ge: 1.0, over: min}
+        dt_optimal_fraction: {ge: 1.0, over: min}
+        pf_local_minimum_rate: {ge: 0.25, over: min}
+        sa_settle_10_median: {gt: 1000, over: min}

@@ -119,7 +119,7 @@ class Hopfield:
             for i in rng.permutation(free):
                 new = 1.0 if h[i] > 0 else -1.0 if h[i] < 0 else (s[i] if s[i] != 0 else -1.0)
                 if new != s[i]:
-                    h += self.W[:, i] * (new - s[i])
+                    h += self.W[i] * (new - s[i])  # W is symmetric: its row i is the column, contiguous
                     flips += s[i] != 0
                     s[i] = new
             energy.append(self.energy(s))
