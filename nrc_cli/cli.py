@@ -498,7 +498,7 @@ HEARTBEAT_S = 60.0
 def _heartbeat(elapsed: float, running: list[str], total: int, finished: dict) -> None:
     """While runs are in flight on a pool: a line a minute, so a long suite is never silent."""
     _say(
-        f"{len(finished)} of {total} runs finished after {elapsed:.0f} s; running: {', '.join(running[:4])}"
+        f"{len(finished)} of {total} runs finished after {elapsed:.0f} s; under way: {', '.join(running[:4])}"
         + (f" and {len(running) - 4} more" if len(running) > 4 else "")
     )
 

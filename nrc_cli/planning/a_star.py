@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from nrc_cli.planning.grid import SQRT2, STEPS, Cell, Plan
+from nrc_cli.planning.grid import SQRT2, STEPS, Cell, Plan, can_step
 
 
 def octile(a: Cell, b: Cell) -> float:
@@ -17,7 +17,6 @@ def octile(a: Cell, b: Cell) -> float:
 
 
 def a_star(free: np.ndarray, start: Cell, goal: Cell, rng=None, **_) -> Plan:
-    h, w = free.shape
     start, goal = tuple(start), tuple(goal)
     g = {start: 0.0}
     came: dict[Cell, Cell] = {}
@@ -34,11 +33,9 @@ def a_star(free: np.ndarray, start: Cell, goal: Cell, rng=None, **_) -> Plan:
         expanded += 1
         r, c = cell
         for dr, dc, length in STEPS:
+            if not can_step(free, r, c, dr, dc):
+                continue
             rr, cc = r + dr, c + dc
-            if not (0 <= rr < h and 0 <= cc < w and free[rr, cc]):
-                continue
-            if dr and dc and not (free[r + dr, c] and free[r, c + dc]):
-                continue
             cost = g[cell] + length
             if cost < g.get((rr, cc), math.inf) - 1e-12:
                 g[(rr, cc)] = cost

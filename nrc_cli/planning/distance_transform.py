@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from nrc_cli.planning.grid import STEPS, Cell, Plan
+from nrc_cli.planning.grid import STEPS, Cell, Plan, can_step
 
 
 def distance_field(free: np.ndarray, goal: Cell) -> tuple[np.ndarray, int]:
@@ -44,17 +44,14 @@ def descend(free: np.ndarray, dist: np.ndarray, start: Cell, goal: Cell) -> list
     lowers the distance most by its step's length (ties to the one nearer the goal)."""
     if not np.isfinite(dist[start]):
         return None
-    h, w = free.shape
     path = [start]
     r, c = start
     while (r, c) != tuple(goal):
         best, best_key = None, None
         for dr, dc, length in STEPS:
+            if not can_step(free, r, c, dr, dc):
+                continue
             rr, cc = r + dr, c + dc
-            if not (0 <= rr < h and 0 <= cc < w and free[rr, cc]):
-                continue
-            if dr and dc and not (free[r + dr, c] and free[r, c + dc]):
-                continue
             if abs(dist[rr, cc] + length - dist[r, c]) > 1e-9:
                 continue  # not on a shortest path
             key = (rr - goal[0]) ** 2 + (cc - goal[1]) ** 2

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from scipy import ndimage
 
-from nrc_cli.planning.grid import STEPS, Cell, Plan
+from nrc_cli.planning.grid import STEPS, Cell, Plan, can_step
 
 
 def potential(free: np.ndarray, goal: Cell, eta: float = 25.0, rho0: float = 2.0) -> np.ndarray:
@@ -35,11 +35,9 @@ def plan(free: np.ndarray, start: Cell, goal: Cell, rng=None, eta: float = 25.0,
             return Plan(path, {"local_minimum": 0.0})
         best, best_u = None, u[r, c]
         for dr, dc, _length in STEPS:
+            if not can_step(free, r, c, dr, dc):
+                continue
             rr, cc = r + dr, c + dc
-            if not (0 <= rr < h and 0 <= cc < w and free[rr, cc]):
-                continue
-            if dr and dc and not (free[r + dr, c] and free[r, c + dc]):
-                continue
             if u[rr, cc] < best_u:
                 best, best_u = (rr, cc), u[rr, cc]
         if best is None:
