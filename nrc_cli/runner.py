@@ -23,8 +23,6 @@ from nrc_cli.results import RunResult, check_claims
 from nrc_cli.seeding import draw_seed, streams
 from nrc_cli.spec import ExperimentSpec
 
-#: The held-out targets of a --quick run at most: a smoke run measures on a few.
-QUICK_TARGETS = 1000
 #: What a run needs besides its own arrays: Python, numpy, scipy, matplotlib, pydantic loaded.
 BASE_BYTES = 150e6
 
@@ -32,7 +30,7 @@ BASE_BYTES = 150e6
 def resolve(spec: ExperimentSpec, *, quick: bool = False) -> ExperimentSpec:
     """The spec as it will run: seed drawn if absent, budget filled in from the method (its
     quick budget with ``quick``, never more than the spec asked for, its ``quick_caps``
-    on the method's settings, and at most QUICK_TARGETS held-out targets). Saving this resolved
+    on the method's settings, and at most its ``quick_targets`` held-out targets). Saving this resolved
     spec and running it again reproduces the run."""
     entry = METHODS.get(spec.method.kind)
     trials = entry.default_trials if spec.budget.trials is None else spec.budget.trials
@@ -41,7 +39,7 @@ def resolve(spec: ExperimentSpec, *, quick: bool = False) -> ExperimentSpec:
         trials = min(trials, entry.quick_trials)
         caps = {k: min(getattr(method, k), v) for k, v in entry.quick_caps.items()}
         method = method.model_copy(update=caps)
-        evaluate = evaluate.model_copy(update={"n_targets": min(evaluate.n_targets, QUICK_TARGETS)})
+        evaluate = evaluate.model_copy(update={"n_targets": min(evaluate.n_targets, entry.quick_targets)})
     seed = draw_seed() if spec.seed is None else spec.seed
     budget = spec.budget.model_copy(update={"trials": trials})
     return spec.model_copy(update={"seed": seed, "budget": budget, "method": method, "evaluate": evaluate})

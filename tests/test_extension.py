@@ -76,7 +76,7 @@ class RailConfig(Config):
     lo: float = Field(0.0, ge=-1, le=1, description="Lowest target, m.")
     hi: float = Field(0.4, ge=-1, le=1, description="Highest target, m.")
 
-    def build(self, perturb=()) -> Rail:
+    def build(self, perturb=(), rng=None) -> Rail:
         return Rail(self.k, self.lo, self.hi)
 
 

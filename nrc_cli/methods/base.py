@@ -52,7 +52,8 @@ class Method:
       spec perturbs the plant; ``config_metrics(config)``: those only some settings report;
     - ``learns``; ``budget_unit`` (what a trial is: plant calls, reaches, simulated seconds);
       ``default_trials`` and ``quick_trials`` (its budget and its smoke budget; 0 for a method
-      with no trials); ``quick_caps``: method settings a ``--quick`` run caps too;
+      with no trials); ``quick_caps``: method settings a ``--quick`` run caps too, and
+      ``quick_targets`` its held-out targets;
     - ``seeded``: what the run's seed draws in it (and ``seed_independent(config)``: why a
       configuration would not depend on it at all);
     - ``check(plant_config, config)``: a sentence refusing a pair it cannot work with, or None;
@@ -73,6 +74,8 @@ class Method:
     budget_unit: ClassVar[str] = "trials"
     default_trials: ClassVar[int] = 0
     quick_trials: ClassVar[int] = 0
+    #: The held-out targets (trials, problems) of a --quick run at most: a smoke run measures on a few.
+    quick_targets: ClassVar[int] = 1000
     quick_caps: ClassVar[dict[str, int]] = {}
     seeded: ClassVar[str] = ""
     figures: ClassVar[tuple[str, ...]] = ()

@@ -1,9 +1,11 @@
 """What every plant offers, and what every arm offers on top (the Gymnasium ``core.py`` of nrc).
 
 A *plant* is what a method controls. Its spec section is a pydantic config model that names
-the kind, a one-line summary and a reference, and whose ``build(perturb)`` makes the runtime
-plant; ``PLANTS`` (in ``nrc_cli/plants/__init__.py``) is the plain list of those config
-classes, so a new plant kind is one file (the runtime class and its config) and one line there.
+the kind, a one-line summary and a reference, and whose ``build(perturb, rng)`` makes the runtime
+plant (``rng`` is the plant's own stream of the run's seed, for a plant that draws something
+to be built, such as the rooms of the grid world); ``PLANTS`` (in ``nrc_cli/plants/__init__.py``)
+is the plain list of those config classes, so a new plant kind is one file (the runtime class
+and its config) and one line there.
 
 The runtime plant, :class:`Plant`:
 

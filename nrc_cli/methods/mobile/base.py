@@ -107,6 +107,7 @@ class MapMethod(Method):
     budget_unit = "sonar scans per stored map"
     default_trials = 8
     quick_trials = 4
+    quick_targets = 60  # door-scan trials of a smoke run
     seeded = "the rooms (the plant's stream), stored-map poses, sonar noise, trial rooms and goals"
     figures: ClassVar[tuple[str, ...]] = ("rooms",)
     check = staticmethod(check_planner)

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Literal
+from typing import ClassVar, Literal
 
 import numpy as np
 from pydantic import Field, PositiveFloat
@@ -72,6 +72,8 @@ class PathPlanning(Method):
     metrics = PLANNING_METRICS
     learns = False
     budget_unit = "-"
+    quick_targets = 30  # problems of a smoke run
+    quick_caps: ClassVar[dict[str, int]] = {"sa_trials": 1000, "sa_problems": 5}
     seeded = "the rooms (the plant's stream), the problems' rooms and goals, annealing's moves"
     check = staticmethod(check_goal)
 
