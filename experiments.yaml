@@ -432,6 +432,7 @@ experiments:
     name: hopfield-map-hebb
     set:
       method.rule: hebb
+      method.baselines: false  # the baselines are entries of their own
       seeds: 3
       expect:
         identification_rate:
@@ -446,6 +447,7 @@ experiments:
   #    is good enough to plan on
   - config: configs/hopfield-map.yaml
     set:
+      method.baselines: false
       seeds: 3
       expect:
         identification_rate: {ge: 0.85, over: min}
@@ -453,6 +455,7 @@ experiments:
   - config: configs/hopfield-map.yaml
     name: hopfield-map-12
     set:
+      method.baselines: false
       plant.count: 12
       seeds: 3
       expect:
@@ -516,6 +519,7 @@ experiments:
   - config: configs/hopfield-map.yaml
     name: hopfield-map-anticipatory
     set:
+      method.baselines: false
       method.anticipatory: true
       method.planner: a-star
       seeds: 3

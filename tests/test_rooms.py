@@ -185,3 +185,20 @@ def test_hopfield_map_runs_saves_figure_8_8_and_is_deterministic(tmp_path):
     a, b = sorted((tmp_path / "hopfield-map").iterdir())
     assert (a / "metrics.json").read_bytes() == (b / "metrics.json").read_bytes()
     assert (a / "rooms.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_the_rules_table_shows_its_baselines_on_the_same_trials():
+    """With ``baselines``, the matcher's and the scan's figures are those of their own methods
+    on the same seed: the same scans and goals."""
+    import json
+
+    base = ["--set", "evaluate.n_targets=60", "--no-save", "--format", "json"]
+    spec = ROOT / "configs" / "hopfield-map.yaml"
+    rule = json.loads(nrc("run", spec, *base).stdout)[0]["metrics"]
+    near = json.loads(nrc("run", spec, *base, "--set", "method={kind: nearest-map}").stdout)[0]["metrics"]
+    scan = json.loads(nrc("run", spec, *base, "--set", "method={kind: scan-only}").stdout)[0]["metrics"]
+    assert rule["nearest_map_identification_rate"] == near["identification_rate"]
+    assert rule["nearest_map_plan_success_rate"] == near["plan_success_rate"]
+    assert rule["scan_only_plan_success_rate"] == scan["plan_success_rate"]
+    off = json.loads(nrc("run", spec, *base, "--set", "method.baselines=false").stdout)[0]["metrics"]
+    assert {k: v for k, v in rule.items() if k in off} == off  # the rule's own figures do not move

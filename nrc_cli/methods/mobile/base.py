@@ -46,6 +46,13 @@ RECALL_METRICS = (
 )
 WORLD_METRICS = ("stored_map_accuracy", "scan_seen_fraction", "memory_bytes")
 ANTICIPATORY_METRICS = ("anticipatory_success_rate", "anticipatory_scans_mean")
+#: With ``baselines``, the same trials' figures for the baselines (on the same scans and goals).
+BASELINE_METRICS = (
+    "nearest_map_identification_rate",
+    "nearest_map_plan_success_rate",
+    "scan_only_plan_success_rate",
+    "stored_map_plan_success_rate",
+)
 
 
 class MapMethodConfig(Config):
@@ -116,7 +123,8 @@ class MapMethod(Method):
 
     @classmethod
     def config_metrics(cls, config) -> tuple[str, ...]:
-        return ANTICIPATORY_METRICS if config.anticipatory else ()
+        extra = ANTICIPATORY_METRICS if config.anticipatory else ()
+        return extra + (BASELINE_METRICS if getattr(config, "baselines", False) else ())
 
     @classmethod
     def memory(cls, spec) -> list[tuple[float, str]]:
@@ -158,6 +166,9 @@ class MapMethod(Method):
         keys = ("ident", "unk", "acc", "exact", "spur", "outcome", "ratio", "seen", "iters", "cycles", "ms")
         rec: dict[str, list] = {key: [] for key in keys}
         anticip, scans_used = [], []
+        baselines = getattr(cfg, "baselines", False)
+        base: dict[str, list] = {k: [] for k in BASELINE_METRICS}
+        base_rng = rng.spawn(1)[0] if baselines else None  # their planners' own draws; the trials' stream is untouched
         first = None
         for _ in range(n):
             room = int(rng.integers(k))
@@ -189,6 +200,18 @@ class MapMethod(Method):
             if first is None:
                 first = {"room": room, "scan": x.reshape(shape), "recalled": m.reshape(shape), "goal": goal,
                          "path": np.array(plan.path if plan.path else [start]), "outcome": outcome}  # fmt: skip
+            if baselines:
+                nearest = int(np.argmax(self.maps_.astype(np.int32) @ x.astype(np.int32)))
+                base["nearest_map_identification_rate"].append(nearest == room)
+                for key, fill in (
+                    ("nearest_map_plan_success_rate", self.maps_[nearest]),
+                    ("scan_only_plan_success_rate", -np.ones_like(x)),
+                    ("stored_map_plan_success_rate", self.maps_[room]),
+                ):
+                    grid = (np.where(observed, x, fill) == -1).reshape(shape)
+                    grid[start] = grid[goal] = True
+                    p = planner(grid, start, goal, rng=base_rng)
+                    base[key].append(plant.execute(room, p.path, goal) == "reached")
             if cfg.anticipatory:
                 ok, used = self._anticipate(plant, room, x, start, goal, rng)
                 anticip.append(ok)
@@ -212,6 +235,8 @@ class MapMethod(Method):
                 "spurious_rate": float(np.mean(rec["spur"])),
             }
         metrics |= self.extra_metrics(rec)
+        if baselines:
+            metrics |= {k: float(np.mean(v)) for k, v in base.items()}
         if cfg.anticipatory:
             metrics["anticipatory_success_rate"] = float(np.mean(anticip))
             metrics["anticipatory_scans_mean"] = float(np.mean(scans_used))
