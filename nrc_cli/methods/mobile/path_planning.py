@@ -31,18 +31,26 @@ from nrc_cli.registry import Config
 PLANNING_METRICS = (
     "dt_success_rate",
     "dt_optimal_fraction",
+    "dt_path_ratio_mean",
     "dt_ratio_euclidean_mean",
     "astar_success_rate",
     "astar_optimal_fraction",
+    "astar_path_ratio_mean",
     "pf_success_rate",
+    "pf_collision_rate",
+    "pf_path_ratio_mean",
     "pf_local_minimum_rate",
     "pf_local_minimum_rate_no_sight",
+    "line_of_sight_fraction",
+)
+#: Annealing's, when it runs (``sa_problems`` > 0).
+ANNEALING_METRICS = (
     "sa_success_rate",
+    "sa_collision_rate",
     "sa_settle_11_median",
     "sa_settle_10_median",
     "sa_settle_10_p90",
     "sa_settled_fraction",
-    "line_of_sight_fraction",
 )
 
 
@@ -77,6 +85,10 @@ class PathPlanning(Method):
     seeded = "the rooms (the plant's stream), the problems' rooms and goals, annealing's moves"
     check = staticmethod(check_goal)
 
+    @classmethod
+    def config_metrics(cls, config: PathPlanningConfig) -> tuple[str, ...]:
+        return ANNEALING_METRICS if config.sa_problems > 0 else ()
+
     def fit(self, plant: Rooms, rng: np.random.Generator, trials: int, progress=None) -> PathPlanning:
         return self
 
@@ -84,7 +96,8 @@ class PathPlanning(Method):
         cfg = self.config
         start = plant.layout.entry
         rec: dict[str, list] = {k: [] for k in ("dt_ok", "dt_opt", "dt_euc", "as_ok", "as_opt", "pf_ok", "pf_min",
-                                                  "pf_min_ns", "sa_ok", "s11", "s10", "los")}  # fmt: skip
+                                                  "pf_min_ns", "sa_ok", "s11", "s10", "los", "dt_ratio", "as_ratio",
+                                                  "pf_ratio", "pf_hit", "sa_hit")}  # fmt: skip
         ms: dict[str, list] = {k: [] for k in PLANNERS}
         sa_done = 0
         for _ in range(n):
@@ -107,12 +120,19 @@ class PathPlanning(Method):
             rec["dt_opt"].append(ok and abs(path_length(dt.path) - opt) < 1e-9)
             if ok:
                 rec["dt_euc"].append(path_length(dt.path) / euclidean_optimum(free, start, goal))
+                rec["dt_ratio"].append(path_length(dt.path) / opt)
             a = timed("a-star")
             ok = plant.execute(room, a.path, goal) == "reached"
             rec["as_ok"].append(ok)
             rec["as_opt"].append(ok and abs(path_length(a.path) - opt) < 1e-9)
+            if ok:
+                rec["as_ratio"].append(path_length(a.path) / opt)
             pf = timed("potential-field", eta=cfg.pf_eta, rho0=cfg.pf_rho0)
-            rec["pf_ok"].append(plant.execute(room, pf.path, goal) == "reached")
+            outcome = plant.execute(room, pf.path, goal)
+            rec["pf_ok"].append(outcome == "reached")
+            rec["pf_hit"].append(outcome == "collided")
+            if outcome == "reached":
+                rec["pf_ratio"].append(path_length(pf.path) / opt)
             rec["pf_min"].append(pf.info.get("local_minimum", 0.0) > 0)
             if not sight:
                 rec["pf_min_ns"].append(pf.info.get("local_minimum", 0.0) > 0)
@@ -122,10 +142,14 @@ class PathPlanning(Method):
                 sa = timed("annealing", reference=reference, trials=cfg.sa_trials, via=cfg.sa_via,
                            penalty=cfg.sa_penalty, t0=cfg.sa_t0, t1=cfg.sa_t1)  # fmt: skip
                 rec["sa_ok"].append(sa.info["collision_free"] > 0)
+                rec["sa_hit"].append(sa.info["collision_free"] == 0)
                 rec["s11"].append(sa.info["settle_11"])
                 rec["s10"].append(sa.info["settle_10"])
 
         def rate(key):
+            return float(np.mean(rec[key])) if rec[key] else math.nan
+
+        def mean(key):  # over the problems the planner solved (its path over the grid optimum)
             return float(np.mean(rec[key])) if rec[key] else math.nan
 
         def settled(key, q):
@@ -142,12 +166,20 @@ class PathPlanning(Method):
             "pf_success_rate": rate("pf_ok"),
             "pf_local_minimum_rate": rate("pf_min"),
             "pf_local_minimum_rate_no_sight": rate("pf_min_ns"),
-            "sa_success_rate": rate("sa_ok"),
-            "sa_settle_11_median": settled("s11", 50),
-            "sa_settle_10_median": settled("s10", 50),
-            "sa_settle_10_p90": settled("s10", 90),
-            "sa_settled_fraction": float(np.mean(np.array(rec["s10"]) >= 0)) if rec["s10"] else math.nan,
             "line_of_sight_fraction": rate("los"),
+            "dt_path_ratio_mean": mean("dt_ratio"),
+            "astar_path_ratio_mean": mean("as_ratio"),
+            "pf_path_ratio_mean": mean("pf_ratio"),
+            "pf_collision_rate": rate("pf_hit"),
         }
+        if cfg.sa_problems > 0:
+            metrics |= {
+                "sa_success_rate": rate("sa_ok"),
+                "sa_collision_rate": rate("sa_hit"),
+                "sa_settle_11_median": settled("s11", 50),
+                "sa_settle_10_median": settled("s10", 50),
+                "sa_settle_10_p90": settled("s10", 90),
+                "sa_settled_fraction": float(np.mean(np.array(rec["s10"]) >= 0)) if rec["s10"] else math.nan,
+            }
         timings = {f"{name}_ms_median": float(np.median(v)) for name, v in ms.items() if v}
         return Evaluation(metrics, timings=timings)
