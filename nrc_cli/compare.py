@@ -29,7 +29,7 @@ def find_runs(root: Path, what: str = "") -> dict[tuple[str, int | None], Path]:
     down at most). A path that is neither is a UsageError naming it."""
     label = f"{what}: {root}" if what else str(root)
     if not root.is_dir():
-        raise UsageError(f"{label}: no such folder")
+        raise UsageError(f"{label}: {'is a file, not a run folder' if root.exists() else 'no such folder'}")
     candidates = [root] if is_run(root) else [p for p in sorted(root.glob("*/*")) + sorted(root.glob("*")) if is_run(p)]
     if not candidates:
         raise UsageError(f"{label}: not a run folder, nor a folder of run folders (no metrics.json and result.json)")

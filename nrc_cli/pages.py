@@ -69,7 +69,8 @@ def collect(paths: list[Path]) -> tuple[list[Entry], list[SweepEntry]]:
             sweeps.append(_sweep(path))
             continue
         if not path.is_dir():
-            raise UsageError(f"{path}: no such folder")
+            what = "is a file, not" if path.exists() else "no such folder:"
+            raise UsageError(f"{path}: {what} a run folder, a suite's output or a sweep folder")
         if (
             not is_run(path)
             and not any(is_run(p) for p in path.glob("*/*"))
