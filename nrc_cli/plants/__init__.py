@@ -11,11 +11,14 @@ from nrc_cli.plants.arm3 import SOLUTION_NAMES, Arm3, Arm3Config
 from nrc_cli.plants.arm3_dynamics import Arm3Dynamics, Arm3DynamicsConfig, LinkInertia, simulate, stepper
 from nrc_cli.plants.base import Arm, Command, Plant
 from nrc_cli.plants.planar_arm import PlanarArm, PlanarArmConfig
+from nrc_cli.plants.road_vehicle import RoadVehicle, RoadVehicleConfig
 from nrc_cli.plants.rooms import Rooms, RoomsConfig
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import Config, Registry
 
-PLANTS: Registry[type[Config]] = Registry("plant", [PlanarArmConfig, Arm3Config, Arm3DynamicsConfig, RoomsConfig])
+PLANTS: Registry[type[Config]] = Registry(
+    "plant", [PlanarArmConfig, Arm3Config, Arm3DynamicsConfig, RoomsConfig, RoadVehicleConfig]
+)
 
 __all__ = [
     "PLANTS",
@@ -30,6 +33,8 @@ __all__ = [
     "PlanarArm",
     "PlanarArmConfig",
     "Plant",
+    "RoadVehicle",
+    "RoadVehicleConfig",
     "Rooms",
     "RoomsConfig",
     "Workcell",
