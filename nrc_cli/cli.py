@@ -30,7 +30,7 @@ from nrc_cli import __version__, artifacts, compare, engines, report, runner
 from nrc_cli.errors import NrcError, SpecError, UsageError, did_you_mean
 from nrc_cli.methods import METHODS
 from nrc_cli.plants import PLANTS
-from nrc_cli.results import Experiment, check_claims, check_seed_claims
+from nrc_cli.results import Experiment, check_claims, check_run_claims, check_seed_claims
 from nrc_cli.spec import ExperimentSpec, Suite, load, parse_set, reference_problems
 
 app = typer.Typer(
@@ -480,8 +480,7 @@ def _resolve_references(results: list) -> None:
         for r in item.runs if isinstance(item, Experiment) else [item]:
             if not r.spec.refs():
                 continue
-            others = {n: d.get(r.spec.seed) if len(d) > 1 else next(iter(d.values())) for n, d in by_seed.items()}
-            r.claims = check_claims(r.spec, r.metrics, {n: m for n, m in others.items() if m is not None}, not r.quick)
+            r.claims = check_run_claims(r, by_seed)
             if r.run_dir:
                 try:
                     artifacts.update_result(r)

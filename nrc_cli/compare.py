@@ -29,10 +29,13 @@ def find_runs(root: Path, what: str = "") -> dict[tuple[str, int | None], Path]:
     down at most). A path that is neither is a UsageError naming it."""
     label = f"{what}: {root}" if what else str(root)
     if not root.is_dir():
-        raise UsageError(f"{label}: {'is a file, not a run folder' if root.exists() else 'no such folder'}")
+        what = "is a file, not a run folder" if root.exists() else "no such folder"
+        raise UsageError(f"{label}: {what} (nor a suite's output or a sweep folder)")
     candidates = [root] if is_run(root) else [p for p in sorted(root.glob("*/*")) + sorted(root.glob("*")) if is_run(p)]
     if not candidates:
-        raise UsageError(f"{label}: not a run folder, nor a folder of run folders (no metrics.json and result.json)")
+        raise UsageError(
+            f"{label}: not a run folder, a suite's output or a sweep folder (no metrics.json, result.json)"
+        )
     out: dict[tuple[str, int | None], Path] = {}
     for folder in sorted(candidates, key=lambda p: p.name):
         try:

@@ -17,10 +17,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from nrc_cli import artifacts
-from nrc_cli.compare import find_runs, is_run
+from nrc_cli.compare import find_runs
 from nrc_cli.errors import UsageError
 from nrc_cli.report import fmt_number
-from nrc_cli.results import Claim, Experiment, RunResult, check_claims, check_seed_claims
+from nrc_cli.results import Claim, Experiment, RunResult, check_run_claims, check_seed_claims
 
 SYMBOL = {"lt": "<", "le": "≤", "gt": ">", "ge": "≥"}
 #: How a claim's status reads in the summary (results.STATUSES).
@@ -68,16 +68,7 @@ def collect(paths: list[Path]) -> tuple[list[Entry], list[SweepEntry]]:
         if (path / "sweep.json").is_file():
             sweeps.append(_sweep(path))
             continue
-        if not path.is_dir():
-            what = "is a file, not" if path.exists() else "no such folder:"
-            raise UsageError(f"{path}: {what} a run folder, a suite's output or a sweep folder")
-        if (
-            not is_run(path)
-            and not any(is_run(p) for p in path.glob("*/*"))
-            and not any(is_run(p) for p in path.glob("*"))
-        ):
-            raise UsageError(f"{path}: not a run folder, a suite's output or a sweep folder")
-        runs |= find_runs(path)
+        runs |= find_runs(path)  # says in one line what a path that holds no runs is
     by_name: dict[str, list[tuple[int | None, Path]]] = {}
     for (name, seed), folder in runs.items():
         by_name.setdefault(name, []).append((seed, folder))
@@ -98,8 +89,7 @@ def collect(paths: list[Path]) -> tuple[list[Entry], list[SweepEntry]]:
             entries.append(Entry(name, exp, folders))
         else:
             r = results[0]
-            others = {n: d.get(r.spec.seed) if len(d) > 1 else next(iter(d.values())) for n, d in per_seed.items()}
-            r.claims = check_claims(r.spec, r.metrics, {n: m for n, m in others.items() if m is not None}, not r.quick)
+            r.claims = check_run_claims(r, per_seed)
             entries.append(Entry(name, r, folders))
     return entries, sweeps
 
@@ -112,7 +102,6 @@ def _sweep(folder: Path) -> SweepEntry:
     except (OSError, ValueError):
         raise UsageError(f"{folder}/sweep.json: cannot be read") from None
     records = sw.read_records(folder / "sweep.jsonl")
-    grid = [(a["key"], a["values"]) for a in ident.get("grid", [])]
     seeds = ident.get("seeds", [])
     metrics = (
         list(ident.get("spec", {}).get("expect", {}))
@@ -129,7 +118,6 @@ def _sweep(folder: Path) -> SweepEntry:
             vals = [r["metrics"][m] for r in ok if r["metrics"].get(m) is not None]
             row[m] = (sum(vals) / len(vals), min(vals), max(vals)) if vals else None
         rows.append(row)
-    del grid
     return SweepEntry(folder, ident, rows, metrics, sorted(folder.glob("*.png")))
 
 

@@ -263,6 +263,13 @@ def check_seed_claims(
     return claims
 
 
+def check_run_claims(run: RunResult, by_seed: dict[str, dict[int, dict[str, float]]]) -> list[Claim]:
+    """The claims of one run against the suite's other experiments (name -> seed -> metrics): an
+    experiment of several seeds gives its run of this run's seed, one of a single seed its run."""
+    others = {n: d.get(run.spec.seed) if len(d) > 1 else next(iter(d.values())) for n, d in by_seed.items()}
+    return check_claims(run.spec, run.metrics, {n: m for n, m in others.items() if m is not None}, not run.quick)
+
+
 def _stat(over: str | None, m: list) -> float | None:
     finite = [x for x in m if x is not None and math.isfinite(x)]
     return float(STATISTICS.get(over or "median", np.median)(finite)) if finite else None

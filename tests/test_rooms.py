@@ -202,3 +202,23 @@ def test_the_rules_table_shows_its_baselines_on_the_same_trials():
     assert rule["scan_only_plan_success_rate"] == scan["plan_success_rate"]
     off = json.loads(nrc("run", spec, *base, "--set", "method.baselines=false").stdout)[0]["metrics"]
     assert {k: v for k, v in rule.items() if k in off} == off  # the rule's own figures do not move
+
+
+def test_arm_wear_on_the_rooms_is_refused_in_one_line(write):
+    spec = write("plant: {kind: rooms}\nmethod: {kind: hopfield-map}\nperturb: [{kind: link-length, at: 1}]\n")
+    r = nrc("validate", spec)
+    assert r.exit_code == 2 and "needs an arm" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+
+
+def test_what_cannot_be_measured_says_why_instead_of_diverging(tmp_path):
+    import json
+
+    few = nrc("run", ROOT / "configs" / "path-planning.yaml", "--set", "evaluate.n_targets=1", "--seed", "5",
+              "--no-save", "--format", "json")  # fmt: skip
+    [run] = json.loads(few.stdout)
+    assert run["status"] == "stalled" and "out of sight" in run["error"]
+    blind = nrc("run", ROOT / "configs" / "hopfield-map.yaml", "--set", "evaluate.n_targets=5", "--set",
+                "plant.sensor.beams=1", "--set", "method={kind: scan-only, unknown: occupied}", "--set",
+                "plant.sensor.dropout=1.0", "--no-save", "--format", "json")  # fmt: skip
+    [run] = json.loads(blind.stdout)  # sees nothing: every unknown cell a wall, no path anywhere
+    assert run["status"] == "collapsed" and "no planned path" in run["error"]

@@ -214,6 +214,8 @@ def _kinematic_wear_problem(plant: Config, kind: str, part: str, index: int) -> 
     """A link-length or joint-offset change needs a kinematic arm that has that link or joint."""
     if plant.kind == "arm3-dynamics":
         return f"a {kind} perturbation is not modelled on arm3-dynamics (its wear and tear is a payload)"
+    if getattr(plant, "dof", None) is None:
+        return f"a {kind} perturbation needs an arm; plant {plant.kind!r} has no links or joints"
     return None if index <= plant.dof else f"{part} must be 1..{plant.dof} for this arm, got {index}"
 
 

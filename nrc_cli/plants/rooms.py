@@ -283,10 +283,6 @@ class RoomsConfig(Config):
             raise ValueError("files: give at least one room file, or leave it out to draw count rooms")
         return self
 
-    @property
-    def dof(self) -> int:
-        return 2
-
     def problems(self) -> list[str]:
         try:
             self.read()

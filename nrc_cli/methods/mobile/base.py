@@ -187,7 +187,7 @@ class MapMethod(Method):
             rec["unk"].append(unk)
             rec["acc"].append(float(np.mean(m == plant.truth(room))))
             rec["exact"].append(unk >= 0.99)
-            rec["spur"].append(float(overlaps.max()) < 0.9 * 1.0 and not np.any(np.all(self.maps_ == m, axis=1)))
+            rec["spur"].append(float(overlaps.max()) < 0.9)  # near no stored map: a mixture or a spurious state
             rec["seen"].append(float(observed.mean()))
             goal = trial_goal(plant, room, cfg, rng)
             free = (m == -1).reshape(shape).copy()
@@ -250,7 +250,13 @@ class MapMethod(Method):
                 "path": first["path"],
                 "trial": np.array([first["room"], *first["goal"]]),
             }
-        return Evaluation(metrics, arrays=arrays, timings=timings)
+        # a memory whose maps let no path through has no path ratio: say why, not "diverged"
+        collapsed = (
+            None
+            if rec["ratio"]
+            else f"no planned path reached its goal in {n} trials (every map it recalled blocked or misled)"
+        )
+        return Evaluation(metrics, arrays=arrays, timings=timings, collapsed=collapsed)
 
     def extra_metrics(self, rec: dict) -> dict[str, float]:
         return {}

@@ -21,6 +21,7 @@ from typing import ClassVar, Literal
 import numpy as np
 from pydantic import Field, PositiveFloat
 
+from nrc_cli.errors import Stalled
 from nrc_cli.methods.base import Evaluation, Method
 from nrc_cli.methods.mobile.base import check_goal, trial_goal
 from nrc_cli.planning import PLANNERS
@@ -145,6 +146,12 @@ class PathPlanning(Method):
                 rec["sa_hit"].append(sa.info["collision_free"] == 0)
                 rec["s11"].append(sa.info["settle_11"])
                 rec["s10"].append(sa.info["settle_10"])
+
+        if not rec["pf_min_ns"] or (cfg.sa_problems > 0 and not rec["sa_ok"]):
+            raise Stalled(
+                f"none of the {n} problems had its goal out of sight from the door: the potential field's and "
+                "annealing's figures need such problems; raise evaluate.n_targets"
+            )
 
         def rate(key):
             return float(np.mean(rec[key])) if rec[key] else math.nan
