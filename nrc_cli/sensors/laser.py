@@ -42,17 +42,19 @@ class Laser:
         shape to its height (default: taller than any beam); ``ignore`` the car's own filter."""
         x, y, heading = pose
         flt = ignore or pymunk.ShapeFilter()
-        out = np.zeros((self.rows, self.cols))
+        heights = tree_height or {}
+        t_dist = np.full(self.cols, np.inf)
+        t_height = np.zeros(self.cols)
         for c, az in enumerate(self.azimuth):
             a = heading + az
             end = (x + self.max_range * math.cos(a), y + self.max_range * math.sin(a))
             hit = space.segment_query_first((x, y), end, 0.0, flt)
-            t_dist = hit.alpha * self.max_range if hit is not None else math.inf
-            t_height = (tree_height or {}).get(hit.shape, math.inf) if hit is not None else 0.0
-            for r, dn in enumerate(self.down):
-                rng = min(self.ground[r], self.max_range)
-                # the beam is at height h - d tan(depression) at distance d: under the tree's top there
-                if hit is not None and t_dist < rng and self.height - t_dist * math.tan(dn) <= t_height:
-                    rng = t_dist
-                out[r, c] = max(0.0, 1.0 - rng / self.max_range)
-        return out
+            if hit is not None:
+                t_dist[c] = hit.alpha * self.max_range
+                t_height[c] = heights.get(hit.shape, math.inf)
+        ground = np.minimum(self.ground, self.max_range)[:, None]  # (rows, 1)
+        # a beam is at height h - d tan(depression) at distance d: it meets a tree whose top is above that
+        with np.errstate(invalid="ignore"):
+            meets = (t_dist[None, :] < ground) & (self.height - t_dist[None, :] * np.tan(self.down)[:, None] <= t_height)
+        rng = np.where(meets, t_dist[None, :], ground)
+        return np.maximum(0.0, 1.0 - rng / self.max_range)

@@ -1,14 +1,16 @@
-"""ALVINN's camera retina, rendered with numpy from the road's geometry (groundwork, section
-8.3.2; Pomerleau 1989): no window, no display, no GPU.
+"""ALVINN's camera retina, rendered with numpy from the road's geometry (section 8.3.2;
+Pomerleau 1989): no window, no display, no GPU.
 
 A camera on the car's roof at height ``height`` looks ahead, pitched down by ``tilt``, with a
 horizontal field of view ``fov``; its image is ``rows`` x ``cols`` intensities in [0, 1]. Each
-pixel's ray is followed to the ground (rows above the horizon see the sky); a ground point is
-road when it lies within half the road's width of the centre line, else verge; a tree (a
-vertical cylinder of radius r and height H beside the road) in front of the ground point along
-the pixel's ray, and tall enough to cover it, shows instead. Haze fades every ground and tree
-pixel towards the sky's brightness with distance. The lighting of a frame (gain, contrast and
-Gaussian noise) is applied last.
+pixel's ray is followed to the ground (rows above the horizon see the sky). A ground point is
+shaded by how far it lies from the centre line against the road's half width there: road, an
+optional painted edge line just inside the edge, an optional shoulder just outside it, verge
+beyond; a faint texture fixed to the world rides on every surface, and the shadows of trees
+(discs cast away from the sun) darken it. A tree (a vertical cylinder of radius r and height H)
+in front of the ground point along the pixel's ray, and tall enough to cover it, shows instead.
+Haze fades ground and trees towards the sky's brightness with distance. A frame's lighting
+(gain, contrast, offset, a left-right gradient, Gaussian noise) is applied last (``light``).
 """
 
 from __future__ import annotations
@@ -23,21 +25,71 @@ from nrc_cli.plants.road import Road
 
 
 @dataclass
+class Look:
+    """How one road looks: the brightness of road, shoulder, verge, edge line and trees; the
+    shoulder's width (0: none) and whether the edges are painted; the sun's direction (the way
+    shadows fall, a unit vector) and how much a shadow keeps of the light (1: no shadows)."""
+
+    road: float = 0.35
+    verge: float = 0.7
+    shoulder: float = 0.5
+    shoulder_m: float = 0.0
+    line: bool = False
+    line_shade: float = 0.95
+    tree: float = 0.15
+    sun: tuple[float, float] = (0.0, 1.0)
+    shadow: float = 1.0
+    texture: float = 0.0
+
+    @classmethod
+    def draw(cls, rng: np.random.Generator, lighter_road_share: float = 0.8, shadow_share: float = 0.3) -> Look:
+        """A road's look: the road lighter than its verge with probability ``lighter_road_share``,
+        the two U(0.12, 0.35) apart about a mid grey U(0.4, 0.6); a shoulder of U(0, 0.6) m
+        half of the time, painted edge lines 40% of the time; tree shadows (x0.45-0.75) with
+        probability ``shadow_share``; a texture of amplitude U(0, 0.04)."""
+        mid, contrast = rng.uniform(0.4, 0.6), rng.uniform(0.12, 0.35)
+        lighter = rng.random() < lighter_road_share
+        road, verge = (mid + contrast / 2, mid - contrast / 2) if lighter else (mid - contrast / 2, mid + contrast / 2)
+        a = rng.uniform(0, 2 * math.pi)
+        return cls(
+            road=road,
+            verge=verge,
+            shoulder=(road + verge) / 2 + rng.uniform(-0.05, 0.05),
+            shoulder_m=rng.uniform(0.0, 0.6) if rng.random() < 0.5 else 0.0,
+            line=bool(rng.random() < 0.4),
+            line_shade=rng.uniform(0.85, 1.0),
+            tree=rng.uniform(0.08, 0.25),
+            sun=(math.cos(a), math.sin(a)),
+            shadow=rng.uniform(0.45, 0.75) if rng.random() < shadow_share else 1.0,
+            texture=rng.uniform(0.0, 0.04),
+        )
+
+    @property
+    def lighter(self) -> bool:
+        """Whether the road is lighter than its verge (the ALVINN road-intensity unit's answer)."""
+        return self.road > self.verge
+
+
+@dataclass
 class Scene:
-    """What the camera can see: the road, its KD-tree, and the trees (centres (T, 2), radii,
-    heights), with the brightness of road, verge, tree and sky."""
+    """What the camera can see: the road (and a KD-tree of its centre line), the trees (centres
+    (T, 2), radii, heights), how the road looks, and the sky's brightness."""
 
     road: Road
     trees: np.ndarray
     tree_radius: np.ndarray
     tree_height: np.ndarray
-    road_shade: float = 0.35
-    verge_shade: float = 0.7
-    tree_shade: float = 0.15
+    look: Look | None = None
     sky_shade: float = 0.95
+    line_m: float = 0.15  # the painted line's width, just inside the edge
 
     def __post_init__(self) -> None:
+        self.look = self.look or Look()
         self.index = cKDTree(self.road.xy)
+        self.trees = np.asarray(self.trees, float).reshape(-1, 2)
+        h = np.asarray(self.tree_height, float)
+        self.shadows = self.trees + np.asarray(self.look.sun) * (0.5 * h)[:, None]
+        self.shadow_radius = np.maximum(1.5, 0.25 * h)
 
     def lateral(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """For world points (N, 2): the absolute distance from the centre line and the road's
@@ -48,19 +100,39 @@ class Scene:
         off = -np.sin(h) * d[:, 0] + np.cos(h) * d[:, 1]
         return np.abs(off), self.road.width[i] / 2
 
+    def ground(self, points: np.ndarray) -> np.ndarray:
+        """The brightness of the ground at world points (N, 2)."""
+        look = self.look
+        off, half = self.lateral(points)
+        shade = np.where(off <= half, look.road, np.where(off <= half + look.shoulder_m, look.shoulder, look.verge))
+        if look.line:
+            shade = np.where((off <= half) & (off > half - self.line_m), look.line_shade, shade)
+        if look.texture:
+            x, y = points[:, 0], points[:, 1]
+            shade = shade + look.texture * np.sin(1.7 * x + 0.3 * y) * np.sin(0.4 * x - 2.1 * y)
+        if look.shadow < 1.0 and len(self.shadows):
+            near = np.flatnonzero(np.hypot(*(self.shadows - points.mean(axis=0)).T) < 120.0)
+            if near.size:
+                d2 = ((points[:, None, :] - self.shadows[None, near]) ** 2).sum(axis=2)
+                shaded = np.any(d2 <= self.shadow_radius[near] ** 2, axis=1)
+                shade = np.where(shaded, shade * look.shadow, shade)
+        return shade
+
 
 @dataclass
 class Camera:
     """A roof camera: rows x cols pixels over ``fov`` (horizontal) with square pixels, at
     ``height`` metres, pitched down by ``tilt``; ``haze`` is the distance (m) at which a ground
-    point keeps 1/e of its contrast."""
+    point keeps 1/e of its contrast. By default the top three rows see the sky and the ground
+    rows reach from about 1.6 m to 75 m ahead; 7 m ahead falls near row 12."""
 
     rows: int = 30
     cols: int = 32
     fov: float = math.radians(60.0)
-    height: float = 1.5
-    tilt: float = math.radians(12.0)
+    height: float = 2.0
+    tilt: float = math.radians(24.0)
     haze: float = 60.0
+    far: float = 90.0  # trees beyond this are not drawn (haze has all but hidden them)
 
     def __post_init__(self) -> None:
         f = (self.cols / 2) / math.tan(self.fov / 2)  # focal length in pixels
@@ -68,47 +140,89 @@ class Camera:
         v = np.arange(self.rows) - (self.rows - 1) / 2  # downwards
         vv, uu = np.meshgrid(v, u, indexing="ij")
         self.azimuth = -np.arctan2(uu, f)  # positive to the left, as the car's frame has it
-        elevation = -(np.arctan2(vv, np.hypot(f, uu)) + self.tilt)  # below the horizon: negative
-        self.elevation = elevation
-        down = -elevation
+        self.elevation = -(np.arctan2(vv, np.hypot(f, uu)) + self.tilt)  # below the horizon: negative
+        down = -self.elevation
         with np.errstate(divide="ignore"):
             self.ground = np.where(down > 1e-6, self.height / np.tan(np.maximum(down, 1e-6)), np.inf)
+        self.hit = np.isfinite(self.ground)
+        # the ground point of every pixel that sees the ground, in the car's frame
+        d = self.ground[self.hit]
+        self._local = np.stack([d * np.cos(self.azimuth[self.hit]), d * np.sin(self.azimuth[self.hit])], axis=1)
 
     def render(self, scene: Scene, pose: tuple[float, float, float]) -> np.ndarray:
         """The retina (rows, cols) in [0, 1] seen from the car's pose (x, y, heading), before
         lighting."""
         x, y, heading = pose
+        c, s = math.cos(heading), math.sin(heading)
         img = np.full((self.rows, self.cols), scene.sky_shade)
-        hit = np.isfinite(self.ground)
-        dist = np.where(hit, self.ground, np.inf)
-        ang = heading + self.azimuth
-        gx, gy = x + dist * np.cos(ang), y + dist * np.sin(ang)
-        if hit.any():
-            off, half = scene.lateral(np.stack([gx[hit], gy[hit]], axis=1))
-            img[hit] = np.where(off <= half, scene.road_shade, scene.verge_shade)
-        depth = dist.copy()
+        depth = np.full((self.rows, self.cols), np.inf)
+        if self.hit.any():
+            loc = self._local
+            world = np.stack([x + c * loc[:, 0] - s * loc[:, 1], y + s * loc[:, 0] + c * loc[:, 1]], axis=1)
+            img[self.hit] = scene.ground(world)
+            depth[self.hit] = self.ground[self.hit]
         if len(scene.trees):
-            rel = scene.trees - np.array([x, y])
+            rel = scene.trees - (x, y)
             td = np.hypot(rel[:, 0], rel[:, 1])
-            tb = np.arctan2(rel[:, 1], rel[:, 0]) - heading
-            tb = (tb + np.pi) % (2 * np.pi) - np.pi
-            ahead = (td > scene.tree_radius) & (np.abs(tb) < self.fov)
-            for t in np.flatnonzero(ahead)[np.argsort(-td[ahead])]:  # far trees first, near ones paint over
-                half_angle = math.asin(min(1.0, scene.tree_radius[t] / td[t]))
-                top = math.atan2(scene.tree_height[t] - self.height, td[t])
-                cover = (np.abs(self.azimuth - tb[t]) <= half_angle) & (self.elevation <= top) & (td[t] < depth)
-                img[cover] = scene.tree_shade
-                depth[cover] = td[t]
+            tb = (np.arctan2(rel[:, 1], rel[:, 0]) - heading + np.pi) % (2 * np.pi) - np.pi
+            view = np.flatnonzero((td > scene.tree_radius) & (td < self.far) & (np.abs(tb) < self.fov))
+            if view.size:
+                half = np.arcsin(np.minimum(1.0, scene.tree_radius[view] / td[view]))
+                top = np.arctan2(scene.tree_height[view] - self.height, td[view])
+                az, el = self.azimuth.ravel(), self.elevation.ravel()
+                cover = (np.abs(az[None, :] - tb[view, None]) <= half[:, None]) & (el[None, :] <= top[:, None])
+                dist = np.where(cover, td[view, None], np.inf).min(axis=0).reshape(self.rows, self.cols)
+                front = dist < depth
+                img[front] = scene.look.tree
+                depth[front] = dist[front]
         seen = np.isfinite(depth)
-        fade = np.exp(-depth[seen] / self.haze)
-        img[seen] = scene.sky_shade + (img[seen] - scene.sky_shade) * fade
+        img[seen] = scene.sky_shade + (img[seen] - scene.sky_shade) * np.exp(-depth[seen] / self.haze)
         return img
 
 
-def light(img: np.ndarray, rng: np.random.Generator, gain: float = 1.0, contrast: float = 1.0, noise: float = 0.0):
-    """A frame's lighting: contrast about the mean, a gain, Gaussian noise; clipped to [0, 1]."""
+@dataclass
+class Lighting:
+    """The ranges a frame's lighting is drawn from (``light``): gain, contrast about the mean,
+    offset, left-right gradient (brightness change across the image), Gaussian noise."""
+
+    gain: tuple[float, float] = (0.8, 1.2)
+    contrast: tuple[float, float] = (0.8, 1.2)
+    offset: float = 0.05
+    gradient: float = 0.05
+    noise: tuple[float, float] = (0.01, 0.03)
+
+    def draw(self, rng: np.random.Generator) -> tuple[float, float, float, float, float]:
+        return (
+            rng.uniform(*self.gain),
+            rng.uniform(*self.contrast),
+            rng.uniform(-self.offset, self.offset),
+            rng.uniform(-self.gradient, self.gradient),
+            rng.uniform(*self.noise),
+        )
+
+
+#: The lighting levels: ``standard`` and ``hard`` (wider ranges of every factor).
+LIGHTING = {
+    "standard": Lighting(),
+    "hard": Lighting(gain=(0.75, 1.25), contrast=(0.6, 1.4), offset=0.08, gradient=0.12, noise=(0.01, 0.05)),
+}
+
+
+def light(
+    img: np.ndarray,
+    rng: np.random.Generator,
+    gain: float = 1.0,
+    contrast: float = 1.0,
+    noise: float = 0.0,
+    offset: float = 0.0,
+    gradient: float = 0.0,
+) -> np.ndarray:
+    """A frame's lighting: contrast about the mean, a gain, an offset, a gradient from the left
+    edge (-gradient/2) to the right (+gradient/2), Gaussian noise; clipped to [0, 1]."""
     m = img.mean()
-    out = gain * (m + contrast * (img - m))
+    out = gain * (m + contrast * (img - m)) + offset
+    if gradient:
+        out = out + gradient * np.linspace(-0.5, 0.5, img.shape[1])[None, :]
     if noise > 0:
         out = out + rng.normal(size=img.shape) * noise
     return np.clip(out, 0.0, 1.0)
