@@ -136,6 +136,8 @@ def _write_contents(result: RunResult, folder: Path, command: str, figures: bool
     if figures:
         for name, fig in plots.figures(result).items():
             fig.savefig(folder / f"{name}.png", dpi=110)
+        for name, write in plots.animations(result).items():
+            write(folder / f"{name}.gif")
 
 
 def write_history(history: dict[str, np.ndarray], path: Path) -> None:

@@ -25,9 +25,103 @@ def figures(result: RunResult) -> dict[str, Figure]:
         "lattice": (lattice_figure, "lattice_hand" in a),
         "joint_patterns": (joint_patterns_figure, len(a.get("record_t_qd_q", ())) > 0),
         "rooms": (rooms_figure, "rooms" in a and "recalled" in a),
+        "road": (road_figure, "road_xy" in a or "retina_strip" in a),
     }
     declared = METHODS.get(result.spec.method.kind).figures
     return {name: drawable[name][0](result) for name in declared if drawable[name][1]}
+
+
+def animations(result: RunResult) -> dict[str, object]:
+    """The animations of a run (name -> a function writing it to a path): one short drive of a
+    road-following controller, when the run kept its frames."""
+    if len(result.arrays.get("gif_pose", ())) > 1:
+        return {"drive": lambda path: drive_animation(result, path)}
+    return {}
+
+
+def road_figure(result: RunResult) -> Figure:
+    """The first held-out road from above with the path driven and the interventions marked
+    (red), the trees beside it; under it a strip of the camera retinas of test views."""
+    a = result.arrays
+    fig = Figure(figsize=(10, 8.5), layout="constrained")
+    top, bottom = fig.subfigures(2, 1, height_ratios=[3.2, 1])
+    if "road_xy" in a:
+        ax = top.subplots()
+        xy, half = a["road_xy"], a["road_width"] / 2
+        d = np.gradient(xy, axis=0)
+        n = np.stack([-d[:, 1], d[:, 0]], axis=1) / np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)
+        for side in (-1, 1):
+            edge = xy + side * half[:, None] * n
+            ax.plot(edge[:, 0], edge[:, 1], color="0.45", lw=0.6)
+        if len(a["trees"]):
+            ax.plot(a["trees"][:, 0], a["trees"][:, 1], ".", color="tab:green", ms=2, label="trees")
+        path = a["driven_path"]
+        if len(path):
+            ax.plot(path[:, 0], path[:, 1], color="tab:blue", lw=0.8, label="driven")
+        marks = a["interventions_xy"]
+        if len(marks):
+            ax.plot(marks[:, 0], marks[:, 1], "x", color="tab:red", ms=7, mew=2, label=f"interventions ({len(marks)})")
+        ax.set_aspect("equal")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        ax.legend(loc="best", fontsize=7)
+        ax.set_title("the first held-out road", fontsize=9)
+    if "retina_strip" in a:
+        strip = a["retina_strip"]
+        axes = np.atleast_1d(bottom.subplots(1, len(strip)))
+        pairs = a.get("test_kappa_pred")
+        for k, (ax, img) in enumerate(zip(axes, strip, strict=True)):
+            ax.imshow(img, cmap="gray", vmin=0, vmax=1)
+            ax.set_xticks([])
+            ax.set_yticks([])
+            if pairs is not None:
+                ax.set_title(f"teacher {pairs[k, 0]:+.3f}\nnet {pairs[k, 1]:+.3f}", fontsize=7)
+        bottom.suptitle("camera retinas of held-out views, curvatures in 1/m", fontsize=8)
+    fig.suptitle(_title(result), fontsize=10)
+    return fig
+
+
+def drive_animation(result: RunResult, path, fps: int = 10) -> None:
+    """An animated GIF of the first frames of the first drive: the car on the road from above,
+    its camera and laser retinas, and the output hill (the command at its peak)."""
+    from matplotlib.animation import FuncAnimation, PillowWriter
+
+    a = result.arrays
+    cams, lasers, outs, poses = a["gif_camera"], a["gif_laser"], a["gif_output"], a["gif_pose"]
+    fig = Figure(figsize=(9, 2.6), layout="constrained")
+    ax_map, ax_cam, ax_las, ax_out = fig.subplots(1, 4, gridspec_kw={"width_ratios": [1.2, 1, 1, 1.3]})
+    xy = a["road_xy"]
+    ax_map.plot(xy[:, 0], xy[:, 1], color="0.6", lw=4)
+    if len(a["trees"]):
+        ax_map.plot(a["trees"][:, 0], a["trees"][:, 1], ".", color="tab:green", ms=3)
+    (car,) = ax_map.plot([], [], color="tab:blue", lw=3)
+    ax_map.set_aspect("equal")
+    ax_map.set_title("from above (40 m)", fontsize=8)
+    cam = ax_cam.imshow(cams[0], cmap="gray", vmin=0, vmax=1)
+    ax_cam.set_title("camera", fontsize=8)
+    las = ax_las.imshow(lasers[0], cmap="gray", vmin=0, vmax=1, aspect="auto")
+    ax_las.set_title("laser", fontsize=8)
+    for ax in (ax_cam, ax_las):
+        ax.set_xticks([])
+        ax.set_yticks([])
+    has_out = outs.ndim == 2 and outs.shape[1] > 0
+    (hill,) = ax_out.plot(np.arange(outs.shape[1]) if has_out else [], outs[0] if has_out else [], color="tab:orange")
+    ax_out.set_ylim(-1.1, 1.1)
+    ax_out.set_title("output units (left .. right)" if has_out else "no output units", fontsize=8)
+
+    def frame(k: int):
+        x, y, h = poses[k]
+        c, s = np.cos(h), np.sin(h)
+        car.set_data([x - 2.25 * c, x + 2.25 * c], [y - 2.25 * s, y + 2.25 * s])
+        ax_map.set_xlim(x - 20, x + 20)
+        ax_map.set_ylim(y - 20, y + 20)
+        cam.set_data(cams[k])
+        las.set_data(lasers[k])
+        if has_out:
+            hill.set_ydata(outs[k])
+        return car, cam, las, hill
+
+    FuncAnimation(fig, frame, frames=len(poses), blit=False).save(str(path), writer=PillowWriter(fps=fps), dpi=70)
 
 
 def rooms_figure(result: RunResult) -> Figure:

@@ -6,6 +6,9 @@ plants it works on, its metrics and budget, ...) is declared on its class: see
 from __future__ import annotations
 
 from nrc_cli.methods.base import Method
+from nrc_cli.methods.driving.alvinn import Alvinn
+from nrc_cli.methods.driving.oracle import PurePursuitOracle
+from nrc_cli.methods.driving.road_follower import RoadFollower
 from nrc_cli.methods.dynamics.computed_torque import ComputedTorque
 from nrc_cli.methods.dynamics.feedback_error import FeedbackError
 from nrc_cli.methods.dynamics.pd_feedback import PDFeedback
@@ -45,6 +48,9 @@ METHODS: Registry[type[Method]] = Registry(
         ScanOnly,
         StoredMap,
         PathPlanning,
+        Alvinn,
+        RoadFollower,
+        PurePursuitOracle,
     ],
 )
 

@@ -103,7 +103,8 @@ class Road:
         """The first centre-line point ahead of the nearest one at ``distance`` from p (linearly
         interpolated between samples); the road's end if none is that far."""
         i = self.nearest(p, hint)
-        d = np.linalg.norm(self.xy[i:] - p, axis=1)
+        ahead = self.xy[i : i + int(4 * distance / self.ds) + 20]  # far enough along for any point off the road
+        d = np.linalg.norm(ahead - p, axis=1)
         far = np.flatnonzero(d >= distance)
         if not far.size:
             return self.xy[-1].copy()

@@ -80,6 +80,7 @@ class RoadVehicle(WearAndTear):
     crashes: int = 0
     metres: float = 0.0
     index: int = 0
+    last_offset: float = 0.0
     pending: list[Perturbation] = field(default_factory=list)
     happened: list[tuple[int, Perturbation]] = field(default_factory=list)
 
@@ -208,6 +209,7 @@ class RoadVehicle(WearAndTear):
             self.car.step(steer)
         self.metres += float(np.hypot(*(np.array(self.car.pose[:2]) - before)))
         i, off = self.state()
+        self.last_offset = off
         if abs(off) > self.config.off_road_m:
             self.interventions += 1
             self.start(min(i, len(self.road.s) - 2))
