@@ -535,3 +535,104 @@ experiments:
         dt_optimal_fraction: {ge: 1.0, over: min}
         pf_local_minimum_rate: {ge: 0.25, over: min}
         sa_settle_10_median: {gt: 1000, over: min}
+
+  # Road following: ALVINN (section 8.3.2, figure 8.9; Pomerleau 1989). configs/alvinn.yaml: the
+  # 1217-29-46 network trained on 1,200 perturbed views x 40 epochs from ten wooded roads of the
+  # world the seed draws, judged open loop on 1,200 views of five held-out roads and closed loop
+  # on the same five roads (10 km per seed, 30 km over the 3 seeds). Rates by their mean over the
+  # seeds (the seeds drive equal distances, so the mean of interventions per km is the 30 km's);
+  # a claim against another entry compares the means. The speed and lighting grids are a sweep
+  # (configs/alvinn-sweep.yaml), not entries.
+  # -- at 8 m/s: open-loop accuracy, autonomy, lateral offset
+  - config: configs/alvinn.yaml
+    name: alvinn-8
+    set:
+      method.baselines: false
+      seeds: 3
+      expect:
+        within_2_units: {ge: 0.75, over: mean}
+        autonomy: {ge: 0.95, over: mean}
+        offset_mean_m: {le: 0.15, over: mean}
+        interventions_per_km: {le: {of: road-follower-8, times: 0.1}, over: mean}
+  # -- at 5 m/s
+  - config: configs/alvinn.yaml
+    name: alvinn-5
+    set:
+      method.baselines: false
+      plant.speed: 5.0
+      seeds: 3
+      expect:
+        autonomy: {ge: 0.98, over: mean}
+  # -- the non-neural road follower on the same retinas and roads, and the oracle (the ceiling)
+  - config: configs/alvinn.yaml
+    name: road-follower-8
+    set:
+      method: {kind: road-follower}
+      seeds: 3
+  - config: configs/alvinn.yaml
+    name: pure-pursuit-oracle-8
+    set:
+      method: {kind: pure-pursuit-oracle}
+      seeds: 3
+      expect:
+        interventions_per_km: {le: 0.0, over: max}
+  # -- behaviour cloning's classic failure: trained on a perfect driver's centred views alone,
+  #    the network has at least 5x the interventions of the perturbed-view network
+  - config: configs/alvinn.yaml
+    name: alvinn-centred-8
+    set:
+      method: {kind: alvinn, views: centred}
+      seeds: 3
+      expect:
+        interventions_per_km: {ge: {of: alvinn-8, times: 5}, over: mean}
+  # -- open loop only: tree-free roads (no trunks, no shadows in view); the laser's controls
+  #    (camera + laser no worse than camera alone by more than a point; its contribution is the
+  #    difference from the shuffled-laser control); mirror augmentation as its own entry
+  - config: configs/alvinn.yaml
+    name: alvinn-tree-free
+    set:
+      method: {kind: alvinn, closed_loop: false}
+      plant.trees_per_km: 0
+      seeds: 3
+      expect:
+        within_2_units: {ge: 0.85, over: mean}
+  - config: configs/alvinn.yaml
+    name: alvinn-camera-only
+    set:
+      method: {kind: alvinn, closed_loop: false, laser: "off"}
+      seeds: 3
+      expect:
+        within_2_units: {le: {of: alvinn-8, plus: 0.01}, over: mean}
+  - config: configs/alvinn.yaml
+    name: alvinn-laser-shuffled
+    set:
+      method: {kind: alvinn, closed_loop: false, laser: shuffled}
+      seeds: 3
+  - config: configs/alvinn.yaml
+    name: alvinn-mirror
+    set:
+      method: {kind: alvinn, closed_loop: false, mirror: true}
+      seeds: 3
+  # -- sensitivity to the training distribution (open loop, reported): views taken along each
+  #    road in turn and presented in that order; bends under-represented; lighter and darker
+  #    roads balanced; each view with its training road's own look instead of one of its own
+  - config: configs/alvinn.yaml
+    name: alvinn-sequential
+    set:
+      method: {kind: alvinn, closed_loop: false, order: sequential}
+      seeds: 3
+  - config: configs/alvinn.yaml
+    name: alvinn-rare-curves
+    set:
+      method: {kind: alvinn, closed_loop: false, curves: rare}
+      seeds: 3
+  - config: configs/alvinn.yaml
+    name: alvinn-balanced-polarity
+    set:
+      method: {kind: alvinn, closed_loop: false, polarity: balanced}
+      seeds: 3
+  - config: configs/alvinn.yaml
+    name: alvinn-road-looks
+    set:
+      method: {kind: alvinn, closed_loop: false, looks: road}
+      seeds: 3

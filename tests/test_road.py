@@ -39,3 +39,14 @@ def test_generated_roads_are_seeded_smooth_and_within_their_bounds():
     step = np.linalg.norm(np.diff(a.xy, axis=0), axis=1)
     assert np.allclose(step, a.ds, rtol=1e-3)  # arc length is what it says
     assert math.isclose(a.length, 2000.0)
+
+
+def test_a_generated_road_never_comes_back_beside_itself():
+    from scipy.spatial import cKDTree
+
+    for seed in range(20):
+        road = Road.generate(np.random.default_rng(seed), length_m=2000)
+        assert np.max(np.abs(road.heading)) <= 1.2 + 0.05  # within the start's heading, give or take the ramps
+        # no two stretches more than 60 m apart along the road lie within 25 m of each other
+        pairs = cKDTree(road.xy).query_pairs(25.0, output_type="ndarray")
+        assert not len(pairs) or np.max(np.abs(pairs[:, 0] - pairs[:, 1])) * road.ds < 60.0, seed

@@ -57,19 +57,28 @@ class Road:
         transition_m: float = 10.0,
         width_m: tuple[float, float] = (4.0, 6.0),
         ds: float = 0.5,
+        max_heading: float = 1.2,
     ) -> Road:
         """A winding road: segments of ``segment_m`` metres, each straight with probability
-        ``straight_share`` or a bend of curvature uniform in +-[1/(4 min_radius), 1/min_radius],
-        the steps between them ramped over ``transition_m``; the width a smooth random walk in
+        ``straight_share`` or a bend of curvature uniform in +-[1/(4 min_radius), 1/min_radius]
+        (turned the other way, or straightened, where it would take the heading more than
+        ``max_heading`` from the start's: so the road never comes back beside itself), the steps
+        between them ramped over ``transition_m``; the width a smooth random walk in
         ``width_m``."""
         n = int(length_m / ds) + 1
         k = np.zeros(n)
-        i = 0
+        i, heading = 0, 0.0
         while i < n:
             m = int(rng.uniform(*segment_m) / ds)
             if rng.random() >= straight_share:
                 mag = rng.uniform(1.0 / (4 * min_radius), 1.0 / min_radius)
-                k[i : i + m] = mag * rng.choice([-1.0, 1.0])
+                bend = mag * rng.choice([-1.0, 1.0])
+                if abs(heading + bend * m * ds) > max_heading:  # the other way: never turn back onto itself
+                    bend = -bend
+                if abs(heading + bend * m * ds) > max_heading:
+                    bend = 0.0
+                k[i : i + m] = bend
+                heading += bend * m * ds
             i += m
         ramp = max(1, int(transition_m / ds))
         kernel = np.ones(ramp) / ramp

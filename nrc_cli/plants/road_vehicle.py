@@ -163,9 +163,12 @@ class RoadVehicle(WearAndTear):
         gradient, noise level)."""
         return self.lights[min(len(self.lights) - 1, int(s / self.config.light_every_m))]
 
-    def render(self, pose, rng: np.random.Generator | None, lit: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
-        """The two retinas seen from ``pose``, the camera lit by ``lit`` (its pixel noise from rng)."""
-        img = self.camera.render(self.scene, pose)
+    def render(
+        self, pose, rng: np.random.Generator | None, lit: np.ndarray | None, look: Look | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The two retinas seen from ``pose``, the camera lit by ``lit`` (its pixel noise from
+        rng), the road looking as ``look`` says (default its own)."""
+        img = self.camera.render(self.scene, pose, look)
         if lit is not None and rng is not None:
             gain, contrast, offset, gradient, noise = lit
             img = light(img, rng, gain, contrast, noise, offset, gradient)
@@ -181,15 +184,23 @@ class RoadVehicle(WearAndTear):
         lit = None if self.config.lighting == "fixed" else self.lighting(float(self.road.s[self.index]))
         return self.render(self.pose, rng, lit)
 
-    def view(self, i: int, offset: float, heading_error: float, rng: np.random.Generator) -> View:
+    def view(
+        self, i: int, offset: float, heading_error: float, rng: np.random.Generator, look: Look | None = None
+    ) -> View:
         """A training view: the car's centre at sample i, ``offset`` m to the left, turned by
-        ``heading_error``, the frame lit afresh (``lighting: fixed``: not lit); the teacher's
-        curvature from there."""
+        ``heading_error``, the frame lit afresh (``lighting: fixed``: not lit), the road looking
+        as ``look`` says (default its own); the teacher's curvature from there."""
         pose = self.pose_at(i, offset, heading_error)
         lit = None if self.config.lighting == "fixed" else np.array(LIGHTING[self.config.lighting].draw(rng))
-        cam, las = self.render(pose, rng, lit)
+        look = look or self.look
+        cam, las = self.render(pose, rng, lit, look)
         kappa = pure_pursuit(self.road, self.axle(pose), pose[2], self.config.lookahead_m, i)
-        return View(cam, las, kappa, self.look.lighter, offset, heading_error)
+        return View(cam, las, kappa, look.lighter, offset, heading_error)
+
+    def new_look(self, rng: np.random.Generator) -> Look:
+        """A look drawn as the world draws a road's (the plant's shares of lighter roads and of
+        shadows)."""
+        return Look.draw(rng, self.config.lighter_road_share, self.config.shadow_share)
 
     def teacher(self, lookahead: float | None = None) -> float:
         """The curvature pure pursuit on the true road commands from where the car is."""

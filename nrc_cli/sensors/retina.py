@@ -87,9 +87,8 @@ class Scene:
         self.look = self.look or Look()
         self.index = cKDTree(self.road.xy)
         self.trees = np.asarray(self.trees, float).reshape(-1, 2)
-        h = np.asarray(self.tree_height, float)
-        self.shadows = self.trees + np.asarray(self.look.sun) * (0.5 * h)[:, None]
-        self.shadow_radius = np.maximum(1.5, 0.25 * h)
+        self.tree_height = np.asarray(self.tree_height, float)
+        self.shadow_radius = np.maximum(1.5, 0.25 * self.tree_height)
 
     def lateral(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """For world points (N, 2): the absolute distance from the centre line and the road's
@@ -100,9 +99,10 @@ class Scene:
         off = -np.sin(h) * d[:, 0] + np.cos(h) * d[:, 1]
         return np.abs(off), self.road.width[i] / 2
 
-    def ground(self, points: np.ndarray) -> np.ndarray:
-        """The brightness of the ground at world points (N, 2)."""
-        look = self.look
+    def ground(self, points: np.ndarray, look: Look | None = None) -> np.ndarray:
+        """The brightness of the ground at world points (N, 2), the road looking as ``look``
+        says (default its own)."""
+        look = look or self.look
         off, half = self.lateral(points)
         shade = np.where(off <= half, look.road, np.where(off <= half + look.shoulder_m, look.shoulder, look.verge))
         if look.line:
@@ -110,10 +110,12 @@ class Scene:
         if look.texture:
             x, y = points[:, 0], points[:, 1]
             shade = shade + look.texture * np.sin(1.7 * x + 0.3 * y) * np.sin(0.4 * x - 2.1 * y)
-        if look.shadow < 1.0 and len(self.shadows):
-            near = np.flatnonzero(np.hypot(*(self.shadows - points.mean(axis=0)).T) < 120.0)
+        if look.shadow < 1.0 and len(self.trees):
+            near = np.flatnonzero(np.hypot(*(self.trees - points.mean(axis=0)).T) < 120.0)
             if near.size:
-                d2 = ((points[:, None, :] - self.shadows[None, near]) ** 2).sum(axis=2)
+                # a tree's shadow: a disc half its height from it, away from the sun
+                shadows = self.trees[near] + np.asarray(look.sun) * (0.5 * self.tree_height[near])[:, None]
+                d2 = ((points[:, None, :] - shadows[None, :]) ** 2).sum(axis=2)
                 shaded = np.any(d2 <= self.shadow_radius[near] ** 2, axis=1)
                 shade = np.where(shaded, shade * look.shadow, shade)
         return shade
@@ -149,9 +151,10 @@ class Camera:
         d = self.ground[self.hit]
         self._local = np.stack([d * np.cos(self.azimuth[self.hit]), d * np.sin(self.azimuth[self.hit])], axis=1)
 
-    def render(self, scene: Scene, pose: tuple[float, float, float]) -> np.ndarray:
+    def render(self, scene: Scene, pose: tuple[float, float, float], look: Look | None = None) -> np.ndarray:
         """The retina (rows, cols) in [0, 1] seen from the car's pose (x, y, heading), before
-        lighting."""
+        lighting; the road looking as ``look`` says (default the scene's)."""
+        look = look or scene.look
         x, y, heading = pose
         c, s = math.cos(heading), math.sin(heading)
         img = np.full((self.rows, self.cols), scene.sky_shade)
@@ -159,7 +162,7 @@ class Camera:
         if self.hit.any():
             loc = self._local
             world = np.stack([x + c * loc[:, 0] - s * loc[:, 1], y + s * loc[:, 0] + c * loc[:, 1]], axis=1)
-            img[self.hit] = scene.ground(world)
+            img[self.hit] = scene.ground(world, look)
             depth[self.hit] = self.ground[self.hit]
         if len(scene.trees):
             rel = scene.trees - (x, y)
@@ -173,7 +176,7 @@ class Camera:
                 cover = (np.abs(az[None, :] - tb[view, None]) <= half[:, None]) & (el[None, :] <= top[:, None])
                 dist = np.where(cover, td[view, None], np.inf).min(axis=0).reshape(self.rows, self.cols)
                 front = dist < depth
-                img[front] = scene.look.tree
+                img[front] = look.tree
                 depth[front] = dist[front]
         seen = np.isfinite(depth)
         img[seen] = scene.sky_shade + (img[seen] - scene.sky_shade) * np.exp(-depth[seen] / self.haze)

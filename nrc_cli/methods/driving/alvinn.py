@@ -57,7 +57,7 @@ class AlvinnConfig(DrivingConfig):
     kind: Literal["alvinn"]
     hidden: int = Field(29, ge=1, le=10_000, description="Hidden units (the book's 29).")
     epochs: int = Field(40, ge=1, le=10_000, description="Presentations of each training view (the book's 40).")
-    lr: PositiveFloat = Field(3e-3, le=10, description="Learning rate.")
+    lr: PositiveFloat = Field(1e-3, le=10, description="Learning rate (Adam's step; 3e-3 saturates most tanh hidden units).")
     optimiser: Literal["adam", "sgd"] = Field("adam", description="Adam, or SGD with momentum 0.9.")
     batch: int = Field(16, ge=1, le=100_000, description="Views per update.")
     hidden_bias_lr: PositiveFloat = Field(
@@ -78,6 +78,11 @@ class AlvinnConfig(DrivingConfig):
     )
     curves: Literal["natural", "rare"] = Field(
         "natural", description="rare: four in five views on a bend are dropped (curves under-represented)."
+    )
+    looks: Literal["view", "road"] = Field(
+        "view",
+        description="view: each training view's road drawn with a look of its own (as Pomerleau's simulator drew "
+        "each image); road: the look of the training road it is taken on.",
     )
     polarity: Literal["natural", "balanced"] = Field(
         "natural", description="balanced: half the views from roads lighter than their verge, half darker."
@@ -206,7 +211,12 @@ class Alvinn(DrivingMethod):
                     continue
             off = rng.uniform(-off_m, off_m)
             he = math.radians(rng.uniform(-head, head))
-            views.append(worlds[j].view(i, off, he, rng))
+            look = None
+            if cfg.looks == "view":
+                look = worlds[j].new_look(rng)
+                while cfg.polarity == "balanced" and look.lighter != (len(views) % 2 == 0):
+                    look = worlds[j].new_look(rng)  # lighter and darker roads in turn
+            views.append(worlds[j].view(i, off, he, rng, look))
         return views
 
     # -- using it -----------------------------------------------------------------------------------------
