@@ -87,7 +87,7 @@ def main() -> None:
         from sklearn.exceptions import ConvergenceWarning
         from sklearn.neural_network import MLPRegressor
 
-        sk = MLPRegressor((29,), activation="tanh", solver="adam", learning_rate_init=1e-3, batch_size=16,
+        sk = MLPRegressor(hidden_layer_sizes=(29,), activation="tanh", solver="adam", learning_rate_init=1e-3, batch_size=16,
                           max_iter=args.epochs, shuffle=True, random_state=0, tol=0, n_iter_no_change=10**9)  # fmt: skip
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ConvergenceWarning)

@@ -153,15 +153,18 @@ class Alvinn(DrivingMethod):
         opt = Adam(self.net_.params, lr_scale=[scale]) if cfg.optimiser == "adam" else SGD(self.net_.params, 0.9)
         history = {"epoch": [], "loss": [], "train_within_2_units": []}
         t1 = time.perf_counter()
+        x = self.inputs(cam, las, lighter)  # the retinas' part once; the feedback column per epoch
+        seen = np.empty((n, cfg.units + 1))
         for epoch in range(cfg.epochs):
             # the feedback input: the true road intensity, withheld (0) a quarter of the time
-            fb = np.where(rng.random(n) < 0.25, 0.0, lighter)
-            x = self.inputs(cam, las, fb)
+            if cfg.feedback:
+                x[:, -1] = np.where(rng.random(n) < 0.25, 0.0, lighter)
             order = rng.permutation(n) if cfg.order == "shuffled" else np.arange(n)
             total = 0.0
             for start in range(0, n, cfg.batch):
                 b = order[start : start + cfg.batch]
                 y, trace = self.net_.forward(x[b])
+                seen[b] = y
                 err = y - target[b]
                 total += float(np.sum(err * err))
                 grads, _ = self.net_.backward(trace, err / len(b))
@@ -169,10 +172,10 @@ class Alvinn(DrivingMethod):
             loss = total / (n * (cfg.units + 1))
             if not math.isfinite(loss) or self.net_.weight_norm() > 1e6:
                 raise Diverged(f"training diverged in epoch {epoch + 1} (loss {loss:.3g}); lower method.lr")
-            y = self.net_(x)
             history["epoch"].append(epoch + 1)
             history["loss"].append(loss)
-            history["train_within_2_units"].append(float(np.mean(hill.units_off(y[:, : cfg.units], kappa) <= 2)))
+            # each view's answer as it was presented in this epoch (before its own update)
+            history["train_within_2_units"].append(float(np.mean(hill.units_off(seen[:, : cfg.units], kappa) <= 2)))
             if progress:
                 progress(epoch + 1, cfg.epochs)
         self.train_s_ = time.perf_counter() - t1
