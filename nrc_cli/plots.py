@@ -41,31 +41,38 @@ def animations(result: RunResult) -> dict[str, object]:
 
 def road_figure(result: RunResult) -> Figure:
     """The first held-out road from above with the path driven and the interventions marked
-    (red), the trees beside it; under it a strip of the camera retinas of test views."""
+    (red), the trees beside it; a closer look at 150 m of it (around the first intervention, or
+    near the start); under them a strip of the camera retinas of test views."""
     a = result.arrays
-    fig = Figure(figsize=(10, 8.5), layout="constrained")
-    top, bottom = fig.subfigures(2, 1, height_ratios=[3.2, 1])
+    fig = Figure(figsize=(11, 8), layout="constrained")
+    top, middle, bottom = fig.subfigures(3, 1, height_ratios=[1.4, 2.2, 1.3])
     if "road_xy" in a:
-        ax = top.subplots()
         xy, half = a["road_xy"], a["road_width"] / 2
         d = np.gradient(xy, axis=0)
         n = np.stack([-d[:, 1], d[:, 0]], axis=1) / np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)
-        for side in (-1, 1):
-            edge = xy + side * half[:, None] * n
-            ax.plot(edge[:, 0], edge[:, 1], color="0.45", lw=0.6)
-        if len(a["trees"]):
-            ax.plot(a["trees"][:, 0], a["trees"][:, 1], ".", color="tab:green", ms=2, label="trees")
-        path = a["driven_path"]
-        if len(path):
-            ax.plot(path[:, 0], path[:, 1], color="tab:blue", lw=0.8, label="driven")
-        marks = a["interventions_xy"]
-        if len(marks):
-            ax.plot(marks[:, 0], marks[:, 1], "x", color="tab:red", ms=7, mew=2, label=f"interventions ({len(marks)})")
-        ax.set_aspect("equal")
-        ax.set_xlabel("x (m)")
-        ax.set_ylabel("y (m)")
-        ax.legend(loc="best", fontsize=7)
-        ax.set_title("the first held-out road", fontsize=9)
+        path, marks, trees = a["driven_path"], a["interventions_xy"], a["trees"]
+        centre = marks[0] if len(marks) else (path[min(len(path) - 1, 75)] if len(path) else xy[0])
+        for part, zoom in ((top, None), (middle, centre)):
+            ax = part.subplots()
+            for side in (-1, 1):
+                edge = xy + side * half[:, None] * n
+                ax.plot(edge[:, 0], edge[:, 1], color="0.45", lw=0.6)
+            if len(trees):
+                ax.plot(trees[:, 0], trees[:, 1], ".", color="tab:green", ms=2 if zoom is None else 6, label="trees")
+            if len(path):
+                ax.plot(path[:, 0], path[:, 1], color="tab:blue", lw=0.8, label="driven (the car's centre)")
+            if len(marks):
+                ax.plot(marks[:, 0], marks[:, 1], "x", color="tab:red", ms=7, mew=2, label=f"interventions ({len(marks)})")
+            ax.set_aspect("equal", adjustable="box" if zoom is not None else "datalim")
+            if zoom is not None:
+                ax.set_xlim(zoom[0] - 75, zoom[0] + 75)
+                ax.set_ylim(zoom[1] - 20, zoom[1] + 20)
+                ax.set_title("150 m of it" + (", around the first intervention" if len(marks) else ""), fontsize=9)
+                ax.legend(loc="upper right", fontsize=7)
+            else:
+                ax.set_title("the first held-out road", fontsize=9)
+            ax.set_xlabel("x (m)", fontsize=8)
+            ax.set_ylabel("y (m)", fontsize=8)
     if "retina_strip" in a:
         strip = a["retina_strip"]
         axes = np.atleast_1d(bottom.subplots(1, len(strip)))
@@ -75,7 +82,7 @@ def road_figure(result: RunResult) -> Figure:
             ax.set_xticks([])
             ax.set_yticks([])
             if pairs is not None:
-                ax.set_title(f"teacher {pairs[k, 0]:+.3f}\nnet {pairs[k, 1]:+.3f}", fontsize=7)
+                ax.set_title(f"teacher {pairs[k, 0]:+.3f}\nsteers {pairs[k, 1]:+.3f}", fontsize=7)
         bottom.suptitle("camera retinas of held-out views, curvatures in 1/m", fontsize=8)
     fig.suptitle(_title(result), fontsize=10)
     return fig
@@ -88,12 +95,18 @@ def drive_animation(result: RunResult, path, fps: int = 10) -> None:
 
     a = result.arrays
     cams, lasers, outs, poses = a["gif_camera"], a["gif_laser"], a["gif_output"], a["gif_pose"]
-    fig = Figure(figsize=(9, 2.6), layout="constrained")
+    fig = Figure(figsize=(9, 2.6))  # a fixed layout: a constrained one is solved anew every frame
+    fig.subplots_adjust(left=0.02, right=0.98, bottom=0.1, top=0.88, wspace=0.25)
     ax_map, ax_cam, ax_las, ax_out = fig.subplots(1, 4, gridspec_kw={"width_ratios": [1.2, 1, 1, 1.3]})
-    xy = a["road_xy"]
+    lo, hi = poses[:, :2].min(axis=0) - 25, poses[:, :2].max(axis=0) + 25  # only what the frames show
+    xy, trees = a["road_xy"], a["trees"]
+    xy = xy[np.all((xy >= lo) & (xy <= hi), axis=1)]
+    trees = trees[np.all((trees >= lo) & (trees <= hi), axis=1)] if len(trees) else trees
     ax_map.plot(xy[:, 0], xy[:, 1], color="0.6", lw=4)
-    if len(a["trees"]):
-        ax_map.plot(a["trees"][:, 0], a["trees"][:, 1], ".", color="tab:green", ms=3)
+    ax_map.set_xticks([])
+    ax_map.set_yticks([])
+    if len(trees):
+        ax_map.plot(trees[:, 0], trees[:, 1], ".", color="tab:green", ms=3)
     (car,) = ax_map.plot([], [], color="tab:blue", lw=3)
     ax_map.set_aspect("equal")
     ax_map.set_title("from above (40 m)", fontsize=8)
