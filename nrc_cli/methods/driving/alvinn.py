@@ -280,7 +280,7 @@ class Driver:
     hill's peak out."""
 
     def __init__(self, method: Alvinn, rng: np.random.Generator) -> None:
-        self.m, self.rng = method, rng
+        self.m, self.rng, self.hill = method, rng, method.hill()
         self.feedback = 0.0
         self.output: np.ndarray | None = None
 
@@ -289,4 +289,4 @@ class Driver:
         x = m.inputs(camera[None], m._laser(laser[None], self.rng), [self.feedback])
         y = m.net_(x)[0]
         self.output, self.feedback = y[: m.config.units], float(y[-1])
-        return float(m.hill().decode(self.output)[0])
+        return float(self.hill.decode(self.output)[0])
