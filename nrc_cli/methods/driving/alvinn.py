@@ -99,7 +99,7 @@ class Alvinn(DrivingMethod):
     learns = True
     default_trials = 1200
     quick_trials = 200
-    quick_caps: ClassVar[dict[str, int]] = {**DrivingMethod.quick_caps, "epochs": 10}
+    quick_caps: ClassVar[dict[str, float]] = {**DrivingMethod.quick_caps, "epochs": 10}
     figures: ClassVar[tuple[str, ...]] = ("road", "learning_curve")
 
     @classmethod

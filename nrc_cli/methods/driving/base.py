@@ -88,7 +88,7 @@ class DrivingMethod(Method):
     plants = ("road-vehicle",)
     sensors = ("camera", "laser")
     budget_unit = "training views"
-    quick_caps: ClassVar[dict[str, int]] = {"drive_km": 1, "gif_frames": 10}
+    quick_caps: ClassVar[dict[str, float]] = {"drive_km": 0.3, "gif_frames": 5}
     quick_targets = 100
     seeded = "the roads (the plant's stream), the training and the test views, pixel and laser noise"
     figures: ClassVar[tuple[str, ...]] = ("road",)
