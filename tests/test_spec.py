@@ -71,7 +71,7 @@ def test_unknown_top_level_key(write):
 def test_unknown_kind_suggests_the_right_one(write):
     [line] = problems(write("method: {kind: analytc-ik}\n"))
     assert (
-        "method: unknown kind 'analytc-ik' (did you mean 'analytic-ik'?); valid: analytic-ik, computed-torque, dls-ik"
+        "method: unknown kind 'analytc-ik' (did you mean 'analytic-ik'?); valid: alvinn, analytic-ik, computed-torque"
         in line
     )
 

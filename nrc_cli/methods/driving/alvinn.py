@@ -30,7 +30,7 @@ from typing import ClassVar, Literal
 import numpy as np
 from pydantic import Field, PositiveFloat
 
-from nrc_cli.errors import Diverged
+from nrc_cli.errors import Diverged, Stalled
 from nrc_cli.methods.base import Evaluation, collapse_reason
 from nrc_cli.methods.driving.base import (
     CLOSED_METRICS,
@@ -129,6 +129,8 @@ class Alvinn(DrivingMethod):
     # -- learning ------------------------------------------------------------------------------------------
     def fit(self, plant: RoadVehicle, rng: np.random.Generator, trials: int, progress=None) -> Alvinn:
         cfg = self.config
+        if trials < 1:
+            raise Stalled("budget.trials is 0: ALVINN has no training view to learn from (the book's budget: 1,200)")
         hill = self.hill()
         t0 = time.perf_counter()
         views = self.training_views(plant, int(trials), rng)
