@@ -2,7 +2,7 @@
 # non-neural road follower and the oracle drive the same five held-out roads (10 km) at each
 # speed and lighting level; the top speed at which each keeps autonomy >= 90% is read off it.
 #
-#   nrc sweep configs/alvinn-sweep.yaml --grid plant.speed=1.4,5,8,10,12 \
+#   nrc sweep configs/alvinn-sweep.yaml --grid plant.speed=1.4,5,8,10,12,14 \
 #       --grid plant.lighting=standard,hard --seeds 3 --jobs 2 \
 #       -m autonomy -m follower_autonomy -m interventions_per_km -m follower_interventions_per_km
 #
