@@ -138,6 +138,35 @@ def check_protocol(entry: type[Config]) -> None:
     assert fresh.cost == 0, f"{entry.name}: reset does not give the plant as built (cost {fresh.cost})"
 
 
+def check_static_inverse(entry: type[Config], n: int = 200, seed: int = 5) -> None:
+    """A muscle plant's static model inverted for a posture (``static_inverse``) is where the
+    simulated frictionless arm comes to rest under that command."""
+    from nrc_cli.plants.soft_arm import BAR, settle, static_inverse
+
+    plant = default_plant(entry)
+    m = plant.model
+    rng = np.random.default_rng(seed)
+    for _ in range(n):
+        theta = plant.theta_n + rng.uniform(-0.5, 0.5, 3) * plant.phi_max
+        dp = static_inverse(m, plant.kinematics, plant.theta_n, theta)
+        if np.any(np.abs(dp) > plant.command.upper):
+            continue  # beyond what the pressures can give
+        rest = settle(m, plant.kinematics, plant.theta_n, dp * BAR, np.zeros(3), plant.phi_max)
+        gap = float(np.max(np.abs(plant.theta_n + rest - theta)))
+        assert gap < 1e-8, f"{entry.name}: the static inverse of {theta} comes to rest {gap:.3g} rad away"
+
+
+def check_loop_width(entry: type[Config]) -> None:
+    """A muscle plant's hysteresis loop is nothing without friction and widens with it."""
+    widths = [entry(kind=entry.name, friction=mu).build().loop_width(2) for mu in (0.0, 0.075, 0.3)]
+    assert widths[0] < 0.05, f"{entry.name}: a loop of {widths[0]:.3g} degrees without friction"
+    assert widths[0] < widths[1] < widths[2], f"{entry.name}: loop widths {widths} do not grow with friction"
+
+
+def _has_muscles(entry: type[Config]) -> bool:
+    return hasattr(default_plant(entry), "muscles")
+
+
 def _is_arm(entry: type[Config]) -> bool:
     return hasattr(default_plant(entry), "arm")
 
@@ -248,6 +277,8 @@ PLANT_CHECKS: dict[str, tuple[Callable[[type[Config]], None], Callable[[type[Con
     "posture-in-own-ik": (check_posture_in_own_ik, _closed_form),
     "batch-shapes": (check_batch_shapes, _is_arm),
     "dynamics": (check_dynamics, _has_dynamics),
+    "static-inverse": (check_static_inverse, _has_muscles),
+    "loop-width": (check_loop_width, _has_muscles),
 }
 
 

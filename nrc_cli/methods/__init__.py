@@ -22,6 +22,7 @@ from nrc_cli.methods.reaching.ffn_general import FFNGeneral
 from nrc_cli.methods.reaching.ffn_hybrid import FFNHybrid
 from nrc_cli.methods.reaching.ffn_indirect import FFNIndirect
 from nrc_cli.methods.reaching.ffn_specialised import FFNSpecialised
+from nrc_cli.methods.reaching.nominal_model import NominalModel
 from nrc_cli.methods.reaching.reconstruct_ik import ReconstructIK
 from nrc_cli.methods.reaching.som_jacobian import SOMJacobian
 from nrc_cli.methods.reaching.visual_servo import VisualServo
@@ -51,6 +52,7 @@ METHODS: Registry[type[Method]] = Registry(
         Alvinn,
         RoadFollower,
         PurePursuitOracle,
+        NominalModel,
     ],
 )
 

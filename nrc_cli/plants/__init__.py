@@ -13,11 +13,12 @@ from nrc_cli.plants.base import Arm, Command, Plant
 from nrc_cli.plants.planar_arm import PlanarArm, PlanarArmConfig
 from nrc_cli.plants.road_vehicle import RoadVehicle, RoadVehicleConfig
 from nrc_cli.plants.rooms import Rooms, RoomsConfig
+from nrc_cli.plants.soft_arm import SoftArm, SoftArmConfig
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import Config, Registry
 
 PLANTS: Registry[type[Config]] = Registry(
-    "plant", [PlanarArmConfig, Arm3Config, Arm3DynamicsConfig, RoomsConfig, RoadVehicleConfig]
+    "plant", [PlanarArmConfig, Arm3Config, Arm3DynamicsConfig, RoomsConfig, RoadVehicleConfig, SoftArmConfig]
 )
 
 __all__ = [
@@ -37,6 +38,8 @@ __all__ = [
     "RoadVehicleConfig",
     "Rooms",
     "RoomsConfig",
+    "SoftArm",
+    "SoftArmConfig",
     "Workcell",
     "simulate",
     "stepper",

@@ -214,6 +214,8 @@ def _kinematic_wear_problem(plant: Config, kind: str, part: str, index: int) -> 
     """A link-length or joint-offset change needs a kinematic arm that has that link or joint."""
     if plant.kind == "arm3-dynamics":
         return f"a {kind} perturbation is not modelled on arm3-dynamics (its wear and tear is a payload)"
+    if plant.kind == "soft-arm":
+        return f"a {kind} perturbation is not modelled on soft-arm (its wear and tear is temperature)"
     if getattr(plant, "dof", None) is None:
         return f"a {kind} perturbation needs an arm; plant {plant.kind!r} has no links or joints"
     return None if index <= plant.dof else f"{part} must be 1..{plant.dof} for this arm, got {index}"
@@ -331,6 +333,21 @@ class PayloadChange(Config):
         return None
 
 
+class TemperatureChange(Config):
+    """The rubber muscles warm up (or cool down): their rest length and stiffness drift."""
+
+    kind: Literal["temperature"]
+    at: int = Field(0, ge=0, le=10**12, description=AT_PLANT_CALLS)
+    delta_c: float = Field(10.0, ge=-100, le=100, description="Temperature change, degrees C.")
+
+    def apply(self, cell) -> None:
+        cell.warm(self.delta_c)
+
+    def problem(self, plant: Config) -> str | None:
+        return None if plant.kind == "soft-arm" else "a temperature perturbation needs the soft-arm plant (muscles)"
+
+
 PerturbConfig = Annotated[
-    LinkLengthChange | JointOffset | CameraMove | HandCameraChange | PayloadChange, Field(discriminator="kind")
+    LinkLengthChange | JointOffset | CameraMove | HandCameraChange | PayloadChange | TemperatureChange,
+    Field(discriminator="kind"),
 ]

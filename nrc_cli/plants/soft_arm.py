@@ -1,0 +1,397 @@
+"""A pneumatic rubber-muscle arm (the chapter's closing remark of section 8.2; Hesselroth,
+Sarkar, van der Smagt & Schulten 1994): arm3's kinematics with each joint driven by an
+antagonistic pair of McKibben muscles over a pulley, seen by two fixed cameras.
+
+The static model (Chou & Hannaford 1996). Joint j sits at theta_j = theta_n,j + phi_j; its two
+muscles are contracted by eps_1,2 = eps_0 +- r phi / L_0 and pull with
+F = P A_0 (a (1 - eps)^2 - b), clipped at 0, where a = 3 / tan^2(alpha_0) and b = 1 / sin^2(alpha_0)
+come from the braid angle alpha_0 and A_0 = pi D^2 / 4. The pressures are P_1,2 = P_m +- dP/2
+within [0, P_max]: the command is dP per joint (bar), the mean P_m sets the stiffness. The net
+torque on a joint is
+
+    T_j(phi) = r (F_1 - F_2) - k_el phi_j - dV/dtheta_j,
+
+a rubber elastic term k_el and gravity (light links of masses m_2, m_3 and a hand mass; the base
+joint carries none). Without friction the arm comes to rest where T = 0.
+
+Hysteresis. The muscles' braid rubs: a joint does not move while |T_j| <= f_j, a friction
+band f = mu_f r A_0 P_m proportional to the mean pressure. After a command each joint slides
+along its net torque, from where it was, to the first angle inside the band (Gauss-Seidel over
+the joints, Newton steps with bisection on each); the previous posture is never reset, or the
+hysteresis would be erased. The width of the loop (joint angle against dP swept up and down) is
+``loop_width``: about 1 degree at mu_f = 0.075.
+
+Temperature. Warming by dT lengthens the muscles' rest length by ``rest_per_c`` per degree on
+a fixed mount (so eps_0 grows) and softens the rubber by ``stiffness_per_c`` (k_el shrinks):
++0.1 %/degC and -1 %/degC by default, assumptions (no datasheet gives them), met as wear on the
+plant's own clock (``perturb: [{kind: temperature, at: ..., delta_c: 10}]``).
+
+The model a controller may use is given apart (``nominal``): ``exact``, or a datasheet error
+(braid angle, masses, rubber stiffness off by what the spec says), always frictionless and at
+the nominal temperature; ``static_inverse`` solves it for the dP that holds a posture.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
+from typing import ClassVar, Literal
+
+import numpy as np
+from pydantic import Field, field_validator, model_validator
+
+from nrc_cli.plants.arm3 import Arm3
+from nrc_cli.plants.base import Command, Perturbation, WearAndTear
+from nrc_cli.plants.configs import MAX_METRES, BoxConfig, Metres, StereoConfig
+from nrc_cli.plants.workcell import Sensor, Workspace
+from nrc_cli.registry import Config
+
+BAR = 1e5  # Pa
+G = 9.81
+
+
+@dataclass(frozen=True)
+class Muscles:
+    """The muscles, the rubber, the links' masses and the friction: everything the static model
+    needs beyond the kinematics (SI units; pressures in Pa)."""
+
+    r: float = 0.03  # pulley radius, m
+    L0: float = 0.25  # rest length, m
+    D: float = 0.025  # muscle diameter, m
+    eps0: float = 0.15  # contraction at phi = 0
+    alpha0_deg: float = 22.0  # braid angle
+    k_el: float = 3.0  # rubber elastic stiffness, N m / rad
+    Pm: float = 2.0 * BAR  # mean pressure
+    Pmax: float = 4.0 * BAR
+    masses: tuple[float, float, float] = (1.0, 0.6, 0.4)  # links 1..3, kg (link 1 turns about z: no torque)
+    hand: float = 0.1  # kg
+    mu_f: float = 0.0  # friction band per unit of r A0 Pm
+
+    @property
+    def A0(self) -> float:
+        return math.pi * self.D**2 / 4
+
+    @property
+    def a(self) -> float:
+        return 3.0 / math.tan(math.radians(self.alpha0_deg)) ** 2
+
+    @property
+    def b(self) -> float:
+        return 1.0 / math.sin(math.radians(self.alpha0_deg)) ** 2
+
+    @property
+    def band(self) -> float:
+        """The friction band f, N m: a joint stays while its net torque is within +-f."""
+        return self.mu_f * self.r * self.A0 * self.Pm
+
+    def warmed(self, delta_c: float, rest_per_c: float = 1e-3, stiffness_per_c: float = -0.01) -> Muscles:
+        """The muscles dT warmer: the rest length longer on a fixed mount (eps0 grows), the rubber softer."""
+        eps0 = 1.0 - (1.0 - self.eps0) / (1.0 + rest_per_c * delta_c)
+        return replace(self, eps0=eps0, k_el=self.k_el * (1.0 + stiffness_per_c * delta_c))
+
+
+@dataclass
+class SoftArm(WearAndTear):
+    """The arm as it really is (kinematics, muscles, the posture it is in), its two cameras and
+    the target region; commanded with dP per joint (bar). ``move`` is the robot moving
+    (counted); ``hand`` what the experimenter measures."""
+
+    cost_unit = "plant calls"
+    kind = "soft-arm"
+
+    kinematics: Arm3
+    muscles: Muscles
+    theta_n: np.ndarray
+    phi_max: float
+    sensor: Sensor
+    workspace: Workspace
+    moves: int = 0
+    temperature: float = 0.0  # degC above the nominal
+    rest_per_c: float = 1e-3
+    stiffness_per_c: float = -0.01
+    phi: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    pending: list[Perturbation] = field(default_factory=list)
+    happened: list[tuple[int, Perturbation]] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        self.pending = sorted(self.pending, key=lambda e: e.at)
+        self.nominal_muscles = self.muscles  # at the nominal temperature
+        self._start = copy.deepcopy(vars(self))
+
+    # -- the contract -------------------------------------------------------------------------------
+    @property
+    def command(self) -> Command:
+        """dP per joint, bar: the pressure difference of each antagonistic pair."""
+        m = self.muscles
+        span = 2 * min(m.Pm, m.Pmax - m.Pm) / BAR
+        return Command("muscle pressure differences", "bar", 3, np.full(3, -span), np.full(3, span))
+
+    @property
+    def cost(self) -> int:
+        return self.moves
+
+    def reset(self, rng: np.random.Generator | None = None) -> SoftArm:
+        other = copy.copy(self)
+        vars(other).update(copy.deepcopy(self._start))
+        return other
+
+    def warm(self, delta_c: float) -> None:
+        """The muscles' temperature rises by delta_c (from where it is)."""
+        self.temperature += delta_c
+        self.muscles = self.nominal_muscles.warmed(self.temperature, self.rest_per_c, self.stiffness_per_c)
+
+    # -- the robot ------------------------------------------------------------------------------------
+    def move(self, dp: np.ndarray) -> np.ndarray:
+        """Send pressure differences dp (bar, (3,)) and return where the hand comes to rest. Counted."""
+        if self.pending:
+            self.apply_due()
+        self.moves += 1
+        self.phi = settle(self.muscles, self.kinematics, self.theta_n, np.asarray(dp, float) * BAR, self.phi, self.phi_max)
+        return self.hand()
+
+    def hand(self, phi: np.ndarray | None = None) -> np.ndarray:
+        """Where the hand is (at posture phi, default the arm's own). Not counted."""
+        return self.kinematics.fk(self.theta_n + (self.phi if phi is None else phi))
+
+    @property
+    def theta(self) -> np.ndarray:
+        return self.theta_n + self.phi
+
+    def targets(self, n: int, rng: np.random.Generator) -> np.ndarray:
+        return self.workspace.sample(n, rng, self.kinematics)
+
+    def look(self, x: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        return self.sensor.locate(self.sensor.observe(x, rng))
+
+    def loop_width(self, joint: int = 1, steps: int = 60) -> float:
+        """The hysteresis loop's width, degrees: joint ``joint`` (0-based) driven by dP swept from
+        -span to +span and back (the others at 0); the largest gap between the angle going up and
+        coming down at the same dP (on a copy of the arm)."""
+        arm = self.reset()
+        span = float(self.command.upper[0]) * 0.5
+        ramp = np.linspace(-span, span, steps)
+        dp = np.zeros(3)
+        dp[joint] = -span
+        arm.move(dp)
+        up, down = [], []
+        for v in ramp:
+            dp[joint] = v
+            arm.move(dp)
+            up.append(arm.phi[joint])
+        for v in ramp[::-1]:
+            dp[joint] = v
+            arm.move(dp)
+            down.append(arm.phi[joint])
+        return float(np.degrees(np.max(np.abs(np.array(up) - np.array(down[::-1])))))
+
+
+# -- the static model ---------------------------------------------------------------------------------
+def muscle_torque(m: Muscles, phi: float, dp: float) -> tuple[float, float]:
+    """(r (F_1 - F_2), its derivative in phi) for one joint: the muscles' torque."""
+    p1 = min(max(m.Pm + dp / 2, 0.0), m.Pmax)
+    p2 = min(max(m.Pm - dp / 2, 0.0), m.Pmax)
+    e1, e2 = m.eps0 + m.r * phi / m.L0, m.eps0 - m.r * phi / m.L0
+    g1, g2 = m.a * (1 - e1) ** 2 - m.b, m.a * (1 - e2) ** 2 - m.b
+    f1 = p1 * m.A0 * g1 if g1 > 0 else 0.0
+    f2 = p2 * m.A0 * g2 if g2 > 0 else 0.0
+    d1 = p1 * m.A0 * m.a * 2 * (1 - e1) * (-m.r / m.L0) if g1 > 0 else 0.0
+    d2 = p2 * m.A0 * m.a * 2 * (1 - e2) * (m.r / m.L0) if g2 > 0 else 0.0
+    return m.r * (f1 - f2), m.r * (d1 - d2)
+
+
+def gravity(m: Muscles, arm: Arm3, theta: np.ndarray) -> tuple[float, float, float]:
+    """dV/dtheta: the torque gravity asks of each joint, N m (z = l1 + l2 sin t2 + l3 sin(t2 + t3))."""
+    _, m2, m3 = m.masses
+    t2, t23 = theta[1], theta[1] + theta[2]
+    elbow = G * (m3 * arm.l3 / 2 + m.hand * arm.l3) * math.cos(t23)
+    return 0.0, G * (m2 * arm.l2 / 2 + (m3 + m.hand) * arm.l2) * math.cos(t2) + elbow, elbow
+
+
+def settle(m: Muscles, arm: Arm3, theta_n: np.ndarray, dp: np.ndarray, phi: np.ndarray, phi_max: float,
+           sweeps: int = 50, tol: float = 1e-10) -> np.ndarray:  # fmt: skip
+    """Where the joints come to rest from ``phi`` under pressure differences dp (Pa): each joint
+    whose net torque T_j is outside the friction band slides to the first angle where it is at
+    the band's edge (at 0 without friction), joint after joint (Gauss-Seidel) until none moves;
+    within the stops +-phi_max. Each joint's search is Newton's on T_j (its slope the muscles'
+    and the rubber's stiffness; gravity's share is left out of the slope, small against them)
+    kept inside a bracket that bisection shrinks. Plain floats: a reach costs tens of us."""
+    r, L0, A0, a, b, eps0, k_el, Pm, Pmax = m.r, m.L0, m.A0, m.a, m.b, m.eps0, m.k_el, m.Pm, m.Pmax
+    _, m2, m3 = m.masses
+    g_shoulder = G * (m2 * arm.l2 / 2 + (m3 + m.hand) * arm.l2)
+    g_elbow = G * (m3 * arm.l3 / 2 + m.hand * arm.l3)
+    tn1, tn2 = float(theta_n[1]), float(theta_n[2])
+    p = [(min(max(Pm + float(d) / 2, 0.0), Pmax), min(max(Pm - float(d) / 2, 0.0), Pmax)) for d in dp]
+    q = [float(v) for v in phi]
+    f = m.band
+    k = r / L0
+
+    def torque(j: int, x: float) -> tuple[float, float]:
+        """T_j with joint j at x (the others where they are), and dT_j/dx."""
+        p1, p2 = p[j]
+        e1, e2 = eps0 + k * x, eps0 - k * x
+        g1, g2 = a * (1 - e1) ** 2 - b, a * (1 - e2) ** 2 - b
+        tau = r * A0 * ((p1 * g1 if g1 > 0 else 0.0) - (p2 * g2 if g2 > 0 else 0.0))
+        slope = -2 * r * A0 * a * k * ((p1 * (1 - e1) if g1 > 0 else 0.0) + (p2 * (1 - e2) if g2 > 0 else 0.0))
+        if j == 0:
+            grav = 0.0
+        else:
+            t2 = tn1 + (x if j == 1 else q[1])
+            t23 = t2 + tn2 + (x if j == 2 else q[2])
+            elbow = g_elbow * math.cos(t23)
+            grav = g_shoulder * math.cos(t2) + elbow if j == 1 else elbow
+        return tau - k_el * x - grav, slope - k_el
+
+    for _ in range(sweeps):
+        moved = 0.0
+        for j in range(3):
+            start = q[j]
+            t, _ = torque(j, start)
+            if abs(t) <= f:
+                continue
+            goal = f if t > 0 else -f  # the band's edge it stops at
+            lo, hi = (start, phi_max) if t > 0 else (-phi_max, start)
+            x = start
+            for _ in range(60):
+                t, slope = torque(j, x)
+                err = t - goal
+                if abs(err) < 1e-10:
+                    break
+                if err > 0:
+                    lo = x
+                else:
+                    hi = x
+                if hi - lo < 1e-13:
+                    break
+                step = x - err / slope if slope < 0 else 0.5 * (lo + hi)
+                x = step if lo < step < hi else 0.5 * (lo + hi)
+            q[j] = min(max(x, -phi_max), phi_max)
+            moved = max(moved, abs(q[j] - start))
+        if moved < tol:
+            break
+    return np.array(q)
+
+
+def static_inverse(m: Muscles, arm: Arm3, theta_n: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """The dP (bar, (3,)) that holds posture theta in the frictionless model ``m``: T = 0 is
+    linear in dP, r A0 [P_m (g1 - g2) + dP (g1 + g2) / 2] = k_el phi + dV/dtheta (closed form;
+    the pressures' limits are not enforced here)."""
+    phi = np.asarray(theta, float) - theta_n
+    grav = gravity(m, arm, np.asarray(theta, float))
+    out = np.zeros(3)
+    for j in range(3):
+        e1, e2 = m.eps0 + m.r * phi[j] / m.L0, m.eps0 - m.r * phi[j] / m.L0
+        g1, g2 = m.a * (1 - e1) ** 2 - m.b, m.a * (1 - e2) ** 2 - m.b
+        need = m.k_el * phi[j] + grav[j]
+        out[j] = 2 * (need / (m.r * m.A0) - m.Pm * (g1 - g2)) / (g1 + g2)
+    return out / BAR
+
+
+# -- the spec section ---------------------------------------------------------------------------------
+#: The two fixed cameras of the soft-arm's bench (800 px focal length, 0.3 px of noise: about
+#: 1 mm of triangulation error at the targets) and the block of targets in front of the arm.
+SOFT_CAMERAS = {
+    "kind": "stereo",
+    "left": {"position": [1.9, -1.0, 1.2], "look_at": [0.6, 0.0, 0.45], "focal_px": 800.0},
+    "right": {"position": [1.7, 1.1, 0.9], "look_at": [0.6, 0.0, 0.45], "focal_px": 800.0},
+    "noise_px": 0.3,
+}
+SOFT_TARGETS = {"kind": "box", "lo": [0.45, -0.3, 0.25], "hi": [0.80, 0.3, 0.65]}
+
+
+class NominalConfig(Config):
+    """The model a controller is given: the muscles as the datasheet says (frictionless, at the
+    nominal temperature), ``exact`` or off by these errors."""
+
+    braid_deg: float = Field(0.0, ge=-10, le=10, description="Error of the braid angle alpha_0, degrees.")
+    mass_scale: float = Field(1.0, gt=0, le=10, description="The links' and the hand's masses, times this.")
+    k_el_scale: float = Field(1.0, ge=0, le=10, description="The rubber's stiffness k_el, times this.")
+
+    def muscles(self, real: Muscles) -> Muscles:
+        return replace(
+            real,
+            alpha0_deg=real.alpha0_deg + self.braid_deg,
+            masses=tuple(v * self.mass_scale for v in real.masses),
+            hand=real.hand * self.mass_scale,
+            k_el=real.k_el * self.k_el_scale,
+            mu_f=0.0,
+        )
+
+
+class SoftArmConfig(Config):
+    """arm3's kinematics driven by antagonistic McKibben muscle pairs, with hysteresis and
+    temperature drift, seen by two fixed cameras (Hesselroth et al. 1994)."""
+
+    name: ClassVar[str] = "soft-arm"
+    summary: ClassVar[str] = "arm3 driven by antagonistic rubber-muscle pairs (pressures), hysteresis, temperature"
+    reference: ClassVar[str] = "ch. 8.2 (closing remark); Hesselroth et al. 1994; Chou & Hannaford 1996"
+    example_wear: ClassVar[dict | None] = {"kind": "temperature", "delta_c": 10.0}
+
+    kind: Literal["soft-arm"]
+    l1: float = Field(0.5, ge=0, le=MAX_METRES, description="Shoulder height above the base, m.")
+    l2: Metres = Field(0.5, description="Upper-arm length, m.")
+    l3: Metres = Field(0.5, description="Forearm length, m.")
+    theta_n: tuple[float, float, float] = Field(
+        (0.0, 0.85, -1.55), description="The posture with both muscles of every pair equally long, rad."
+    )
+    phi_max: float = Field(1.2, gt=0, le=3.0, description="The joints' stops about theta_n, rad.")
+    pulley_m: float = Field(0.03, gt=0, le=1, description="Pulley radius r, m.")
+    rest_length_m: float = Field(0.25, gt=0, le=10, description="Muscle rest length L_0, m.")
+    diameter_m: float = Field(0.025, gt=0, le=1, description="Muscle diameter D, m.")
+    eps0: float = Field(0.15, ge=0, lt=0.5, description="Contraction of both muscles at theta_n.")
+    braid_deg: float = Field(22.0, gt=5, lt=54, description="Braid angle alpha_0, degrees.")
+    k_el: float = Field(3.0, ge=0, le=1e4, description="The rubber's elastic stiffness, N m / rad.")
+    mean_bar: float = Field(2.0, gt=0, le=100, description="Mean pressure P_m of each pair, bar (sets stiffness).")
+    max_bar: float = Field(4.0, gt=0, le=100, description="Highest pressure P_max, bar.")
+    masses: tuple[float, float, float] = Field((1.0, 0.6, 0.4), description="Link masses, kg.")
+    hand_kg: float = Field(0.1, ge=0, le=100, description="Mass at the hand, kg.")
+    friction: float = Field(
+        0.0, ge=0, le=10, description="mu_f: the friction band in units of r A_0 P_m (0.075: a loop of about 1 degree)."
+    )
+    rest_per_c: float = Field(1e-3, ge=-0.1, le=0.1, description="Rest length change per degree C (an assumption).")
+    stiffness_per_c: float = Field(-0.01, ge=-0.1, le=0.1, description="k_el change per degree C (an assumption).")
+    nominal: NominalConfig = Field(
+        NominalConfig(), description="The model a controller is given: exact (the default), or datasheet errors."
+    )
+    sensor: StereoConfig = Field(StereoConfig(**SOFT_CAMERAS), description="The two fixed cameras.")
+    workspace: BoxConfig = Field(BoxConfig(**SOFT_TARGETS), description="Where targets come from.")
+
+    @field_validator("nominal", mode="before")
+    @classmethod
+    def _exact(cls, v):
+        if v == "exact":
+            return {}
+        if isinstance(v, str):
+            raise ValueError(f"give 'exact' or the datasheet's errors (braid_deg, mass_scale, k_el_scale), got {v!r}")
+        return v
+
+    @model_validator(mode="after")
+    def _pressures(self) -> SoftArmConfig:
+        if self.mean_bar >= self.max_bar:
+            raise ValueError(f"mean_bar: {self.mean_bar:g} bar leaves no room below max_bar ({self.max_bar:g} bar)")
+        return self
+
+    def muscles(self) -> Muscles:
+        return Muscles(
+            r=self.pulley_m, L0=self.rest_length_m, D=self.diameter_m, eps0=self.eps0, alpha0_deg=self.braid_deg,
+            k_el=self.k_el, Pm=self.mean_bar * BAR, Pmax=self.max_bar * BAR, masses=tuple(self.masses),
+            hand=self.hand_kg, mu_f=self.friction,
+        )  # fmt: skip
+
+    def nominal_muscles(self) -> Muscles:
+        """The frictionless model at the nominal temperature that a controller is given."""
+        return self.nominal.muscles(self.muscles())
+
+    def build(self, perturb: Sequence = (), rng: np.random.Generator | None = None) -> SoftArm:
+        """The runtime plant, resting at theta_n with no pressure difference (it draws nothing
+        at random to be built)."""
+        arm = Arm3(self.l1, self.l2, self.l3)
+        theta_n = np.array(self.theta_n, float)
+        plant = SoftArm(arm, self.muscles(), theta_n, self.phi_max, self.sensor.build(3), self.workspace.build(arm),
+                        rest_per_c=self.rest_per_c, stiffness_per_c=self.stiffness_per_c,
+                        phi=np.zeros(3), pending=list(perturb))  # fmt: skip
+        plant.phi = settle(plant.muscles, arm, theta_n, np.zeros(3), np.zeros(3), self.phi_max)
+        plant.model = self.nominal_muscles()
+        plant._start = copy.deepcopy({k: v for k, v in vars(plant).items() if k != "_start"})
+        return plant

@@ -1,0 +1,144 @@
+"""The pneumatic rubber-muscle arm (section 8.2's closing remark; Hesselroth et al. 1994): the
+static muscle model, hysteresis from the friction band, temperature drift, the nominal model."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from nrc_cli.cli import app
+from nrc_cli.plants.soft_arm import BAR, Muscles, SoftArmConfig, muscle_torque, settle, static_inverse
+
+runner = CliRunner()
+
+
+def arm(**kw):
+    return SoftArmConfig(kind="soft-arm", **kw).build()
+
+
+def test_the_braid_angle_gives_chou_and_hannafords_constants():
+    m = Muscles()
+    assert math.isclose(m.a, 3 / math.tan(math.radians(22)) ** 2) and round(m.a, 2) == 18.38
+    assert round(m.b, 2) == 7.13
+    # more pressure on the first muscle pulls the joint towards positive angles; its slope is a stiffness
+    tau, slope = muscle_torque(m, 0.0, 1.0 * BAR)
+    assert tau > 0 and slope < 0
+
+
+def test_without_friction_the_same_command_gives_the_same_posture_whatever_came_before():
+    p = arm()
+    dp = np.array([0.5, -0.3, 0.8])
+    p.move(np.array([-2.0, -2.0, -2.0]))
+    from_below = p.move(dp)
+    p.move(np.array([2.0, 2.0, 2.0]))
+    from_above = p.move(dp)
+    assert np.allclose(from_below, from_above, atol=1e-9)
+
+
+def test_with_friction_the_posture_depends_on_the_way_it_came_and_the_loop_is_about_a_degree():
+    p = arm(friction=0.075)
+    dp = np.array([0.5, -0.3, 0.8])
+    p.move(np.array([-2.0, -2.0, -2.0]))
+    from_below = p.theta.copy() if p.move(dp) is not None else None
+    p.move(np.array([2.0, 2.0, 2.0]))
+    p.move(dp)
+    gap = np.degrees(np.abs(p.theta - from_below))
+    assert np.all(gap > 0.3) and np.all(gap < 3.0), gap
+    assert 0.9 < p.loop_width(2) < 1.3  # the reference's 1.0-1.1 degrees at mu_f = 0.075
+    assert 7.5 < arm(friction=0.6).loop_width(2) < 9.0
+
+
+def test_a_command_inside_the_friction_band_does_not_move_the_arm():
+    p = arm(friction=0.3)
+    p.move(np.array([1.0, 0.0, 0.0]))
+    before = p.theta.copy()
+    p.move(np.array([0.99, 0.0, 0.0]))  # a hundredth of a bar back: well inside the band
+    assert np.array_equal(p.theta, before)
+
+
+def test_warming_drifts_the_arm_and_the_wear_is_met_on_the_plants_clock():
+    spec = SoftArmConfig(kind="soft-arm")
+    from nrc_cli.plants.configs import TemperatureChange
+
+    p = spec.build([TemperatureChange(kind="temperature", at=3, delta_c=10.0)])
+    dp = np.array([0.4, 0.2, -0.5])
+    cold = [p.move(dp) for _ in range(3)]
+    warm = p.move(dp)
+    assert p.happened and p.happened[0][0] == 3 and p.temperature == 10.0
+    assert np.allclose(cold[0], cold[2]) and np.linalg.norm(warm - cold[0]) > 1e-3  # millimetres of drift
+    assert math.isclose(p.muscles.eps0, 1 - 0.85 / 1.01)  # the reference's 0.150 -> 0.158
+    assert math.isclose(p.muscles.k_el, 3.0 * 0.9)
+    assert p.reset().temperature == 0.0 and not p.reset().happened
+
+
+def test_the_nominal_model_is_exact_or_off_by_the_datasheet_error_and_never_has_friction():
+    exact = arm(friction=0.3)
+    assert exact.model.mu_f == 0.0 and exact.model.alpha0_deg == 22.0
+    off = arm(nominal={"braid_deg": 0.5, "mass_scale": 1.1})
+    assert off.model.alpha0_deg == 22.5 and math.isclose(off.model.masses[1], 0.66)
+    # the exact model's inverse puts the frictionless arm where it was asked; the datasheet's misses
+    theta = exact.theta_n + np.array([0.2, -0.3, 0.4])
+    for plant, close in ((arm(), True), (off, False)):
+        dp = static_inverse(plant.model, plant.kinematics, plant.theta_n, theta)
+        rest = settle(plant.muscles, plant.kinematics, plant.theta_n, dp * BAR, np.zeros(3), plant.phi_max)
+        miss = np.linalg.norm(plant.hand(rest) - plant.kinematics.fk(theta))
+        assert (miss < 1e-9) if close else (miss > 1e-3), miss
+
+
+def test_the_targets_are_seen_by_both_cameras_and_need_less_than_half_the_pressure_range():
+    p = arm()
+    rng = np.random.default_rng(0)
+    x = p.targets(300, rng)
+    assert np.all(p.sensor.in_view(x))
+    sols, ok = p.kinematics.ik(x)
+    need = []
+    for s, o in zip(sols, ok, strict=True):
+        cands = s[o]
+        phi = np.angle(np.exp(1j * (cands - p.theta_n)))
+        best = phi[np.argmin(np.max(np.abs(phi), axis=1))]
+        need.append(np.max(np.abs(static_inverse(p.model, p.kinematics, p.theta_n, p.theta_n + best))))
+    assert max(need) < 0.5 * p.command.upper[0]
+
+
+@pytest.mark.parametrize(
+    ("setting", "message"),
+    [
+        ("plant: {kind: soft-arm, mean_bar: 4, max_bar: 4}", "mean_bar: 4 bar leaves no room"),
+        ("plant: {kind: soft-arm, friction: -1}", "plant.friction"),
+        ("plant: {kind: soft-arm, nominal: datasheet}", "plant.nominal"),
+        ("plant: {kind: arm3}\nperturb: [{kind: temperature, at: 10}]", "needs the soft-arm plant"),
+    ],
+)
+def test_bad_soft_arm_settings_are_one_line_naming_the_key(write, setting, message):
+    spec = write(f"{setting}\nmethod: {{kind: analytic-ik}}\n")
+    r = runner.invoke(app, ["validate", str(spec)])
+    assert r.exit_code == 2 and message in r.stderr, r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1, r.stderr
+
+
+def test_kinematic_wear_is_not_modelled_on_the_soft_arm():
+    from nrc_cli.plants.configs import JointOffset, LinkLengthChange
+
+    plant = SoftArmConfig(kind="soft-arm")
+    for wear in (LinkLengthChange(kind="link-length"), JointOffset(kind="joint-offset")):
+        assert "not modelled on soft-arm (its wear and tear is temperature)" in wear.problem(plant)
+
+
+def test_the_nominal_controller_is_camera_limited_with_an_exact_model_and_hysteresis_spoils_it():
+    from nrc_cli.methods.reaching.nominal_model import NominalModel, NominalModelConfig
+
+    def err(correction=False, **kw):
+        plant = arm(**kw)
+        method = NominalModel(NominalModelConfig(kind="nominal-model", correction=correction))
+        return method.evaluate(plant, np.random.default_rng(1), 150).metrics
+
+    exact = err()
+    assert exact["pos_err_mean_mm"] < 1.5 and exact["loop_width_deg"] < 0.05  # the cameras' ~1 mm
+    stuck = err(friction=0.3)
+    assert stuck["pos_err_mean_mm"] > 10 * exact["pos_err_mean_mm"]
+    corrected = err(correction=True, friction=0.3)
+    assert corrected["correction_ratio"] > 3  # it always undershoots from one side, so a second look helps
+    assert err(nominal={"braid_deg": 0.5})["pos_err_mean_mm"] > 3 * exact["pos_err_mean_mm"]
