@@ -26,6 +26,7 @@ def figures(result: RunResult) -> dict[str, Figure]:
         "joint_patterns": (joint_patterns_figure, len(a.get("record_t_qd_q", ())) > 0),
         "rooms": (rooms_figure, "rooms" in a and "recalled" in a),
         "road": (road_figure, "road_xy" in a or "retina_strip" in a),
+        "hysteresis": (hysteresis_figure, "hysteresis_loop" in a),
     }
     declared = METHODS.get(result.spec.method.kind).figures
     return {name: drawable[name][0](result) for name in declared if drawable[name][1]}
@@ -37,6 +38,24 @@ def animations(result: RunResult) -> dict[str, object]:
     if len(result.arrays.get("gif_pose", ())) > 1:
         return {"drive": lambda path: drive_animation(result, path)}
     return {}
+
+
+def hysteresis_figure(result: RunResult) -> Figure:
+    """The rubber-muscle arm's hysteresis loop: the elbow's angle against its pair's pressure
+    difference, swept up and then down (the others at 0), as the plant's friction makes it."""
+    rows = result.arrays["hysteresis_loop"]
+    fig = Figure(figsize=(5.5, 4.2), layout="constrained")
+    ax = fig.subplots()
+    ax.plot(rows[:, 0], rows[:, 1], color="tab:blue", label="dP going up")
+    ax.plot(rows[:, 0], rows[:, 2], color="tab:red", label="dP coming down")
+    width = float(np.max(np.abs(rows[:, 1] - rows[:, 2])))
+    ax.set_xlabel("elbow pressure difference dP (bar)")
+    ax.set_ylabel("elbow angle theta_3 (degrees)")
+    ax.set_title(f"loop width {width:.2f} degrees", fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.suptitle(_title(result), fontsize=9)
+    return fig
 
 
 def road_figure(result: RunResult) -> Figure:

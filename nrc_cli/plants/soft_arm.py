@@ -165,10 +165,10 @@ class SoftArm(WearAndTear):
     def look(self, x: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         return self.sensor.locate(self.sensor.observe(x, rng))
 
-    def loop_width(self, joint: int = 1, steps: int = 60) -> float:
-        """The hysteresis loop's width, degrees: joint ``joint`` (0-based) driven by dP swept from
-        -span to +span and back (the others at 0); the largest gap between the angle going up and
-        coming down at the same dP (on a copy of the arm)."""
+    def loop(self, joint: int = 2, steps: int = 60) -> np.ndarray:
+        """The hysteresis loop of joint ``joint`` (0-based), on a copy of the arm as built: dP
+        swept from -span/2 to +span/2 and back, the others at 0; rows (dP in bar, the angle going
+        up, the angle coming down at the same dP, both in degrees)."""
         arm = self.reset()
         span = float(self.command.upper[0]) * 0.5
         ramp = np.linspace(-span, span, steps)
@@ -179,12 +179,18 @@ class SoftArm(WearAndTear):
         for v in ramp:
             dp[joint] = v
             arm.move(dp)
-            up.append(arm.phi[joint])
+            up.append(arm.theta[joint])
         for v in ramp[::-1]:
             dp[joint] = v
             arm.move(dp)
-            down.append(arm.phi[joint])
-        return float(np.degrees(np.max(np.abs(np.array(up) - np.array(down[::-1])))))
+            down.append(arm.theta[joint])
+        return np.stack([ramp, np.degrees(up), np.degrees(down[::-1])], axis=1)
+
+    def loop_width(self, joint: int = 2, steps: int = 60) -> float:
+        """The hysteresis loop's width, degrees: the largest gap between the angle going up and
+        coming down at the same dP (``loop``)."""
+        rows = self.loop(joint, steps)
+        return float(np.max(np.abs(rows[:, 1] - rows[:, 2])))
 
 
 # -- the static model ---------------------------------------------------------------------------------

@@ -60,7 +60,7 @@ class NominalModel(Method):
     sensors = ("stereo",)
     metrics = NOMINAL_METRICS
     quick_targets = 200
-    figures = ("reach",)
+    figures = ("reach", "hysteresis")
     seeded = "the targets and the cameras' pixel noise"
 
     @classmethod
@@ -95,16 +95,17 @@ class NominalModel(Method):
             final.append(np.linalg.norm(hand - x))
             reached[i] = hand
         err = 1000.0 * np.array(final)
+        loop = plant.loop(2)
         metrics = {
             "pos_err_mean_mm": float(err.mean()),
             "pos_err_p95_mm": float(np.percentile(err, 95)),
             "pos_err_max_mm": float(err.max()),
             "unreached_fraction": missed / n,
             "clipped_fraction": clipped / n,
-            "loop_width_deg": plant.loop_width(2),
+            "loop_width_deg": float(np.max(np.abs(loop[:, 1] - loop[:, 2]))),
             "temperature_c": float(plant.temperature),
         }
         if self.config.correction:
             metrics["first_err_mean_mm"] = float(1000.0 * np.mean(first))
             metrics["correction_ratio"] = metrics["first_err_mean_mm"] / max(metrics["pos_err_mean_mm"], 1e-12)
-        return Evaluation(metrics, arrays={"targets": targets, "reached": reached})
+        return Evaluation(metrics, arrays={"targets": targets, "reached": reached, "hysteresis_loop": loop})
