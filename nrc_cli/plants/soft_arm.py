@@ -220,9 +220,9 @@ def settle(m: Muscles, arm: Arm3, theta_n: np.ndarray, dp: np.ndarray, phi: np.n
     """Where the joints come to rest from ``phi`` under pressure differences dp (Pa): each joint
     whose net torque T_j is outside the friction band slides to the first angle where it is at
     the band's edge (at 0 without friction), joint after joint (Gauss-Seidel) until none moves;
-    within the stops +-phi_max. Each joint's search is Newton's on T_j (its slope the muscles'
-    and the rubber's stiffness; gravity's share is left out of the slope, small against them)
-    kept inside a bracket that bisection shrinks. Plain floats: a reach costs tens of us."""
+    within the stops +-phi_max. Each joint's search is Newton's on T_j (its slope the muscles',
+    the rubber's and gravity's) kept inside a bracket that bisection shrinks. Plain floats: a
+    reach costs tens of us."""
     r, L0, A0, a, b, eps0, k_el, Pm, Pmax = m.r, m.L0, m.A0, m.a, m.b, m.eps0, m.k_el, m.Pm, m.Pmax
     _, m2, m3 = m.masses
     g_shoulder = G * (m2 * arm.l2 / 2 + (m3 + m.hand) * arm.l2)
@@ -241,13 +241,13 @@ def settle(m: Muscles, arm: Arm3, theta_n: np.ndarray, dp: np.ndarray, phi: np.n
         tau = r * A0 * ((p1 * g1 if g1 > 0 else 0.0) - (p2 * g2 if g2 > 0 else 0.0))
         slope = -2 * r * A0 * a * k * ((p1 * (1 - e1) if g1 > 0 else 0.0) + (p2 * (1 - e2) if g2 > 0 else 0.0))
         if j == 0:
-            grav = 0.0
-        else:
-            t2 = tn1 + (x if j == 1 else q[1])
-            t23 = t2 + tn2 + (x if j == 2 else q[2])
-            elbow = g_elbow * math.cos(t23)
-            grav = g_shoulder * math.cos(t2) + elbow if j == 1 else elbow
-        return tau - k_el * x - grav, slope - k_el
+            return tau - k_el * x, slope - k_el
+        t2 = tn1 + (x if j == 1 else q[1])
+        t23 = t2 + tn2 + (x if j == 2 else q[2])
+        elbow, d_elbow = g_elbow * math.cos(t23), -g_elbow * math.sin(t23)
+        if j == 1:
+            return tau - k_el * x - g_shoulder * math.cos(t2) - elbow, slope - k_el + g_shoulder * math.sin(t2) - d_elbow
+        return tau - k_el * x - elbow, slope - k_el - d_elbow
 
     for _ in range(sweeps):
         moved = 0.0
