@@ -142,3 +142,26 @@ def test_the_nominal_controller_is_camera_limited_with_an_exact_model_and_hyster
     corrected = err(correction=True, friction=0.3)
     assert corrected["correction_ratio"] > 3  # it always undershoots from one side, so a second look helps
     assert err(nominal={"braid_deg": 0.5})["pos_err_mean_mm"] > 3 * exact["pos_err_mean_mm"]
+
+
+def test_the_map_learns_pressures_and_its_jacobians_survive_the_friction_dead_band():
+    """som-jacobian on the soft arm: theta_k a pressure vector, A_k a 3 x 4 Jacobian from retina
+    to pressures (Hesselroth et al. 1994); its held-out error falls well below the untrained
+    map's; with a 4-degree loop the normalised eq. 8.9 keeps A finite where the plain one
+    divides by a fine move that hardly moved the hand."""
+    from nrc_cli.methods.reaching.som_jacobian import SOMJacobian, SOMJacobianConfig
+
+    def run(trials, friction=0.0, eps=1.0):
+        plant = arm(friction=friction)
+        cfg = SOMJacobianConfig(kind="som-jacobian", shape=(4, 6, 3), gamma=(0.5, 0.02), sigma=(2.0, 0.5),
+                                gamma_out=(0.5, 0.08), sigma_out=(2.0, 0.5), explore=(0.5, 0.03),
+                                theta_lower=[-1.5] * 3, theta_upper=[1.5] * 3, wh_eps_px=eps,
+                                anneal_trials=max(1, trials), curve_targets=50)  # fmt: skip
+        method = SOMJacobian(cfg).fit(plant, np.random.default_rng(2), trials)
+        return method.evaluate(plant, np.random.default_rng(3), 100).metrics
+
+    untrained, trained = run(0), run(3000)
+    assert trained["pos_err_mean_mm"] < 0.25 * untrained["pos_err_mean_mm"], (trained, untrained)
+    assert trained["extra_move_err_pct_L"] < trained["pos_err_pct_L"]  # the corrective move helps
+    stuck = run(3000, friction=0.3)
+    assert np.isfinite(stuck["pos_err_mean_mm"]) and stuck["pos_err_mean_mm"] < untrained["pos_err_mean_mm"]

@@ -162,6 +162,36 @@ class SoftArm(WearAndTear):
     def targets(self, n: int, rng: np.random.Generator) -> np.ndarray:
         return self.workspace.sample(n, rng, self.kinematics)
 
+    def hands(self, commands: np.ndarray) -> np.ndarray:
+        """Where the hand comes to rest after each of the commands (N, 3) in turn, each from
+        where the last left the arm, on a copy of the arm as it is now: the experimenter's
+        measurement, not counted."""
+        arm = copy.deepcopy(self)
+        arm.pending = []
+        return np.array([arm.move(c) for c in np.atleast_2d(commands)])
+
+    def posture_for(self, x: np.ndarray) -> np.ndarray | None:
+        """The closed-form IK solution of x nearest the muscles' neutral posture theta_n (the one
+        within the stops), or None if x is out of reach."""
+        sols, ok = self.kinematics.ik(np.asarray(x, float)[None])
+        cands = sols[0][ok[0]]
+        if not len(cands):
+            return None
+        phi = np.angle(np.exp(1j * (cands - self.theta_n)))
+        return self.theta_n + phi[int(np.argmin(np.max(np.abs(phi), axis=1)))]
+
+    def true_commands(self, x: np.ndarray) -> np.ndarray:
+        """The commands (N, 3), bar, that hold the hand at targets x in the real arm's static
+        model without friction at its present temperature (NaN rows out of reach): the exact
+        inverse a learner is compared with."""
+        exact = replace(self.muscles, mu_f=0.0)
+        out = np.full((len(x), 3), np.nan)
+        for i, target in enumerate(x):
+            theta = self.posture_for(target)
+            if theta is not None:
+                out[i] = static_inverse(exact, self.kinematics, self.theta_n, theta)
+        return out
+
     def look(self, x: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         return self.sensor.locate(self.sensor.observe(x, rng))
 

@@ -41,16 +41,6 @@ class NominalModelConfig(Config):
     correction: bool = Field(False, description="One corrective move from the observed hand position.")
 
 
-def neutral_ik(plant: SoftArm, x: np.ndarray) -> np.ndarray | None:
-    """The closed-form IK solution of x nearest the neutral posture theta_n (None if x is out of reach)."""
-    sols, ok = plant.kinematics.ik(np.asarray(x, float)[None])
-    cands = sols[0][ok[0]]
-    if not len(cands):
-        return None
-    phi = np.angle(np.exp(1j * (cands - plant.theta_n)))
-    return plant.theta_n + phi[int(np.argmin(np.max(np.abs(phi), axis=1)))]
-
-
 class NominalModel(Method):
     name = "nominal-model"
     config_model = NominalModelConfig
@@ -72,7 +62,7 @@ class NominalModel(Method):
 
     def command_for(self, plant: SoftArm, x: np.ndarray) -> np.ndarray | None:
         """dP (bar) the nominal model says holds the hand at x, or None if x is out of reach."""
-        theta = neutral_ik(plant, x)
+        theta = plant.posture_for(x)
         return None if theta is None else static_inverse(plant.model, plant.kinematics, plant.theta_n, theta)
 
     def evaluate(self, plant: SoftArm, rng: np.random.Generator, n: int) -> Evaluation:

@@ -28,6 +28,7 @@ neuron been used with its own fine move. ``explore: [0, 0]`` is the book's rule.
 
 from __future__ import annotations
 
+import copy
 from typing import Annotated, Literal
 
 import numpy as np
@@ -75,12 +76,30 @@ class SOMJacobianConfig(Config):
     sigma_out: Range = Field((2.0, 0.1), description="Width of g', initial and final.")
     explore: tuple[float, float] = Field(
         (0.1, 0.0005),
-        description="Exploration on the training fine move, rad, initial and final; [0, 0] is the book's rule.",
+        description="Exploration on the training fine move, initial and final, in the plant's command unit (rad "
+        "for arm3, bar for soft-arm); [0, 0] is the book's rule.",
     )
     theta_lower: list[float] = Field(
-        [-1.5708, -1.5708, -3.1416], description="Initial postures are drawn in this box, rad."
+        [-1.5708, -1.5708, -3.1416],
+        description="Initial commands are drawn in this box, in the plant's command unit (rad for arm3's postures).",
     )
-    theta_upper: list[float] = Field([1.5708, 1.5708, 0.0], description="Initial postures are drawn in this box, rad.")
+    theta_upper: list[float] = Field(
+        [1.5708, 1.5708, 0.0], description="Initial commands are drawn in this box (the upper corner)."
+    )
+    wh_eps_px: float = Field(
+        0.0,
+        ge=0,
+        le=1e4,
+        description="eq. 8.9 divided by |delta_x|^2 + eps^2 (pixels; 0: the book's rule): keeps a fine move that "
+        "hardly moved the hand (inside a friction dead band) from blowing up A.",
+    )
+    anneal_trials: int | None = Field(
+        None,
+        ge=1,
+        le=10**9,
+        description="Rates, widths and exploration anneal over this many trials and then stay at their final "
+        "values (the floors the map keeps adapting at); default the whole budget.",
+    )
     a_init: float = Field(0.0, ge=0, le=1e3, description="Scale of random initial Jacobians, rad per pixel (0: zero).")
     extra_moves: int = Field(1, ge=0, le=10, description="Extra corrective fine moves measured at evaluation.")
     eval_every: int | None = Field(
@@ -112,7 +131,7 @@ class SOMJacobian(Method):
     config_model = SOMJacobianConfig
     summary = "3-D Kohonen lattice with a posture and a Jacobian per neuron, two-camera reaching"
     reference = "ch. 8.1.1 Approach 2, eqs. 8.7-8.9, fig. 8.4; Ritter, Martinetz & Schulten 1989"
-    plants = ("arm3",)
+    plants = ("arm3", "soft-arm")
     sensors = ("stereo",)
     example_plant = SOM_PLANT
     metrics = SOM_METRICS
@@ -160,7 +179,7 @@ class SOMJacobian(Method):
                 self.record(plant, t)
                 if progress:
                     progress(t, trials)
-            frac = t / max(1, trials - 1)
+            frac = t / max(1, trials - 1) if cfg.anneal_trials is None else min(1.0, t / max(1, cfg.anneal_trials - 1))
             x = seen_targets[t]  # the target, seen by both cameras
             if np.isnan(x).any():
                 continue
@@ -173,7 +192,7 @@ class SOMJacobian(Method):
             if np.isnan(x_g).any() or np.isnan(x_f).any():
                 continue
             theta_star = posture_estimate(lat.theta[k], lat.A[k], x, x_f, xi)  # eq. 8.8
-            A_star = widrow_hoff(lat.A[k], d_theta, x_f - x_g)  # eq. 8.9
+            A_star = widrow_hoff(lat.A[k], d_theta, x_f - x_g, cfg.wh_eps_px)  # eq. 8.9
             sig, sig_out = (
                 (exponential(*cfg.sigma, frac), exponential(*cfg.sigma_out, frac)) if cfg.neighbourhood else (0, 0)
             )
@@ -226,6 +245,8 @@ class SOMJacobian(Method):
         lat = self.lattice_
         k = lat.winners(U)
         theta = lat.theta[k] + np.einsum("nij,nj->ni", lat.A[k], U - lat.w[k])
+        if hasattr(plant, "hands"):  # an arm whose rest depends on its history: move by move
+            return _reach_in_turn(plant, theta, lat.A[k], U, extra)
         first = plant.hand(theta)
         hand = first
         for _ in range(extra):
@@ -245,7 +266,7 @@ class SOMJacobian(Method):
         U = plant.sensor.observe(self.curve_x_, self.curve_rng_)
         first, _ = self.reach(plant, U)
         err = 1000.0 * np.linalg.norm(first - self.curve_x_, axis=1)
-        err = err[np.asarray(plant.arm.reachable(self.curve_x_))]  # over the reachable targets
+        err = err[np.asarray(_kinematics(plant).reachable(self.curve_x_))]  # over the reachable targets
         c = self.curve_
         c["trial"].append(trial)
         c["plant_calls"].append(plant.moves)
@@ -261,7 +282,7 @@ class SOMJacobian(Method):
         seen = np.isfinite(U).all(axis=1)
         targets, U = targets[seen], U[seen]
         first, last = self.reach(plant, U, cfg.extra_moves)  # measured with the real hand, not counted
-        reachable = np.asarray(plant.arm.reachable(targets))  # errors over these, as positioning_metrics
+        reachable = np.asarray(_kinematics(plant).reachable(targets))  # errors over these, as positioning_metrics
         err = 1000.0 * np.linalg.norm(first - targets, axis=1)[reachable]
         err_extra = 1000.0 * np.linalg.norm(last - targets, axis=1)[reachable]
         k = lat.winners(U)
@@ -278,7 +299,7 @@ class SOMJacobian(Method):
             "untrained_winner_fraction": float(np.mean(lat.wins[k] == 0)),
             "dead_unit_fraction": float(np.mean(lat.wins == 0)),
             "rank_deficient_fraction": float(np.mean(sv[:, -1] <= 1e-3 * sv[:, 0])),
-            "collapse_spread_ratio": collapse_spread_ratio(self.postures(U), true_inverse(plant, targets, "elbow-up")),
+            "collapse_spread_ratio": collapse_spread_ratio(self.postures(U), _true(plant, targets)),
             "plant_calls": float(self.plant_calls_),
         }
         if self.events_:
@@ -289,7 +310,7 @@ class SOMJacobian(Method):
             "w": lat.w.copy(),
             "theta": lat.theta.copy(),
             "A": lat.A.copy(),
-            "lattice_hand": plant.hand(lat.theta),
+            "lattice_hand": plant.hands(lat.theta) if hasattr(plant, "hands") else plant.hand(lat.theta),
             "lattice_edges": lat.edges(),
             "wins": lat.wins.copy(),
         }
@@ -308,9 +329,14 @@ class SOMJacobian(Method):
         n = per_cell * lat.size
         fit_x, test_x = plant.targets(n, rng), plant.targets(n // 4, rng)
         fit_u, test_u = plant.sensor.project(fit_x), plant.sensor.project(test_x)
-        sols, valid = plant.arm.ik(fit_x)
-        ok = valid[:, 0] & np.isfinite(fit_u).all(axis=1)
-        fit_u, true = fit_u[ok], sols[ok, 0]
+        if hasattr(plant, "true_commands"):  # the commands that hold each posture, frictionless
+            true = plant.true_commands(fit_x)
+            ok = np.isfinite(true).all(axis=1) & np.isfinite(fit_u).all(axis=1)
+            fit_u, true = fit_u[ok], true[ok]
+        else:
+            sols, valid = plant.arm.ik(fit_x)
+            ok = valid[:, 0] & np.isfinite(fit_u).all(axis=1)
+            fit_u, true = fit_u[ok], sols[ok, 0]
         k = lat.winners(fit_u)
         theta, A = lat.theta.copy(), lat.A.copy()
         for j in np.unique(k):
@@ -323,8 +349,37 @@ class SOMJacobian(Method):
         test_ok = np.isfinite(test_u).all(axis=1)
         kt = lat.winners(test_u[test_ok])
         q = theta[kt] + np.einsum("nij,nj->ni", A[kt], test_u[test_ok] - lat.w[kt])
-        err = 1000.0 * np.linalg.norm(plant.hand(q) - test_x[test_ok], axis=1)
+        hands = plant.hands(q) if hasattr(plant, "hands") else plant.hand(q)
+        err = 1000.0 * np.linalg.norm(hands - test_x[test_ok], axis=1)
         return float(err.mean() / (10.0 * self.L_))
+
+
+def _kinematics(plant):
+    """The arm's kinematics: a workcell's arm, or the muscle arm's (commanded with pressures)."""
+    return getattr(plant, "arm", None) or plant.kinematics
+
+
+def _true(plant, targets: np.ndarray) -> np.ndarray:
+    """The exact inverse in the plant's command unit: postures (elbow up), or for the muscle
+    arm the pressures that hold them without friction."""
+    return plant.true_commands(targets) if hasattr(plant, "true_commands") else true_inverse(plant, targets, "elbow-up")
+
+
+def _reach_in_turn(plant, theta: np.ndarray, A: np.ndarray, U: np.ndarray, extra: int) -> tuple[np.ndarray, np.ndarray]:
+    """Each target's fine-move command and its ``extra`` corrective moves, target after target
+    on a copy of the arm as it is (each reach from where the last left it): the hands after the
+    fine move and after the last extra move. Not counted."""
+    arm = copy.deepcopy(plant)
+    arm.pending = []
+    first, last = np.empty((len(theta), 3)), np.empty((len(theta), 3))
+    for i in range(len(theta)):
+        cmd = theta[i]
+        first[i] = hand = arm.move(cmd)
+        for _ in range(extra):
+            cmd = cmd + A[i] @ (U[i] - arm.sensor.project(hand[None])[0])
+            hand = arm.move(cmd)
+        last[i] = hand
+    return first, last
 
 
 # The learning rule's steps, for one map or (with a leading axis over maps) for many in lock-step.
@@ -340,12 +395,15 @@ def posture_estimate(theta_k: np.ndarray, A_k: np.ndarray, x: np.ndarray, x_f: n
     return theta_k + xi + (A_k @ (x - x_f)[..., :, None])[..., 0]
 
 
-def widrow_hoff(A: np.ndarray, d_theta: np.ndarray, d_x: np.ndarray) -> np.ndarray:
+def widrow_hoff(A: np.ndarray, d_theta: np.ndarray, d_x: np.ndarray, eps: float = 0.0) -> np.ndarray:
     """eq. 8.9: A* = A + (delta_theta - A delta_x) delta_x^T / |delta_x|^2, the Widrow-Hoff step
     that makes A map the move seen, delta_x, onto the move made, delta_theta (A itself when the
-    hand did not move)."""
+    hand did not move). ``eps`` > 0 divides by |delta_x|^2 + eps^2 instead (normalised LMS): a
+    move seen as a pixel or less then changes A by little, not by the move over its noise."""
     nrm = (d_x[..., None, :] @ d_x[..., :, None])[..., 0, 0]
     moved = nrm > 1e-12
+    if eps:
+        nrm = nrm + eps * eps
     step = (d_theta - (A @ d_x[..., :, None])[..., 0])[..., :, None] * d_x[..., None, :]
     return np.where(moved[..., None, None], A + step / np.where(moved, nrm, 1.0)[..., None, None], A)
 
@@ -409,7 +467,7 @@ def fit_lockstep(
             continue
         x_f_ok = np.where(ok[:, None], x_f, 0.0)  # the maps whose trial failed learn nothing (h = 0)
         theta_star = posture_estimate(thk, Ak, np.where(ok[:, None], x, 0.0), x_f_ok, xi)
-        A_star = widrow_hoff(Ak, d_theta, x_f_ok - np.where(ok[:, None], x_g, 0.0))
+        A_star = widrow_hoff(Ak, d_theta, x_f_ok - np.where(ok[:, None], x_g, 0.0), config.wh_eps_px)
         d2 = np.sum((grid[None, :, :] - grid[k][:, None, :]) ** 2, axis=2)  # (S, n)
         if cfg.neighbourhood:
             g = np.exp(-d2 / (2 * exponential(*cfg.sigma, frac) ** 2))
