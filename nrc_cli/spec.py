@@ -350,8 +350,35 @@ def _checked_key(key: str, where: str) -> str:
     return key
 
 
+def _default_below(data: dict, parts: list[str]) -> dict | None:
+    """What the spec's model gives, as a mapping, for the sub-model at ``parts`` that ``data``
+    leaves out (``plant.sensor`` of a plant kind whose cameras are its default), so that a
+    ``--set`` below it changes one value of the default instead of replacing the whole of it;
+    None where there is no such default (a plain value, an unknown key, an unknown kind)."""
+    from pydantic import BaseModel
+
+    if len(parts) < 2 or parts[0] not in ("plant", "method") or not isinstance(data.get(parts[0]), dict):
+        return None
+    registry = PLANTS if parts[0] == "plant" else METHODS
+    kind = data[parts[0]].get("kind")
+    if kind not in registry.names():
+        return None
+    model = registry.get(kind) if parts[0] == "plant" else registry.get(kind).config_model
+    default = None
+    for part in parts[1:]:
+        field = model.model_fields.get(part) if isinstance(model, type) and issubclass(model, BaseModel) else None
+        if field is None:
+            return None
+        default = field.get_default(call_default_factory=True)
+        if not isinstance(default, BaseModel):
+            return None
+        model = type(default)
+    return default.model_dump(mode="json") if default is not None else None
+
+
 def apply_sets(data: dict, sets: Iterable[tuple[str, Any]], source: str) -> dict:
-    """A copy of ``data`` with each dotted key set; list items are addressed by index."""
+    """A copy of ``data`` with each dotted key set; list items are addressed by index. A key
+    below a sub-model the spec leaves to its default starts from that default."""
     out = copy.deepcopy(data)
     for key, value in sets:
         node: Any = out
@@ -375,7 +402,7 @@ def apply_sets(data: dict, sets: Iterable[tuple[str, Any]], source: str) -> dict
                     node[part] = value
                 else:
                     if not isinstance(node.get(part), (dict, list)):
-                        node[part] = {}
+                        node[part] = (_default_below(out, parts[: depth + 1]) if part not in node else None) or {}
                     node = node[part]
             else:
                 raise SpecError([f"{source}: --set {key}: {'.'.join(parts[:depth])} is not a mapping"])

@@ -274,3 +274,15 @@ def test_merge_keys_may_be_overridden_but_plain_duplicates_may_not(write):
     assert data["plant"] == {"kind": "arm3", "l2": 0.6}
     with pytest.raises(SpecError, match="duplicate key 'l2'"):
         parse_yaml("plant:\n  <<: {kind: arm3}\n  l2: 0.6\n  l2: 0.7\n", "<m>")
+
+
+def test_a_set_below_a_defaulted_sub_model_changes_one_value_of_the_default():
+    from pathlib import Path
+
+    from nrc_cli.spec import load
+
+    here = Path(__file__).resolve().parent.parent / "configs" / "soft-arm-nominal.yaml"
+    [(_, spec)] = load(here, ["plant.sensor.noise_px=0", "plant.nominal.braid_deg=0.5"])
+    assert spec.plant.sensor.noise_px == 0.0
+    assert spec.plant.sensor.left.focal_px == 800.0 and spec.plant.sensor.left.position == (1.9, -1.0, 1.2)
+    assert spec.plant.nominal.braid_deg == 0.5 and spec.plant.nominal.mass_scale == 1.0
