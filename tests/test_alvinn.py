@@ -121,16 +121,34 @@ def test_a_run_saves_the_road_picture_and_the_drive_animation(write, tmp_path):
     assert gif[:6] in (b"GIF87a", b"GIF89a") and gif.count(b"\x21\xf9") >= 8  # one graphic control block a frame
 
 
+def test_a_car_that_stops_on_the_road_is_reported_stalled_not_waited_for(plant):
+    from nrc_cli.errors import Stalled
+
+    class Brake(PurePursuitOracle):
+        def controller(self, rng):
+            def step(self, camera, laser, world):
+                world.car.target_speed = 0.0  # the car brakes to a halt and stays there
+                return 0.0
+
+            return type("Brake", (), {"output": None, "step": step})()
+
+    with pytest.raises(Stalled, match="no headway"):
+        Brake(PurePursuitOracleConfig(kind="pure-pursuit-oracle", drive_km=0.8, gif_frames=0)).evaluate(
+            plant, np.random.default_rng(0), 10
+        )
+
+
 @pytest.mark.parametrize(
     ("setting", "message"),
     [
+        ("method: {kind: road-follower}\nplant: {kind: road-vehicle, camera_rows: 2}", "needs at least 3 camera rows"),
         ("method: {kind: alvinn, drive_km: 50}", "method.drive_km"),
         ("method: {kind: alvinn, laser: infrared}", "method.laser"),
         ("method: {kind: alvinn, hidden: 0}", "method.hidden"),
     ],
 )
 def test_bad_alvinn_settings_are_one_line_naming_the_key(write, setting, message):
-    spec = write(f"plant: {{kind: road-vehicle}}\n{setting}\n")
+    spec = write(setting + "\n" if "plant:" in setting else f"plant: {{kind: road-vehicle}}\n{setting}\n")
     r = runner.invoke(app, ["validate", str(spec)])
     assert r.exit_code == 2 and message in r.stderr, r.stderr
     assert len(r.stderr.strip().splitlines()) == 1, r.stderr

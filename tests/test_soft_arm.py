@@ -165,3 +165,11 @@ def test_the_map_learns_pressures_and_its_jacobians_survive_the_friction_dead_ba
     assert trained["extra_move_err_pct_L"] < trained["pos_err_pct_L"]  # the corrective move helps
     stuck = run(3000, friction=0.3)
     assert np.isfinite(stuck["pos_err_mean_mm"]) and stuck["pos_err_mean_mm"] < untrained["pos_err_mean_mm"]
+
+
+def test_a_settle_that_never_comes_to_rest_says_so():
+    from nrc_cli.errors import Diverged
+
+    p = arm()
+    with pytest.raises(Diverged, match="did not come to rest"):
+        settle(p.muscles, p.kinematics, p.theta_n, np.array([1.0, -1.0, 2.0]) * BAR, np.zeros(3), p.phi_max, sweeps=1)

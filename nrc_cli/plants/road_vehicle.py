@@ -114,8 +114,9 @@ class RoadVehicle(WearAndTear):
 
     def world(self, split: Literal["train", "test"], k: int) -> RoadVehicle:
         """Road k of the training or the held-out roads (a new plant, counted on this one)."""
-        other = self.config.world(road_seed(self.seed, split, k))
-        other.root = self.root or self
+        root = self.root or self
+        other = root.config.world(road_seed(root.seed, split, k))
+        other.root = root
         return other
 
     def reset(self, rng: np.random.Generator | None = None) -> RoadVehicle:

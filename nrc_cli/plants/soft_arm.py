@@ -42,6 +42,7 @@ from typing import ClassVar, Literal
 import numpy as np
 from pydantic import Field, field_validator, model_validator
 
+from nrc_cli.errors import Diverged
 from nrc_cli.plants.arm3 import Arm3
 from nrc_cli.plants.base import Command, Perturbation, WearAndTear
 from nrc_cli.plants.configs import MAX_METRES, BoxConfig, Metres, StereoConfig
@@ -305,8 +306,11 @@ def settle(m: Muscles, arm: Arm3, theta_n: np.ndarray, dp: np.ndarray, phi: np.n
             q[j] = min(max(x, -phi_max), phi_max)
             moved = max(moved, abs(q[j] - start))
         if moved < tol:
-            break
-    return np.array(q)
+            return np.array(q)
+    raise Diverged(
+        f"the soft arm did not come to rest in {sweeps} sweeps over its joints (dP = {np.round(dp / BAR, 3)} bar): "
+        "the joints' coupling outweighs their stiffness"
+    )
 
 
 def static_inverse(m: Muscles, arm: Arm3, theta_n: np.ndarray, theta: np.ndarray) -> np.ndarray:

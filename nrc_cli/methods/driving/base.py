@@ -25,6 +25,7 @@ from typing import ClassVar
 import numpy as np
 from pydantic import Field, PositiveFloat
 
+from nrc_cli.errors import Stalled
 from nrc_cli.methods.base import Evaluation, Method
 from nrc_cli.nets.hill import Hill
 from nrc_cli.plants.road_vehicle import RoadVehicle, View
@@ -158,10 +159,21 @@ class DrivingMethod(Method):
         path, marks, gif = [], [], {"camera": [], "laser": [], "output": [], "pose": []}
         sense_s = control_s = 0.0
         t_start = time.perf_counter()
+        first = None
         for k in range(plant.config.test_roads):
             world = plant.world("test", k)
+            first = first or world
             ctrl = self.controller(rng)
+            # a drive that has not reached the road's end in three times the frames it needs at speed has stalled
+            limit = 3 * world.road.length / plant.config.speed * plant.config.control_hz + 100
+            road_frames = 0
             while not world.at_end and metres + world.metres < cfg.drive_km * 1000:
+                road_frames += 1
+                if road_frames > limit:
+                    raise Stalled(
+                        f"the car made no headway on held-out road {k}: {world.metres:.0f} m in {road_frames - 1:,} "
+                        f"frames at {plant.config.speed:g} m/s"
+                    )
                 t0 = time.perf_counter()
                 cam, las = world.sense(rng) if self.looks else (None, None)
                 t1 = time.perf_counter()
@@ -190,7 +202,6 @@ class DrivingMethod(Method):
         km = metres / 1000
         seconds = frames / plant.config.control_hz
         off = np.array(offsets)
-        first = plant.world("test", 0)
         out = {
             "metrics": {
                 "interventions_per_km": n_int / km if km else math.nan,

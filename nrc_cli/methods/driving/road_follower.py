@@ -23,7 +23,7 @@ from typing import Literal
 
 import numpy as np
 
-from nrc_cli.methods.driving.base import OPEN_METRICS, DrivingConfig, DrivingMethod
+from nrc_cli.methods.driving.base import OPEN_METRICS, DrivingConfig, DrivingMethod, check_driving
 from nrc_cli.plants.road_vehicle import RoadVehicle, View
 from nrc_cli.sensors.retina import Camera
 
@@ -34,6 +34,17 @@ class RoadFollowerConfig(DrivingConfig):
     kind: Literal["road-follower"]
 
 
+def check_follower(plant_config, config) -> str | None:
+    """The follower reads the rows that see the ground 4 to 14 m ahead: a retina must have some."""
+    cam = Camera(rows=plant_config.camera_rows, cols=plant_config.camera_cols)
+    if Finder(cam, 1.5, plant_config.lookahead_m).band.size < 3:
+        return (
+            f"method: road-follower needs at least 3 camera rows that see the ground 4-14 m ahead; "
+            f"plant.camera_rows {plant_config.camera_rows} x camera_cols {plant_config.camera_cols} gives fewer"
+        )
+    return check_driving(plant_config, config)
+
+
 class RoadFollower(DrivingMethod):
     name = "road-follower"
     config_model = RoadFollowerConfig
@@ -41,6 +52,7 @@ class RoadFollower(DrivingMethod):
     reference = "ch. 8.3.2 (the non-neural algorithm); Coulter 1992"
     metrics = OPEN_METRICS
     sensors = ("camera",)
+    check = staticmethod(check_follower)
 
     def fit(self, plant: RoadVehicle, rng: np.random.Generator, trials: int, progress=None) -> RoadFollower:
         self.camera_ = plant.camera
@@ -135,6 +147,8 @@ def _otsu(v: np.ndarray) -> float:
     """The threshold that best splits v into two classes (largest between-class variance)."""
     x = np.sort(v)
     n = len(x)
+    if n < 2:
+        return float(x[0]) if n else 0.0
     k = np.arange(1, n)
     c = np.cumsum(x)[:-1]
     m0, m1 = c / k, (x.sum() - c) / (n - k)
