@@ -636,3 +636,111 @@ experiments:
     set:
       method: {kind: alvinn, closed_loop: false, looks: road}
       seeds: 3
+
+  # The rubber-muscle arm: when does learning beat a model? (section 8.2's closing remark;
+  # Hesselroth, Sarkar, van der Smagt & Schulten 1994). The map learns pressures over the two
+  # cameras' view (soft-arm-som.yaml); the nominal controller triangulates, solves the IK and
+  # inverts the frictionless static muscle model at the nominal temperature. 500 targets, each
+  # reach from where the last left the arm; 3 seeds, claims on the mean of per-seed comparisons.
+  # -- the map with a 1-degree loop through a +10 degrees C drift, the nominal controller beside it
+  - config: configs/soft-arm-som.yaml
+  # -- no friction, exact model: a perfect model wins, said plainly
+  - config: configs/soft-arm-nominal.yaml
+    name: soft-arm-nominal-exact
+    set:
+      plant.friction: 0.0
+      method.correction: false
+      seeds: 3
+      expect:
+        pos_err_mean_mm: {lt: {of: soft-arm-som-exact}, over: mean}
+  # (soft-arm-som.yaml's map, without its drift and its baselines: 22,000 trials)
+  - config: configs/soft-arm-som.yaml
+    name: soft-arm-som-exact
+    set:
+      <<: &static-map {perturb: [], budget.trials: 22000, method.baselines: false, method.eval_every: 220}
+      plant.friction: 0.0
+      seeds: 3
+  # -- a 1-degree hysteresis loop, or a datasheet error (braid angle +0.5 degrees): the map
+  #    positions at least as well as the nominal controller
+  - config: configs/soft-arm-nominal.yaml
+    name: soft-arm-nominal-1deg
+    set: {method.correction: false, seeds: 3}
+  - config: configs/soft-arm-som.yaml
+    name: soft-arm-som-1deg
+    set:
+      <<: *static-map
+      seeds: 3
+      expect:
+        pos_err_mean_mm: {le: {of: soft-arm-nominal-1deg}, over: mean}
+        # -- one extra corrective move (eq. 8.7 again) cuts the map's error at least 3x
+        pos_err_pct_L:
+          ge: {metric: extra_move_err_pct_L, times: 3}
+          over: mean
+          known: >-
+            the extra move cuts the map's error 2.1-2.5x at a 1-degree loop, not 3x: measured
+            with the map's own gross-then-fine procedure the first move is already better (it
+            has learned its procedure's hysteresis), and the small correction that reverses it
+            stays inside the friction dead band
+  - config: configs/soft-arm-nominal.yaml
+    name: soft-arm-nominal-braid
+    set:
+      plant.friction: 0.0
+      plant.nominal: {braid_deg: 0.5}
+      method.correction: false
+      seeds: 3
+      expect:
+        pos_err_mean_mm: {ge: {of: soft-arm-som-exact}, over: mean}
+  # -- no friction, +10 degrees C: the nominal controller's error grows at least 4x, while the
+  #    map, learning on at its floor rates, is back within 1.5x of its error before the drift
+  #    within 1,000 trials (a trial is a gross and a fine move: the drift at plant call 44,000)
+  - config: configs/soft-arm-nominal.yaml
+    name: soft-arm-nominal-warm
+    set:
+      plant.friction: 0.0
+      method.correction: false
+      perturb: [{kind: temperature, at: 0, delta_c: 10}]
+      seeds: 3
+      expect:
+        pos_err_mean_mm: {ge: {of: soft-arm-nominal-exact, times: 4}, over: mean}
+  - config: configs/soft-arm-som.yaml
+    name: soft-arm-som-drift
+    set:
+      method.baselines: false
+      plant.friction: 0.0
+      perturb: [{kind: temperature, at: 44000, delta_c: 10}]
+      budget.trials: 25000
+      method.eval_every: 100
+      method.curve_targets: 200
+      seeds: 3
+      expect:
+        recover_trials_within_1p5: {le: 1000, over: max}
+        err_after_perturb_mm: {gt: {metric: err_before_perturb_mm, times: 1.5}, over: min}
+  # -- the extra move at wider loops (2, 4, 8 degrees), reported; and the nominal controller's
+  #    own correction at 4 degrees (it always undershoots from one side, so a second look helps)
+  - config: configs/soft-arm-som.yaml
+    name: soft-arm-som-2deg
+    set: {<<: *static-map, plant.friction: 0.15}
+  - config: configs/soft-arm-som.yaml
+    name: soft-arm-som-4deg
+    set: {<<: *static-map, plant.friction: 0.3}
+  - config: configs/soft-arm-som.yaml
+    name: soft-arm-som-8deg
+    set: {<<: *static-map, plant.friction: 0.6}
+  - config: configs/soft-arm-nominal.yaml
+    name: soft-arm-nominal-4deg
+    set: {plant.friction: 0.3}
+  # -- feedback-error learning of a feed-forward pressure command, the elbow with a 4-degree
+  #    loop and a 50 ms pressure lag, a 0.5 Hz swing, K_p 3 bar/rad: the feedback's share
+  #    below 10% and the PD loop alone at least 5x the tracking RMS error
+  - config: configs/soft-arm-fel.yaml
+    set:
+      expect:
+        share: {lt: 0.10}
+        pd_ratio: {ge: 5.0}
+  # -- reported: a 10x higher gain (the PD loop itself oscillates against the lag), a 1 s period
+  - config: configs/soft-arm-fel.yaml
+    name: soft-arm-fel-kp30
+    set: {method.kp: 30.0}
+  - config: configs/soft-arm-fel.yaml
+    name: soft-arm-fel-1s
+    set: {method.period_s: 1.0}

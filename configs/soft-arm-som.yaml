@@ -3,16 +3,23 @@
 # the 7 x 12 x 4 neurons over the two cameras' 4-D view learns a pressure-difference vector and
 # a 3 x 4 Jacobian from retina to pressures. Exploration on the training fine move starts large
 # (0.5 bar, annealed to 0.03); rates and widths anneal over 20,000 trials and then stay at
-# their floors, so that the map keeps adapting; 22,000 trials in all. Here with a 1-degree
-# hysteresis loop.
+# their floors, so that the map keeps adapting; 22,000 trials in all. Each neighbour learns the
+# winner's estimate carried to its own centre (neighbour_offset), and reaches are measured with
+# the map's own gross-then-fine procedure, each from where the last left the arm. Here with a
+# 1-degree hysteresis loop; the muscles warm by 10 degrees C at trial 22,000 (plant call
+# 44,000) and the map learns on at its floors for 1,000 trials; the nominal-model controller,
+# alone and with one corrective move, is measured beside it on the arm as the map leaves it.
 name: soft-arm-som
 description: >-
   The Ritter-Martinetz-Schulten map with pressures in place of joint angles on the soft arm with
-  a 1-degree hysteresis loop, 22,000 trials (20,000 annealed, 2,000 at the floors).
+  a 1-degree hysteresis loop, 23,000 trials (20,000 annealed, then at the floors; +10 degrees C
+  at trial 22,000), beside the nominal-model controller.
 seed: 1
 plant:
   kind: soft-arm
   friction: 0.075
+perturb:
+  - {kind: temperature, at: 44000, delta_c: 10}
 method:
   kind: som-jacobian
   shape: [7, 12, 4]
@@ -25,5 +32,8 @@ method:
   theta_upper: [1.5, 1.5, 1.5]
   anneal_trials: 20000
   wh_eps_px: 1.0
-budget: {trials: 22000}
+  neighbour_offset: true
+  baselines: true
+  eval_every: 250
+budget: {trials: 23000}
 evaluate: {n_targets: 500}

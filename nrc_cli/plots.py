@@ -27,6 +27,7 @@ def figures(result: RunResult) -> dict[str, Figure]:
         "rooms": (rooms_figure, "rooms" in a and "recalled" in a),
         "road": (road_figure, "road_xy" in a or "retina_strip" in a),
         "hysteresis": (hysteresis_figure, "hysteresis_loop" in a),
+        "muscle_tracking": (muscle_tracking_figure, "muscle_last_phi" in a),
     }
     declared = METHODS.get(result.spec.method.kind).figures
     return {name: drawable[name][0](result) for name in declared if drawable[name][1]}
@@ -38,6 +39,32 @@ def animations(result: RunResult) -> dict[str, object]:
     if len(result.arrays.get("gif_pose", ())) > 1:
         return {"drive": lambda path: drive_animation(result, path)}
     return {}
+
+
+def muscle_tracking_figure(result: RunResult) -> Figure:
+    """One rubber-muscle joint following its swing: the desired and the actual angle in the
+    first period of learning, the last, and under the PD loop alone; below, the last period's
+    command split into its feed-forward (learned) and feedback parts."""
+    a = result.arrays
+    t, d = a["muscle_t"], np.degrees(a["muscle_phi_d"])
+    fig = Figure(figsize=(8, 6.5), layout="constrained")
+    top, bottom = fig.subplots(2, 1, sharex=True)
+    top.plot(t, d, color="0.5", lw=2.5, label="desired phi_d")
+    top.plot(t, np.degrees(a["muscle_first_phi"]), color="tab:orange", lw=1.0, label="first period")
+    top.plot(t, np.degrees(a["muscle_last_phi"]), color="tab:red", lw=1.0, label="last period")
+    if "muscle_pd_phi" in a:
+        top.plot(t, np.degrees(a["muscle_pd_phi"]), color="tab:blue", lw=1.0, ls="--", label="PD loop alone (last)")
+    top.set_ylabel("joint angle phi (degrees from neutral)")
+    top.grid(alpha=0.3)
+    top.legend(fontsize=7)
+    bottom.plot(t, a["muscle_last_ff"], color="tab:green", label="feed-forward dP_i (learned)")
+    bottom.plot(t, a["muscle_last_fb"], color="tab:purple", label="feedback dP_f")
+    bottom.set_ylabel("command (bar)")
+    bottom.set_xlabel("time within the period (s)")
+    bottom.grid(alpha=0.3)
+    bottom.legend(fontsize=7)
+    fig.suptitle(_title(result), fontsize=9)
+    return fig
 
 
 def hysteresis_figure(result: RunResult) -> Figure:
@@ -81,7 +108,9 @@ def road_figure(result: RunResult) -> Figure:
             if len(path):
                 ax.plot(path[:, 0], path[:, 1], color="tab:blue", lw=0.8, label="driven (the car's centre)")
             if len(marks):
-                ax.plot(marks[:, 0], marks[:, 1], "x", color="tab:red", ms=7, mew=2, label=f"interventions ({len(marks)})")
+                ax.plot(
+                    marks[:, 0], marks[:, 1], "x", color="tab:red", ms=7, mew=2, label=f"interventions ({len(marks)})"
+                )
             ax.set_aspect("equal", adjustable="box" if zoom is not None else "datalim")
             if zoom is not None:
                 ax.set_xlim(zoom[0] - 75, zoom[0] + 75)
@@ -313,6 +342,16 @@ def curve_figure(result: RunResult) -> Figure:
             ax.set_yscale("log")
         ax.set_ylabel(name)
         ax.grid(alpha=0.3)
+    calls = result.history.get("plant_calls")
+    events = list(getattr(result.spec, "perturb", None) or [])
+    if calls is not None and len(calls) and events:  # the wear and tear, where the plant's clock met it
+        for e in events:
+            met = np.flatnonzero(np.asarray(calls) >= e.at)
+            if len(met):
+                for ax in axes:
+                    ax.axvline(x[met[0]], color="tab:red", ls="--", lw=0.8)
+                axes[0].annotate(e.kind, (x[met[0]], 1.0), xycoords=("data", "axes fraction"), fontsize=7,
+                                 color="tab:red", ha="left", va="top")  # fmt: skip
     axes[-1].set_xlabel(x_name)
     fig.suptitle(_title(result), fontsize=10)
     return fig

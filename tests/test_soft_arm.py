@@ -3,6 +3,7 @@ static muscle model, hysteresis from the friction band, temperature drift, the n
 
 from __future__ import annotations
 
+import copy
 import math
 
 import numpy as np
@@ -151,18 +152,21 @@ def test_the_map_learns_pressures_and_its_jacobians_survive_the_friction_dead_ba
     divides by a fine move that hardly moved the hand."""
     from nrc_cli.methods.reaching.som_jacobian import SOMJacobian, SOMJacobianConfig
 
-    def run(trials, friction=0.0, eps=1.0):
+    def run(trials, friction=0.0, eps=1.0, offset=True):
         plant = arm(friction=friction)
         cfg = SOMJacobianConfig(kind="som-jacobian", shape=(4, 6, 3), gamma=(0.5, 0.02), sigma=(2.0, 0.5),
                                 gamma_out=(0.5, 0.08), sigma_out=(2.0, 0.5), explore=(0.5, 0.03),
                                 theta_lower=[-1.5] * 3, theta_upper=[1.5] * 3, wh_eps_px=eps,
-                                anneal_trials=max(1, trials), curve_targets=50)  # fmt: skip
+                                anneal_trials=max(1, trials), curve_targets=50,
+                                neighbour_offset=offset)  # fmt: skip
         method = SOMJacobian(cfg).fit(plant, np.random.default_rng(2), trials)
         return method.evaluate(plant, np.random.default_rng(3), 100).metrics
 
     untrained, trained = run(0), run(3000)
     assert trained["pos_err_mean_mm"] < 0.25 * untrained["pos_err_mean_mm"], (trained, untrained)
     assert trained["extra_move_err_pct_L"] < trained["pos_err_pct_L"]  # the corrective move helps
+    # the book's rule pulls each neighbour's pressures towards the winner's: a bias the offset removes
+    assert run(3000, offset=False)["pos_err_mean_mm"] > 1.3 * trained["pos_err_mean_mm"]
     stuck = run(3000, friction=0.3)
     assert np.isfinite(stuck["pos_err_mean_mm"]) and stuck["pos_err_mean_mm"] < untrained["pos_err_mean_mm"]
 
@@ -173,3 +177,79 @@ def test_a_settle_that_never_comes_to_rest_says_so():
     p = arm()
     with pytest.raises(Diverged, match="did not come to rest"):
         settle(p.muscles, p.kinematics, p.theta_n, np.array([1.0, -1.0, 2.0]) * BAR, np.zeros(3), p.phi_max, sweeps=1)
+
+
+def test_the_joint_in_motion_comes_to_rest_where_the_static_model_says():
+    """The dynamic mode without friction comes to rest where the elbow's static torque balance
+    is zero (the other joints held); with friction it sticks inside the band; a swing from below
+    and one from above stop apart at the same pressure: the loop's two branches."""
+    j = arm().joint_in_motion()
+    j.advance(1.0, 6.0)  # hold 1 bar for 6 s: the motion dies out (damping ratio 0.1)
+    assert abs(j.torque(j.phi, j.dp)) < 0.01 and abs(j.phi_dot) < 1e-3 and j.phi > 0.1  # within 0.4 mrad
+    rough = arm(friction=0.3).joint_in_motion()
+    rough.advance(1.0, 4.0)
+    assert rough.phi_dot == 0.0 and abs(rough.torque(rough.phi, rough.dp)) <= rough.muscles.band + 1e-9
+    up = arm(friction=0.3).joint_in_motion()
+    up.advance(-1.0, 3.0)
+    down = copy.deepcopy(up)
+    up.advance(0.0, 3.0)  # to 0 bar from below ...
+    down.advance(1.0, 3.0)
+    down.advance(0.0, 3.0)  # ... and from above
+    assert down.phi - up.phi > np.radians(2.0)
+
+
+def test_a_temperature_ramp_is_met_in_twenty_steps():
+    from nrc_cli.plants.configs import TemperatureChange
+
+    plant = SoftArmConfig(kind="soft-arm").build([TemperatureChange(kind="temperature", at=10, delta_c=10.0, over=100)])
+    assert len(plant.pending) == 20 and plant.pending[0].at == 10 and plant.pending[-1].at == 110
+    temps = []
+    for _ in range(120):
+        plant.move(np.zeros(3))
+        temps.append(plant.temperature)
+    assert temps[5] == 0.0 and 0.0 < temps[60] < 10.0 and temps[-1] == pytest.approx(10.0)
+
+
+def _fel(trials, **kw):
+    from nrc_cli.methods.dynamics.muscle_feedback_error import MuscleFeedbackError, MuscleFeedbackErrorConfig
+
+    plant_kw = kw.pop("plant", {"friction": 0.3})
+    plant = arm(**plant_kw)
+    method = MuscleFeedbackError(MuscleFeedbackErrorConfig(kind="muscle-feedback-error", **kw))
+    return method.fit(plant, np.random.default_rng(1), trials).evaluate(plant, np.random.default_rng(2), 1)
+
+
+def test_feedback_error_learning_takes_over_from_the_pd_loop_on_a_muscle_joint():
+    """eq. 8.11 on the elbow with a 4-degree loop and a 50 ms lag: in 40 periods the learned
+    feed-forward command does most of the work and tracks far better than the PD loop alone."""
+    ev = _fel(40, window_periods=5)
+    m = ev.metrics
+    assert m["rms_err_deg"] < 0.3 * m["first_rms_err_deg"], m
+    assert m["share"] < 0.25 and m["pd_ratio"] > 3, m
+    assert ev.history["rms_err_deg"][-1] < ev.history["rms_err_deg"][0]
+    pd_alone = _fel(5, learn=False, baseline=False).metrics
+    assert pd_alone["share"] == pytest.approx(1.0) and pd_alone["weight_norm_bar"] == 0.0
+
+
+def test_feedback_error_learning_that_makes_tracking_worse_says_so():
+    """Without friction and without rate feedback the learned command excites the joint's lightly
+    damped mode: the run says the learning made tracking worse."""
+    ev = _fel(30, kd=0.0, eta=2.0, baseline=False, plant={"friction": 0.0})
+    assert ev.metrics["rms_err_deg"] > ev.metrics["first_rms_err_deg"]
+    assert any("learning made the tracking worse" in w for w in ev.warnings)
+
+
+@pytest.mark.parametrize(
+    ("setting", "message"),
+    [
+        ("plant: {kind: arm3, sensor: {kind: stereo}}\nmethod: {kind: som-jacobian, baselines: true}",
+         "the soft arm's baseline"),
+        ("plant: {kind: soft-arm}\nmethod: {kind: muscle-feedback-error, offset: 0.8, amplitude: 0.5}",
+         "reaches the joint's stops"),
+        ("plant: {kind: soft-arm, dynamics: {joint: 1}}\nmethod: {kind: muscle-feedback-error}", "plant.dynamics.joint"),
+    ],
+)  # fmt: skip
+def test_bad_muscle_settings_are_refused_in_one_line(write, setting, message):
+    r = runner.invoke(app, ["validate", str(write(setting + "\n"))])
+    assert r.exit_code == 2 and message in r.stderr, r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1, r.stderr

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from nrc_cli import runner
 from nrc_cli.methods.reaching.som_jacobian import widrow_hoff
@@ -109,11 +110,12 @@ def test_wear_due_between_the_gross_and_the_fine_move_is_met_there():
     assert any(t % 50 for t in trials)  # the point after the trial in which it was met (off the grid of 50)
 
 
-def test_lock_step_training_ends_where_the_single_runs_do():
+@pytest.mark.parametrize("options", [{}, {"neighbour_offset": True, "anneal_trials": 200}])
+def test_lock_step_training_ends_where_the_single_runs_do(options):
     from nrc_cli.methods.reaching.som_jacobian import SOMJacobianConfig, fit_lockstep
     from nrc_cli.plants import Arm3Config
 
-    cfg = SOMJacobianConfig(kind="som-jacobian", shape=(3, 4, 2))
+    cfg = SOMJacobianConfig(kind="som-jacobian", shape=(3, 4, 2), **options)
     plant_cfg = Arm3Config(kind="arm3", sensor={"kind": "stereo", "noise_px": 0.5}, workspace=PLANT["workspace"])
     batch = fit_lockstep(cfg, [plant_cfg.build(), plant_cfg.build()], [np.random.default_rng(s) for s in (1, 2)], 300)
     from nrc_cli.methods.reaching.som_jacobian import SOMJacobian

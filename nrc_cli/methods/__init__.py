@@ -11,6 +11,7 @@ from nrc_cli.methods.driving.oracle import PurePursuitOracle
 from nrc_cli.methods.driving.road_follower import RoadFollower
 from nrc_cli.methods.dynamics.computed_torque import ComputedTorque
 from nrc_cli.methods.dynamics.feedback_error import FeedbackError
+from nrc_cli.methods.dynamics.muscle_feedback_error import MuscleFeedbackError
 from nrc_cli.methods.dynamics.pd_feedback import PDFeedback
 from nrc_cli.methods.mobile.baselines import NearestMap, ScanOnly, StoredMap
 from nrc_cli.methods.mobile.hopfield_map import HopfieldMap
@@ -53,6 +54,7 @@ METHODS: Registry[type[Method]] = Registry(
         RoadFollower,
         PurePursuitOracle,
         NominalModel,
+        MuscleFeedbackError,
     ],
 )
 

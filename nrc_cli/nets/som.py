@@ -87,5 +87,7 @@ def learn_input(w: np.ndarray, x: np.ndarray, h: np.ndarray) -> None:
 def learn_output(theta: np.ndarray, A: np.ndarray, theta_star: np.ndarray, A_star: np.ndarray, h: np.ndarray) -> None:
     """(theta, A)_j += h_j ((theta, A)* - (theta, A)_j): theta (..., n, d_out), A (..., n,
     d_out, d_in), theta* (..., d_out), A* (..., d_out, d_in)."""
-    theta += h[..., None] * (theta_star[..., None, :] - theta)
+    if theta_star.ndim < theta.ndim:  # one estimate for every neuron
+        theta_star = theta_star[..., None, :]
+    theta += h[..., None] * (theta_star - theta)
     A += h[..., None, None] * (A_star[..., None, :, :] - A)

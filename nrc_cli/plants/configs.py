@@ -339,9 +339,25 @@ class TemperatureChange(Config):
     kind: Literal["temperature"]
     at: int = Field(0, ge=0, le=10**12, description=AT_PLANT_CALLS)
     delta_c: float = Field(10.0, ge=-100, le=100, description="Temperature change, degrees C.")
+    over: int = Field(
+        0, ge=0, le=10**12, description="Plant calls a ramp spreads the change over, in 20 equal steps (0: a step)."
+    )
 
     def apply(self, cell) -> None:
         cell.warm(self.delta_c)
+
+    def steps(self) -> list[TemperatureChange]:
+        """The change as the steps it is met in: itself (a step), or a ramp's 20 equal steps
+        from ``at`` to ``at + over``."""
+        if not self.over:
+            return [self]
+        n = 20
+        return [
+            self.model_copy(
+                update={"at": self.at + round(i * self.over / (n - 1)), "delta_c": self.delta_c / n, "over": 0}
+            )
+            for i in range(n)
+        ]
 
     def problem(self, plant: Config) -> str | None:
         return None if plant.kind == "soft-arm" else "a temperature perturbation needs the soft-arm plant (muscles)"

@@ -26,6 +26,14 @@ a fixed mount (so eps_0 grows) and softens the rubber by ``stiffness_per_c`` (k_
 +0.1 %/degC and -1 %/degC by default, assumptions (no datasheet gives them), met as wear on the
 plant's own clock (``perturb: [{kind: temperature, at: ..., delta_c: 10}]``).
 
+Motion (``dynamics``, for trajectory control). One joint moves, the others held where they
+rest: I phi'' = T_j(phi, dP_a) - c phi' + friction, with I the moment of inertia of the links
+beyond the joint (rigid, the held joints locked), c = 2 zeta sqrt(k I) from a damping ratio zeta
+and the joint's stiffness k at rest, and the pressures lagging the command, a first-order lag
+dP_a' = (dP - dP_a) / tau. The friction is the band's in motion: Coulomb's f sign(phi') while
+the joint moves, and while it is still it stays so until |T_j| > f (Karnopp's stick-slip), so a
+slow sweep traces the static loop. ``MuscleJoint`` integrates it at fixed steps (1 ms).
+
 The model a controller may use is given apart (``nominal``): ``exact``, or a datasheet error
 (braid angle, masses, rubber stiffness off by what the spec says), always frictionless and at
 the nominal temperature; ``static_inverse`` solves it for the dP that holds a posture.
@@ -108,6 +116,7 @@ class SoftArm(WearAndTear):
     phi_max: float
     sensor: Sensor
     workspace: Workspace
+    dynamics: DynamicsConfig = None  # the dynamic mode's settings (the spec's plant.dynamics)
     moves: int = 0
     temperature: float = 0.0  # degC above the nominal
     rest_per_c: float = 1e-3
@@ -117,7 +126,8 @@ class SoftArm(WearAndTear):
     happened: list[tuple[int, Perturbation]] = field(default_factory=list)
 
     def __post_init__(self) -> None:
-        self.pending = sorted(self.pending, key=lambda e: e.at)
+        events = [step for e in self.pending for step in (e.steps() if hasattr(e, "steps") else [e])]  # ramps in steps
+        self.pending = sorted(events, key=lambda e: e.at)
         self.nominal_muscles = self.muscles  # at the nominal temperature
         self._start = copy.deepcopy(vars(self))
 
@@ -138,6 +148,32 @@ class SoftArm(WearAndTear):
         vars(other).update(copy.deepcopy(self._start))
         return other
 
+    def joint_in_motion(self) -> MuscleJoint:
+        """The dynamic mode's joint (``dynamics.joint``), the others held where the arm rests
+        now; it moves this arm (its posture, its clock)."""
+        d = self.dynamics
+        j = d.joint - 1
+        theta = self.theta.copy()
+        inertia = self.locked_inertia(d.joint, theta)
+        joint = MuscleJoint(self, self.kinematics, self.theta_n, theta, d.joint, inertia, 0.0, d.lag_s,
+                            self.phi_max, d.step_s, phi=float(self.phi[j]))  # fmt: skip
+        h = 1e-5
+        k = -(joint.torque(joint.phi + h, 0.0) - joint.torque(joint.phi - h, 0.0)) / (2 * h)  # stiffness at rest
+        joint.damping = 2.0 * d.damping_ratio * math.sqrt(max(k, 0.0) * inertia)
+        return joint
+
+    def locked_inertia(self, joint: int, theta: np.ndarray) -> float:
+        """The moment of inertia, kg m^2, about joint 2 or 3 of the links beyond it held rigid
+        (thin rods of the links' masses, the hand a point mass)."""
+        _, m2, m3 = self.muscles.masses
+        l2, l3, hand = self.kinematics.l2, self.kinematics.l3, self.muscles.hand
+        if joint == 3:
+            return m3 * l3**2 / 3 + hand * l3**2
+        c3 = math.cos(float(theta[2]))
+        d3 = math.sqrt(l2**2 + (l3 / 2) ** 2 + l2 * l3 * c3)  # to the forearm's centre
+        dh = math.sqrt(l2**2 + l3**2 + 2 * l2 * l3 * c3)  # to the hand
+        return m2 * l2**2 / 3 + m3 * (l3**2 / 12 + d3**2) + hand * dh**2
+
     def warm(self, delta_c: float) -> None:
         """The muscles' temperature rises by delta_c (from where it is)."""
         self.temperature += delta_c
@@ -149,7 +185,9 @@ class SoftArm(WearAndTear):
         if self.pending:
             self.apply_due()
         self.moves += 1
-        self.phi = settle(self.muscles, self.kinematics, self.theta_n, np.asarray(dp, float) * BAR, self.phi, self.phi_max)
+        self.phi = settle(
+            self.muscles, self.kinematics, self.theta_n, np.asarray(dp, float) * BAR, self.phi, self.phi_max
+        )
         return self.hand()
 
     def hand(self, phi: np.ndarray | None = None) -> np.ndarray:
@@ -224,6 +262,70 @@ class SoftArm(WearAndTear):
         return float(np.max(np.abs(rows[:, 1] - rows[:, 2])))
 
 
+# -- one joint in motion ------------------------------------------------------------------------------
+@dataclass
+class MuscleJoint:
+    """Joint ``joint`` (1-based: 2 the shoulder, 3 the elbow) of the soft arm ``arm`` in motion,
+    the other joints held at ``theta`` (see the module's "Motion"); commanded with dP (bar) at
+    the controller's rate, integrated at ``step_s`` inside. State: phi, its rate, the pressure
+    difference as it is (lagging the command). Each command is a plant call on the arm's clock,
+    so wear (a temperature change) is met in motion too, and the arm's posture follows."""
+
+    arm: SoftArm
+    kinematics: Arm3
+    theta_n: np.ndarray
+    theta: np.ndarray  # the whole posture; the moving joint's entry follows phi
+    joint: int
+    inertia: float  # kg m^2
+    damping: float  # N m s / rad
+    lag_s: float
+    phi_max: float
+    step_s: float = 1e-3
+    phi: float = 0.0
+    phi_dot: float = 0.0
+    dp: float = 0.0  # Pa, as it is in the muscles
+
+    @property
+    def muscles(self) -> Muscles:
+        """The muscles as they are now (warmed, if the arm has met a temperature change)."""
+        return self.arm.muscles
+
+    def torque(self, phi: float, dp: float) -> float:
+        """T_j: the muscles' torque less the rubber's and gravity's, N m (friction and damping apart)."""
+        m, j = self.muscles, self.joint - 1
+        theta = self.theta.copy()
+        theta[j] = self.theta_n[j] + phi
+        tau, _ = muscle_torque(m, phi, dp)
+        return tau - m.k_el * phi - gravity(m, self.kinematics, theta)[j]
+
+    def advance(self, dp_bar: float, seconds: float) -> None:
+        """Hold the command dP (bar) for ``seconds``: the pressure lags towards it, the joint
+        moves under its torque, damping and stick-slip friction, within the stops. Counted."""
+        arm = self.arm
+        if arm.pending:
+            arm.apply_due()
+        arm.moves += 1
+        h, f, inertia, c = self.step_s, self.muscles.band, self.inertia, self.damping
+        decay = 1.0 - math.exp(-h / self.lag_s) if self.lag_s > 0 else 1.0
+        target = dp_bar * BAR
+        phi, v, dp = self.phi, self.phi_dot, self.dp
+        for _ in range(max(1, round(seconds / h))):
+            dp += (target - dp) * decay
+            t = self.torque(phi, dp) - c * v
+            if v == 0.0:
+                if abs(t) <= f:  # stuck: the friction holds it
+                    continue
+                v = h * (t - math.copysign(f, t)) / inertia
+            else:
+                v_new = v + h * (t - math.copysign(f, v)) / inertia
+                v = 0.0 if v_new * v < 0 else v_new  # friction stops it, it does not reverse it
+            phi += h * v
+            if abs(phi) >= self.phi_max:
+                phi, v = math.copysign(self.phi_max, phi), 0.0
+        self.phi, self.phi_dot, self.dp = phi, v, dp
+        arm.phi[self.joint - 1] = phi
+
+
 # -- the static model ---------------------------------------------------------------------------------
 def muscle_torque(m: Muscles, phi: float, dp: float) -> tuple[float, float]:
     """(r (F_1 - F_2), its derivative in phi) for one joint: the muscles' torque."""
@@ -277,7 +379,9 @@ def settle(m: Muscles, arm: Arm3, theta_n: np.ndarray, dp: np.ndarray, phi: np.n
         t23 = t2 + tn2 + (x if j == 2 else q[2])
         elbow, d_elbow = g_elbow * math.cos(t23), -g_elbow * math.sin(t23)
         if j == 1:
-            return tau - k_el * x - g_shoulder * math.cos(t2) - elbow, slope - k_el + g_shoulder * math.sin(t2) - d_elbow
+            return tau - k_el * x - g_shoulder * math.cos(t2) - elbow, slope - k_el + g_shoulder * math.sin(
+                t2
+            ) - d_elbow
         return tau - k_el * x - elbow, slope - k_el - d_elbow
 
     for _ in range(sweeps):
@@ -359,6 +463,15 @@ class NominalConfig(Config):
         )
 
 
+class DynamicsConfig(Config):
+    """The dynamic mode (trajectory control): which joint moves, its damping, the pressure lag."""
+
+    joint: Literal[2, 3] = Field(3, description="The joint that moves (2 the shoulder, 3 the elbow); the others held.")
+    damping_ratio: float = Field(0.1, ge=0, le=10, description="zeta: c = 2 zeta sqrt(k I), k the stiffness at rest.")
+    lag_s: float = Field(0.05, ge=0, le=10, description="The pressures' first-order lag behind the command, s.")
+    step_s: float = Field(1e-3, gt=0, le=0.01, description="The integration step, s.")
+
+
 class SoftArmConfig(Config):
     """arm3's kinematics driven by antagonistic McKibben muscle pairs, with hysteresis and
     temperature drift, seen by two fixed cameras (Hesselroth et al. 1994)."""
@@ -394,6 +507,7 @@ class SoftArmConfig(Config):
     nominal: NominalConfig = Field(
         NominalConfig(), description="The model a controller is given: exact (the default), or datasheet errors."
     )
+    dynamics: DynamicsConfig = Field(DynamicsConfig(), description="The dynamic mode, for trajectory control.")
     sensor: StereoConfig = Field(StereoConfig(**SOFT_CAMERAS), description="The two fixed cameras.")
     workspace: BoxConfig = Field(BoxConfig(**SOFT_TARGETS), description="Where targets come from.")
 
@@ -429,7 +543,7 @@ class SoftArmConfig(Config):
         arm = Arm3(self.l1, self.l2, self.l3)
         theta_n = np.array(self.theta_n, float)
         plant = SoftArm(arm, self.muscles(), theta_n, self.phi_max, self.sensor.build(3), self.workspace.build(arm),
-                        rest_per_c=self.rest_per_c, stiffness_per_c=self.stiffness_per_c,
+                        dynamics=self.dynamics, rest_per_c=self.rest_per_c, stiffness_per_c=self.stiffness_per_c,
                         phi=np.zeros(3), pending=list(perturb))  # fmt: skip
         plant.phi = settle(plant.muscles, arm, theta_n, np.zeros(3), np.zeros(3), self.phi_max)
         plant.model = self.nominal_muscles()

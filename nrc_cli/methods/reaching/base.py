@@ -48,16 +48,18 @@ PERTURB_METRICS = (
 )
 
 
-def recovery_metrics(clock: list[float], err: list[float], before: int, after: int) -> dict[str, float]:
+def recovery_metrics(
+    clock: list[float], err: list[float], before: int, after: int, within: float = 2.0
+) -> dict[str, float]:
     """The PERTURB_METRICS from a learning curve (``clock``: plant calls or trials; ``err``: held-out
     error in mm) and the indices of its points just before and just after a perturbation.
 
     The error before is the mean of the last five points (one alone is noisy); recovery is the
-    first point after at or below twice that, counted from the change (``recovered`` 0, and the
-    rest of the run counted, if it never gets there).
+    first point after at or below ``within`` times that (twice), counted from the change
+    (``recovered`` 0, and the rest of the run counted, if it never gets there).
     """
     level = float(np.mean(err[max(0, before - 4) : before + 1]))
-    back = next((i for i in range(after, len(err)) if err[i] <= 2.0 * level), None)
+    back = next((i for i in range(after, len(err)) if err[i] <= within * level), None)
     return {
         "err_before_perturb_mm": level,
         "err_after_perturb_mm": float(err[after]),

@@ -16,6 +16,14 @@ Two fixed cameras see the target as a 4-D retinal vector x. Each trial:
 Widths and rates anneal exponentially from their initial to their final values over the budget.
 ``neighbourhood: false`` makes g = g' = delta ("similar to perceptron learning").
 
+A second option, ``neighbour_offset``: in the book's rule every neighbour j is pulled towards the
+winner's estimate theta*, the posture for the winner's centre w_k, not for its own w_j; a
+neighbourhood that stays wide (as it must on an arm that keeps changing, the soft arm's floors)
+then biases every posture towards its neighbours'. With the option each neighbour learns the
+winner's estimate carried to its own centre by the winner's Jacobian, theta* + A* (w_j - w_k),
+kept within the commands the plant takes (an early, wild A* would otherwise carry it off); on
+the soft arm without friction 4.0 mm in place of 11.0 at sigma' = 0.6.
+
 A deviation from the book, and why. In eq. 8.9 the fine move delta_theta = A_k (x - w_k) lies in
 the range of A_k, so the Widrow-Hoff update can keep or lower A's rank but never raise it: a map
 whose early fine moves go astray can lose a joint direction for good, and A initialised at zero
@@ -100,6 +108,16 @@ class SOMJacobianConfig(Config):
         description="Rates, widths and exploration anneal over this many trials and then stay at their final "
         "values (the floors the map keeps adapting at); default the whole budget.",
     )
+    neighbour_offset: bool = Field(
+        False,
+        description="Each neighbour j learns the winner's estimate carried to its own centre, theta* + A* (w_j - w_k), "
+        "in place of theta* itself (the book's rule, which pulls a neighbour's posture towards the winner's).",
+    )
+    baselines: bool = Field(
+        False,
+        description="On the soft arm: also measure the nominal-model controller, alone and with one corrective move, "
+        "on the arm as the map leaves it (nominal_err_mean_mm, nominal_corrected_err_mean_mm).",
+    )
     a_init: float = Field(0.0, ge=0, le=1e3, description="Scale of random initial Jacobians, rad per pixel (0: zero).")
     extra_moves: int = Field(1, ge=0, le=10, description="Extra corrective fine moves measured at evaluation.")
     eval_every: int | None = Field(
@@ -135,13 +153,23 @@ class SOMJacobian(Method):
     sensors = ("stereo",)
     example_plant = SOM_PLANT
     metrics = SOM_METRICS
-    perturb_metrics = PERTURB_METRICS
+    perturb_metrics = (*PERTURB_METRICS, "recover_trials_within_1p5", "recovered_within_1p5")
     learns = True
     default_trials = 30_000
     quick_trials = 500
     budget_unit = "trials (a gross and a fine move each)"
     seeded = "targets, initial lattice, exploration, pixel noise"
-    figures = ("reach", "learning_curve", "lattice")
+    figures = ("reach", "learning_curve", "lattice", "hysteresis")
+
+    @classmethod
+    def check(cls, plant_config, config) -> str | None:
+        if config.baselines and plant_config.kind != "soft-arm":
+            return "method.baselines: the nominal-model controller is the soft arm's baseline (plant.kind: soft-arm)"
+        return None
+
+    @classmethod
+    def config_metrics(cls, config) -> tuple[str, ...]:
+        return ("nominal_err_mean_mm", "nominal_corrected_err_mean_mm", "loop_width_deg") if config.baselines else ()
 
     @classmethod
     def memory(cls, spec) -> list[tuple[float, str]]:
@@ -166,6 +194,7 @@ class SOMJacobian(Method):
         seen_targets = self.setup(plant, rng, trials)
         every = cfg.eval_every or max(1, trials // 100)
         lat = self.lattice_
+        command = plant.command
         met = 0  # the wear met so far (the plant meets it on its own clock, plant calls)
         for t in range(trials):
             if plant.due():  # look at the map just before the plant changes, and just after
@@ -179,7 +208,7 @@ class SOMJacobian(Method):
                 self.record(plant, t)
                 if progress:
                     progress(t, trials)
-            frac = t / max(1, trials - 1) if cfg.anneal_trials is None else min(1.0, t / max(1, cfg.anneal_trials - 1))
+            frac = annealed(t, trials, cfg.anneal_trials)
             x = seen_targets[t]  # the target, seen by both cameras
             if np.isnan(x).any():
                 continue
@@ -196,6 +225,8 @@ class SOMJacobian(Method):
             sig, sig_out = (
                 (exponential(*cfg.sigma, frac), exponential(*cfg.sigma_out, frac)) if cfg.neighbourhood else (0, 0)
             )
+            if cfg.neighbour_offset:  # theta*_j = theta* + A* (w_j - w_k), within the commands the plant takes
+                theta_star = np.clip(theta_star + (lat.w - lat.w[k]) @ A_star.T, command.lower, command.upper)
             lat.learn_input(x, lat.neighbourhood(k, sig), exponential(*cfg.gamma, frac))
             lat.learn_output(theta_star, A_star, lat.neighbourhood(k, sig_out), exponential(*cfg.gamma_out, frac))
         self.record(plant, trials)
@@ -245,8 +276,8 @@ class SOMJacobian(Method):
         lat = self.lattice_
         k = lat.winners(U)
         theta = lat.theta[k] + np.einsum("nij,nj->ni", lat.A[k], U - lat.w[k])
-        if hasattr(plant, "hands"):  # an arm whose rest depends on its history: move by move
-            return _reach_in_turn(plant, theta, lat.A[k], U, extra)
+        if hasattr(plant, "hands"):  # an arm whose rest depends on its history: move by move, as trained
+            return _reach_in_turn(plant, lat.theta[k], theta, lat.A[k], U, extra)
         first = plant.hand(theta)
         hand = first
         for _ in range(extra):
@@ -304,6 +335,9 @@ class SOMJacobian(Method):
         }
         if self.events_:
             metrics.update(recovery_metrics(self.curve_["trial"], self.curve_["pos_err_mean_mm"], *self.events_[0]))
+            near = recovery_metrics(self.curve_["trial"], self.curve_["pos_err_mean_mm"], *self.events_[0], within=1.5)
+            metrics["recover_trials_within_1p5"] = near["recover_plant_calls"]  # this curve's clock is trials
+            metrics["recovered_within_1p5"] = near["recovered"]
         arrays = {
             "targets": targets,
             "reached": first,
@@ -314,6 +348,10 @@ class SOMJacobian(Method):
             "lattice_edges": lat.edges(),
             "wins": lat.wins.copy(),
         }
+        if cfg.baselines:  # last, so that the map's own measurement draws what it drew without them
+            metrics |= nominal_baselines(plant, rng, n)
+        if hasattr(plant, "loop"):
+            arrays["hysteresis_loop"] = plant.loop(2)
         return Evaluation(
             metrics,
             history={k: np.asarray(v, dtype=float) for k, v in self.curve_.items()},
@@ -349,9 +387,33 @@ class SOMJacobian(Method):
         test_ok = np.isfinite(test_u).all(axis=1)
         kt = lat.winners(test_u[test_ok])
         q = theta[kt] + np.einsum("nij,nj->ni", A[kt], test_u[test_ok] - lat.w[kt])
-        hands = plant.hands(q) if hasattr(plant, "hands") else plant.hand(q)
+        if hasattr(plant, "hands"):  # the map's own procedure: gross move, then fine move
+            hands, _ = _reach_in_turn(plant, theta[kt], q, A[kt], test_u[test_ok], 0)
+        else:
+            hands = plant.hand(q)
         err = 1000.0 * np.linalg.norm(hands - test_x[test_ok], axis=1)
         return float(err.mean() / (10.0 * self.L_))
+
+
+def nominal_baselines(plant, rng: np.random.Generator, n: int) -> dict[str, float]:
+    """The nominal-model controller on a copy of the arm as the map leaves it (its temperature,
+    its posture), n fresh targets one after the other: alone, and with its one corrective move."""
+    from nrc_cli.methods.reaching.nominal_model import NominalModel, NominalModelConfig
+
+    seed = rng.integers(2**63)
+
+    def measured(correction: bool) -> dict[str, float]:
+        arm = copy.deepcopy(plant)
+        arm.pending = []
+        config = NominalModelConfig(kind="nominal-model", correction=correction)
+        return NominalModel(config).evaluate(arm, np.random.default_rng(seed), n).metrics
+
+    alone, corrected = measured(False), measured(True)
+    return {
+        "nominal_err_mean_mm": alone["pos_err_mean_mm"],
+        "nominal_corrected_err_mean_mm": corrected["pos_err_mean_mm"],
+        "loop_width_deg": alone["loop_width_deg"],
+    }
 
 
 def _kinematics(plant):
@@ -365,21 +427,35 @@ def _true(plant, targets: np.ndarray) -> np.ndarray:
     return plant.true_commands(targets) if hasattr(plant, "true_commands") else true_inverse(plant, targets, "elbow-up")
 
 
-def _reach_in_turn(plant, theta: np.ndarray, A: np.ndarray, U: np.ndarray, extra: int) -> tuple[np.ndarray, np.ndarray]:
-    """Each target's fine-move command and its ``extra`` corrective moves, target after target
-    on a copy of the arm as it is (each reach from where the last left it): the hands after the
-    fine move and after the last extra move. Not counted."""
+def _reach_in_turn(
+    plant, gross: np.ndarray, fine: np.ndarray, A: np.ndarray, U: np.ndarray, extra: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """The map's procedure on an arm whose rest depends on its history, target after target on
+    a copy of the arm as it is (each reach from where the last left it): the gross move to the
+    winner's command, the fine move (eq. 8.7), then ``extra`` corrective moves
+    cmd += A_k (x - x_f). Training makes the same gross-then-fine moves, so what the map learned
+    about the arm's hysteresis is used the way it was learned. Returns the hands after the fine
+    move and after the last extra move. Not counted."""
     arm = copy.deepcopy(plant)
     arm.pending = []
-    first, last = np.empty((len(theta), 3)), np.empty((len(theta), 3))
-    for i in range(len(theta)):
-        cmd = theta[i]
+    first, last = np.empty((len(fine), 3)), np.empty((len(fine), 3))
+    for i in range(len(fine)):
+        arm.move(gross[i])
+        cmd = fine[i]
         first[i] = hand = arm.move(cmd)
         for _ in range(extra):
             cmd = cmd + A[i] @ (U[i] - arm.sensor.project(hand[None])[0])
             hand = arm.move(cmd)
         last[i] = hand
     return first, last
+
+
+def annealed(t: int, trials: int, anneal_trials: int | None) -> float:
+    """How far trial t is along the annealing, 0 to 1: over the whole budget, or over
+    ``anneal_trials`` and then at the floors."""
+    if anneal_trials is None:
+        return t / max(1, trials - 1)
+    return min(1.0, t / max(1, anneal_trials - 1))
 
 
 # The learning rule's steps, for one map or (with a leading axis over maps) for many in lock-step.
@@ -427,6 +503,7 @@ def fit_lockstep(
     for s_, m in enumerate(maps):  # the maps keep views into the stacked arrays
         m.lattice_.w, m.lattice_.theta, m.lattice_.A = W[s_], TH[s_], A[s_]
     arm, cams, grid = plants[0].arm, plants[0].sensor, maps[0].lattice_.grid
+    command = plants[0].command
     noise = cams.noise_px
     rows = np.arange(S)
 
@@ -437,7 +514,7 @@ def fit_lockstep(
         return u
 
     for t in range(trials):
-        frac = t / max(1, trials - 1)
+        frac = annealed(t, trials, cfg.anneal_trials)
         x = X[t]
         live = np.isfinite(x).all(axis=1)
         if not live.any():
@@ -476,6 +553,9 @@ def fit_lockstep(
             g = g_out = (d2 == 0).astype(float)
         h = exponential(*cfg.gamma, frac) * g * ok[:, None]
         h_out = exponential(*cfg.gamma_out, frac) * g_out * ok[:, None]
+        if cfg.neighbour_offset:  # theta*_j = theta* + A* (w_j - w_k), per map, within the commands
+            theta_star = theta_star[:, None, :] + np.einsum("snj,sij->sni", W - wk[:, None, :], A_star)
+            theta_star = np.clip(theta_star, command.lower, command.upper)
         learn_input(W, np.nan_to_num(x), h)  # the same steps as a single map's, over the maps
         learn_output(TH, A, theta_star, A_star, h_out)
     for m, p in zip(maps, plants, strict=True):
