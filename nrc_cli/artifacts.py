@@ -25,7 +25,6 @@ import numpy as np
 import yaml
 from pydantic import ValidationError
 
-from nrc_cli import plots
 from nrc_cli.errors import RunFolderError
 from nrc_cli.results import Claim, RunResult, jsonable
 from nrc_cli.spec import ExperimentSpec, format_errors
@@ -134,6 +133,8 @@ def _write_contents(result: RunResult, folder: Path, command: str, figures: bool
     if result.arrays:
         np.savez_compressed(folder / "arrays.npz", **result.arrays)
     if figures:
+        from nrc_cli import plots  # matplotlib is imported where a figure is drawn, not with nrc
+
         for name, fig in plots.figures(result).items():
             fig.savefig(folder / f"{name}.png", dpi=110)
         for name, write in plots.animations(result).items():

@@ -19,19 +19,30 @@ import time
 from contextlib import contextmanager, redirect_stdout
 from enum import StrEnum
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.console import Console
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 from rich.text import Text
 
-from nrc_cli import __version__, artifacts, compare, engines, report, runner
+from nrc_cli import __version__
 from nrc_cli.errors import NrcError, SpecError, UsageError, did_you_mean
-from nrc_cli.methods import METHODS
-from nrc_cli.plants import PLANTS
-from nrc_cli.results import Experiment, check_claims, check_run_claims, check_seed_claims
-from nrc_cli.spec import ExperimentSpec, Suite, load, parse_set, reference_problems
+from nrc_cli.lazy import LazyModule
+
+if TYPE_CHECKING:
+    from nrc_cli.spec import ExperimentSpec
+
+# Imported where a command first uses them (numpy, every method's model, scipy, matplotlib):
+# `nrc --help` starts at once.
+artifacts = LazyModule("nrc_cli.artifacts")
+compare = LazyModule("nrc_cli.compare")
+engines = LazyModule("nrc_cli.engines")
+report = LazyModule("nrc_cli.report")
+runner = LazyModule("nrc_cli.runner")
+results_ = LazyModule("nrc_cli.results")
+spec_ = LazyModule("nrc_cli.spec")
+methods_ = LazyModule("nrc_cli.methods")
+plants_ = LazyModule("nrc_cli.plants")
 
 app = typer.Typer(
     name="nrc",
@@ -88,6 +99,8 @@ def _overall(total: int, on: bool):
     if not (on and err.is_terminal):
         yield lambda: None
         return
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+
     columns = (SpinnerColumn(), TextColumn("runs"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())
     with Progress(*columns, console=err, transient=True) as bar:
         task = bar.add_task("runs", total=total)
@@ -121,7 +134,7 @@ def _load_all(
     specs, problems = [], []
     for path in paths:
         try:
-            specs.extend(load(path, sets, seed, only or None))
+            specs.extend(spec_.load(path, sets, seed, only or None))
         except NrcError as exc:
             problems.extend(str(exc).splitlines())
     if problems:
@@ -225,7 +238,12 @@ def _parse_bytes(text: str) -> float:
 
 @app.command()
 def run(
-    paths: Annotated[list[Path], typer.Argument(help="Experiment or suite YAML files.", show_default=False)],
+    paths: Annotated[
+        list[Path] | None,
+        typer.Argument(
+            help="Experiment or suite YAML files; none: the chapter's suite bundled with nrc.", show_default=False
+        ),
+    ] = None,
     only: Annotated[
         list[str] | None, typer.Option("--only", help="Run only the experiments of this name (repeatable).")
     ] = None,
@@ -276,14 +294,20 @@ def run(
     debug: DebugOpt = False,
 ) -> None:
     """Run experiments and check their claims (exit 0: every claim held or is a known deviation;
-    1: a claim failed or a run diverged; under --quick claims are shown, not judged)."""
+    1: a claim failed or a run diverged; under --quick claims are shown, not judged). With no
+    path, the chapter's suite that comes with nrc (its experiments.yaml; `nrc init DIR` copies it
+    to edit)."""
     results, unsaved = [], []
     with _guard(debug):
+        if not paths:
+            from nrc_cli import bundled
+
+            paths = [bundled.suite_path()]
         if not out.strip():
             raise UsageError("--out: give a folder for the run folders (or --no-save)")
         limit = _parse_bytes(max_memory) if max_memory is not None else runner.available_memory()
         specs = _select(_load_all(paths, set_ or [], seed, only), only or [])
-        if problems := reference_problems(specs):
+        if problems := spec_.reference_problems(specs):
             raise SpecError(problems)
         experiments = [spec for _, spec in specs]
         owner, runs = [], []  # every run of every experiment (one per seed), and whose it is
@@ -298,7 +322,7 @@ def run(
             done = _finished_runs(resume, runs)
             for r in done.values():  # judged as this command judges (a --quick run shows its claims only)
                 r.quick = quick
-                r.claims = check_claims(r.spec, r.metrics, judged=not quick)
+                r.claims = results_.check_claims(r.spec, r.metrics, judged=not quick)
             out = str(resume) if out == "runs" else out
             _say(f"--resume {resume}: {len(done)} of {len(runs)} runs already finished there; running the rest")
         if not no_save:
@@ -346,7 +370,7 @@ def run(
             console = _out()
             if len(results) == 1 or verbose:
                 for r in results:
-                    console.print(report.seeds_table(r) if isinstance(r, Experiment) else report.run_table(r))
+                    console.print(report.seeds_table(r) if isinstance(r, results_.Experiment) else report.run_table(r))
                     console.print()
             if len(results) > 1:
                 console.print(report.suite_table(results) if verbose else report.claims_table(results))
@@ -455,39 +479,25 @@ def _finished_runs(folder: Path, runs: list[ExperimentSpec]) -> dict[int, object
 
 
 def _per_seed(spec: ExperimentSpec) -> list[ExperimentSpec]:
-    """The runs of an experiment: one per seed of ``seeds``, or the spec itself."""
-    seeds = spec.seed_list()
-    return [spec.for_seed(s) for s in seeds] if spec.seeds is not None else [spec]
+    return results_.per_seed_specs(spec)
 
 
 def _experiments(experiments: list[ExperimentSpec], owner: list[int], runs: list) -> list:
-    """Each experiment's outcome, in the order of the specs: its run, or an Experiment over its
-    seeds' runs."""
-    out = []
-    for e, spec in enumerate(experiments):
-        mine = [r for r, o in zip(runs, owner, strict=True) if o == e]
-        out.append(Experiment(spec, mine) if spec.multi_seed else mine[0])
-    return out
+    return results_.group_runs(experiments, owner, runs)
 
 
 def _resolve_references(results: list) -> None:
-    """Check claims that compare with other runs, now that every run has been measured (a run
-    of one seed against the other experiment's run of the same seed when that one has several),
-    judge the multi-seed experiments' claims over their seeds, and bring the saved
+    """Check the claims that compare runs (``results.resolve_references``) and bring the saved
     result.json files up to date."""
-    by_seed = {r.spec.name: (r.per_seed() if isinstance(r, Experiment) else {r.spec.seed: r.metrics}) for r in results}
-    for item in results:
-        for r in item.runs if isinstance(item, Experiment) else [item]:
-            if not r.spec.refs():
-                continue
-            r.claims = check_run_claims(r, by_seed)
-            if r.run_dir:
-                try:
-                    artifacts.update_result(r)
-                except OSError as exc:
-                    _say(f"{r.spec.name}: could not update {r.run_dir}/result.json: {_os_problem(exc)}", "red")
-        if isinstance(item, Experiment):
-            item.claims = check_seed_claims(item.spec, item.per_seed(), by_seed, judged=not item.quick)
+
+    def rechecked(r) -> None:
+        if r.run_dir:
+            try:
+                artifacts.update_result(r)
+            except OSError as exc:
+                _say(f"{r.spec.name}: could not update {r.run_dir}/result.json: {_os_problem(exc)}", "red")
+
+    results_.resolve_references(results, rechecked)
 
 
 #: Off a terminal (a log file, CI), a line of progress this often, so a long run is never silent.
@@ -503,6 +513,8 @@ def _heartbeat(elapsed: float, running: list[str], total: int, finished: dict) -
 
 
 def _run_with_progress(spec: ExperimentSpec, quick: bool):
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+
     err = _err()
     columns = (
         SpinnerColumn(),
@@ -511,7 +523,7 @@ def _run_with_progress(spec: ExperimentSpec, quick: bool):
         MofNCompleteColumn(),
         TimeElapsedColumn(),
     )
-    unit = METHODS.get(spec.method.kind).budget_unit
+    unit = methods_.METHODS.get(spec.method.kind).budget_unit
     start = last = time.monotonic()
     with Progress(*columns, console=err, transient=True, disable=not err.is_terminal) as bar:
         task = bar.add_task(f"{spec.name} ({spec.method.kind})", total=None)
@@ -542,7 +554,7 @@ def validate(
     """Check specs without running them (exit 0: valid; 2: a problem, one line each on stderr)."""
     with _guard(debug):
         specs = _select(_load_all(paths, set_ or [], seed, only), only or [])
-        if problems := reference_problems(specs):
+        if problems := spec_.reference_problems(specs):
             raise SpecError(problems)
         rows = [
             {
@@ -600,10 +612,10 @@ def sweep_cmd(
 ) -> None:
     """Run one experiment over a grid of settings times several seeds, each run independent and
     recorded as it finishes (exit 0: every run finished; 1: one failed or diverged)."""
-    from nrc_cli import sweep as sw
+    from nrc_cli import sweeps as sw
 
     with _guard(debug):
-        overrides = [(*parse_set(a), f"--set {a}") for a in set_ or []]
+        overrides = [(*spec_.parse_set(a), f"--set {a}") for a in set_ or []]
         sweep = sw.build(path, grid or [], seeds, overrides)
         if resume is not None and out is not None and out != resume:
             raise UsageError("--out and --resume name different folders; a resumed sweep stays in its folder")
@@ -749,34 +761,33 @@ def compare_cmd(
 @app.command("list-methods")
 def list_methods(fmt: FormatOpt = Format.table) -> None:
     """The registered methods, the plants each works on, and their references."""
-    rows = [
-        {
-            "name": e.name,
-            "plants": list(e.plants),
-            "learns": e.learns,
-            "budget": e.budget_unit if e.default_trials else "-",
-            "summary": e.summary,
-            "seed_draws": e.seeded,
-            "reference": e.reference,
-        }
-        for e in METHODS
-    ]
+    from nrc_cli import listing
+
+    rows = listing.current()["methods"]
     _emit(report.rows_as_table(rows, "methods") if fmt is Format.table else report.rows_as_text(rows, fmt.value), fmt)
 
 
 @app.command("list-plants")
 def list_plants(fmt: FormatOpt = Format.table) -> None:
     """The registered plants and the methods that work on each."""
-    rows = [
-        {
-            "name": p.name,
-            "summary": p.summary,
-            "methods": [m.name for m in METHODS if p.name in m.plants],
-            "reference": p.reference,
-        }
-        for p in PLANTS
-    ]
+    from nrc_cli import listing
+
+    rows = listing.current()["plants"]
     _emit(report.rows_as_table(rows, "plants") if fmt is Format.table else report.rows_as_text(rows, fmt.value), fmt)
+
+
+@app.command()
+def init(
+    folder: Annotated[Path, typer.Argument(help="Where to copy the suite and its configs.", show_default=False)],
+    debug: DebugOpt = False,
+) -> None:
+    """Copy the chapter's suite (experiments.yaml) and its configs/ that come with nrc into
+    FOLDER, to edit and run there (nothing already there is overwritten)."""
+    from nrc_cli import bundled
+
+    with _guard(debug):
+        written = bundled.init(folder)
+        _say(f"wrote {len(written)} files to {folder}: run them with  nrc run {folder / 'experiments.yaml'}")
 
 
 @app.command()
@@ -784,8 +795,9 @@ def schema(
     suite: Annotated[bool, typer.Option("--suite", help="The schema of a suite file instead of a spec.")] = False,
 ) -> None:
     """Print the JSON Schema of an experiment spec (or a suite), for YAML editors."""
-    model = Suite if suite else ExperimentSpec
-    sys.stdout.write(json.dumps(model.model_json_schema(), indent=2) + "\n")
+    from nrc_cli import listing
+
+    sys.stdout.write(json.dumps(listing.current()["suite_schema" if suite else "schema"], indent=2) + "\n")
 
 
 @app.callback(invoke_without_command=True)

@@ -95,7 +95,7 @@ def collect(paths: list[Path]) -> tuple[list[Entry], list[SweepEntry]]:
 
 
 def _sweep(folder: Path) -> SweepEntry:
-    from nrc_cli import sweep as sw
+    from nrc_cli import sweeps as sw
 
     try:
         ident = json.loads((folder / "sweep.json").read_text())

@@ -43,7 +43,7 @@ class Config(BaseModel):
     as 1, so ``seed: true`` would quietly be seed 1; it is handed on as the text 'true', which
     the number field then refuses)."""
 
-    model_config = ConfigDict(extra="forbid", validate_default=True, frozen=True, allow_inf_nan=False)
+    model_config = ConfigDict(extra="forbid", validate_default=True, frozen=True, allow_inf_nan=False, defer_build=True)
 
     @model_validator(mode="before")
     @classmethod

@@ -11,13 +11,16 @@ import io
 import json
 import math
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from rich.console import Group
 from rich.table import Table
 from rich.text import Text
 
-from nrc_cli.results import Experiment, RunResult, jsonable
+from nrc_cli.jsonable import jsonable
+
+if TYPE_CHECKING:  # a listing's table needs neither the runs nor the registries behind them
+    from nrc_cli.results import Experiment, RunResult
 
 
 def fmt_number(v: float | None) -> str:
@@ -209,6 +212,8 @@ def suite_table(results: Sequence[RunResult]) -> Table:
     table = Table(title="summary", title_justify="left")
     for col in ("experiment", "method", "plant", "seed", "claims", "status", "wall (s)"):
         table.add_column(col, justify="right" if col in ("seed", "claims", "wall (s)") else "left")
+    from nrc_cli.results import Experiment
+
     for r in results:
         held = sum(c.status in ("holds", "now holds") for c in r.claims)
         failed = [

@@ -5,26 +5,16 @@ from __future__ import annotations
 
 import math
 import operator
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
+from nrc_cli.jsonable import jsonable
 from nrc_cli.spec import ExperimentSpec, Ref
 
 _COMPARE = {"lt": operator.lt, "le": operator.le, "gt": operator.gt, "ge": operator.ge}
-
-
-def jsonable(v: Any) -> Any:
-    """A copy of a JSON-bound value with every non-finite float replaced by None (JSON has no
-    NaN; a missing measurement is null)."""
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    if isinstance(v, dict):
-        return {k: jsonable(x) for k, x in v.items()}
-    if isinstance(v, (list, tuple)):
-        return [jsonable(x) for x in v]
-    return v
 
 
 #: The version of the JSON shape of a run (``nrc run --format json``, ``result.json``): raised
@@ -375,3 +365,36 @@ class Experiment:
             "run_dir": None,
             "wall_s": self.wall_s,
         }
+
+
+# -- a suite's runs, put together -----------------------------------------------------------------
+def per_seed_specs(spec: ExperimentSpec) -> list[ExperimentSpec]:
+    """The runs of an experiment: one per seed of ``seeds``, or the spec itself."""
+    return [spec.for_seed(s) for s in spec.seed_list()] if spec.seeds is not None else [spec]
+
+
+def group_runs(experiments: list[ExperimentSpec], owner: list[int], runs: list[RunResult]) -> list:
+    """Each experiment's outcome, in the order of the specs: its run, or an Experiment over its
+    seeds' runs (``owner[i]`` is the experiment run i belongs to)."""
+    out: list[RunResult | Experiment] = []
+    for e, spec in enumerate(experiments):
+        mine = [r for r, o in zip(runs, owner, strict=True) if o == e]
+        out.append(Experiment(spec, mine) if spec.multi_seed else mine[0])
+    return out
+
+
+def resolve_references(results: list, rechecked: Callable[[RunResult], None] | None = None) -> None:
+    """Check claims that compare with other runs, now that every run has been measured (a run
+    of one seed against the other experiment's run of the same seed when that one has several),
+    and judge the multi-seed experiments' claims over their seeds; ``rechecked(run)`` is called
+    for each run whose claims were checked again (the command line rewrites its result.json)."""
+    by_seed = {r.spec.name: (r.per_seed() if isinstance(r, Experiment) else {r.spec.seed: r.metrics}) for r in results}
+    for item in results:
+        for r in item.runs if isinstance(item, Experiment) else [item]:
+            if not r.spec.refs():
+                continue
+            r.claims = check_run_claims(r, by_seed)
+            if rechecked is not None:
+                rechecked(r)
+        if isinstance(item, Experiment):
+            item.claims = check_seed_claims(item.spec, item.per_seed(), by_seed, judged=not item.quick)

@@ -198,20 +198,8 @@ def test_every_config_validates_and_runs_quick(path: Path):
     assert r.exit_code == (0 if run["passed"] else 1), r.stderr  # the exit code says whether the claims held
 
 
-def test_every_suite_entry_runs_quick(tmp_path):
-    r = nrc("run", SUITE, "--quick", "--out", tmp_path, "--format", "json")
-    runs = json.loads(r.stdout)
-    assert r.exit_code == 0 and all(x["passed"] for x in runs), r.stderr  # a smoke run judges no claim
-    expected = {spec.name: spec.expect_status for _, spec in load(SUITE)}
-    # a collapse takes learning to happen (the book's SOM rule needs more than the quick 500
-    # trials to pull its postures together): at a smoke budget such an entry may still be ok
-    allowed = {name: {"ok", "collapsed"} if want == "collapsed" else {want} for name, want in expected.items()}
-    assert len(runs) == len(expected)
-    assert [(x["name"], x["status"]) for x in runs if x["status"] not in allowed[x["name"]]] == []
-    assert {"diverged", "collapsed"} <= set(expected.values())  # the suite shows both being caught
-    assert any(x["status"] == "collapsed" for x in runs)  # and indirect learning collapses even here
-    folders = [s["run_dir"] for x in runs for s in x.get("per_seed", [x])]
-    assert all(Path(f).is_dir() for f in folders) and len(folders) > len(runs)  # a folder per seed
+# The quick smoke run of every suite entry is tests/test_api.py's wheel test: it runs the suite
+# as a user gets it, bundled in the installed package, outside the repository.
 
 
 REF_SUITE = """

@@ -5,6 +5,9 @@ plants it works on, its metrics and budget, ...) is declared on its class: see
 
 from __future__ import annotations
 
+import sys
+
+from nrc_cli.lazy import Listing
 from nrc_cli.methods.base import Method
 from nrc_cli.methods.driving.alvinn import Alvinn
 from nrc_cli.methods.driving.oracle import PurePursuitOracle
@@ -59,3 +62,6 @@ METHODS: Registry[type[Method]] = Registry(
 )
 
 __all__ = ["METHODS", "Method"]
+
+# nrc_cli.methods() lists them (the Python API's nrc.methods(); see nrc_cli.lazy.Listing)
+sys.modules[__name__].__class__ = Listing

@@ -16,12 +16,19 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.special import expit
+
+
+def _sigmoid(s: np.ndarray) -> np.ndarray:
+    """The logistic function, scipy's (imported here, where it is used, not with nrc)."""
+    from scipy.special import expit
+
+    return expit(s)
+
 
 #: Unit nonlinearities F and their derivatives written in terms of the unit's output a = F(s).
 ACTIVATIONS = {
     "tanh": (np.tanh, lambda a: 1.0 - a * a),
-    "sigmoid": (expit, lambda a: a * (1.0 - a)),
+    "sigmoid": (_sigmoid, lambda a: a * (1.0 - a)),
     "linear": (lambda s: s, lambda a: np.ones_like(a)),
 }
 

@@ -9,8 +9,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import dijkstra
 
 SQRT2 = math.sqrt(2.0)
 #: (d_row, d_col, length) of the 8 moves.
@@ -52,6 +50,8 @@ def path_length(path: list[Cell]) -> float:
 
 def graph(free: np.ndarray):
     """The free cells as a sparse graph (N x N, N = H * W) with the 8 moves' lengths as weights."""
+    from scipy.sparse import coo_matrix  # scipy is imported where it is used, not with nrc
+
     h, w = free.shape
     rows, cols, vals = [], [], []
     idx = np.arange(h * w).reshape(h, w)
@@ -72,6 +72,8 @@ def graph(free: np.ndarray):
 def grid_optimum(free: np.ndarray, start: Cell, goal: Cell) -> float:
     """The shortest 8-connected path length without corner cutting (inf if none): scipy's
     Dijkstra on :func:`graph`."""
+    from scipy.sparse.csgraph import dijkstra
+
     w = free.shape[1]
     d = dijkstra(graph(free), indices=start[0] * w + start[1])
     return float(d[goal[0] * w + goal[1]])

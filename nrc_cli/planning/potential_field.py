@@ -11,12 +11,13 @@ says so (Koren & Borenstein 1991)."""
 from __future__ import annotations
 
 import numpy as np
-from scipy import ndimage
 
 from nrc_cli.planning.grid import STEPS, Cell, Plan, can_step
 
 
 def potential(free: np.ndarray, goal: Cell, eta: float = 25.0, rho0: float = 2.0) -> np.ndarray:
+    from scipy import ndimage
+
     rho = ndimage.distance_transform_edt(free)
     rr, cc = np.indices(free.shape)
     u = 0.5 * ((rr - goal[0]) ** 2 + (cc - goal[1]) ** 2)

@@ -7,6 +7,9 @@ plant); the protocol every plant and every arm follows is in :mod:`nrc_cli.plant
 
 from __future__ import annotations
 
+import sys
+
+from nrc_cli.lazy import Listing
 from nrc_cli.plants.arm3 import SOLUTION_NAMES, Arm3, Arm3Config
 from nrc_cli.plants.arm3_dynamics import Arm3Dynamics, Arm3DynamicsConfig, LinkInertia, simulate, stepper
 from nrc_cli.plants.base import Arm, Command, Plant
@@ -44,3 +47,6 @@ __all__ = [
     "simulate",
     "stepper",
 ]
+
+# nrc_cli.plants() lists them (the Python API's nrc.plants(); see nrc_cli.lazy.Listing)
+sys.modules[__name__].__class__ = Listing

@@ -28,7 +28,6 @@ from typing import ClassVar, Literal
 import numpy as np
 import pymunk
 from pydantic import Field, PositiveFloat, model_validator
-from scipy.spatial import cKDTree
 
 from nrc_cli.plants.base import Command, Perturbation, WearAndTear
 from nrc_cli.plants.road import Road, pure_pursuit
@@ -338,6 +337,8 @@ def plant_trees(road: Road, rng: np.random.Generator, per_km: float) -> tuple[np
     pts, radii = np.array(pts).reshape(-1, 2), np.array(radii)
     heights = rng.uniform(4.0, 12.0, size=len(pts))
     if len(pts):
+        from scipy.spatial import cKDTree
+
         d, i = cKDTree(road.xy).query(pts)
         keep = d >= road.width[i] / 2 + 1.2 + radii
         pts, radii, heights = pts[keep], radii[keep], heights[keep]

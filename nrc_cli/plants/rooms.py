@@ -23,7 +23,6 @@ from typing import ClassVar, Literal
 
 import numpy as np
 from pydantic import Field, model_validator
-from scipy import ndimage
 
 from nrc_cli.errors import SpecError
 from nrc_cli.plants.base import Command, Perturbation, WearAndTear
@@ -144,6 +143,8 @@ def read_room(path: Path) -> np.ndarray:
 def stored_map_poses(occupied: np.ndarray, n: int, rng: np.random.Generator) -> list[tuple[float, float, float]]:
     """``n`` poses spread over the room by farthest-point sampling over free cells with at least
     2.5 cells of clearance, each heading towards the room's centre plus N(0, 0.5 rad)."""
+    from scipy import ndimage
+
     clearance = ndimage.distance_transform_edt(~occupied)
     cand = np.argwhere(clearance >= 2.5)
     if not len(cand):

@@ -15,7 +15,6 @@ import copy
 from collections.abc import Sequence
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from nrc_cli.arrays import as_batch, unbatch
 
@@ -60,6 +59,8 @@ class PinholeCamera:
         degrees about its own optical, horizontal and vertical image axes."""
         cam = copy.copy(self)
         cam.position = self.position + np.asarray(translate, dtype=float)
+        from scipy.spatial.transform import Rotation  # here: importing nrc must not load scipy
+
         roll, pitch, yaw = np.radians(rotate_deg)
         turn = Rotation.from_euler("zxy", [roll, pitch, yaw]).as_matrix()
         cam.R = turn.T @ self.R  # rows of R are the camera axes; turn them in camera coordinates

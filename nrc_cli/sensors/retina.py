@@ -19,7 +19,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from nrc_cli.plants.road import Road
 
@@ -85,6 +84,8 @@ class Scene:
 
     def __post_init__(self) -> None:
         self.look = self.look or Look()
+        from scipy.spatial import cKDTree  # scipy is imported where it is used, not with nrc
+
         self.index = cKDTree(self.road.xy)
         self.trees = np.asarray(self.trees, float).reshape(-1, 2)
         self.tree_height = np.asarray(self.tree_height, float)

@@ -1,0 +1,431 @@
+"""nrc from Python: the command line's ``run``, ``sweep`` and run folders as functions and
+objects, for notebooks and scripts.
+
+    import nrc_cli as nrc
+
+    result = nrc.run("configs/ffn-specialised-planar.yaml", set={"budget.trials": 20000}, seed=1)
+    result.metrics["pos_err_mean_mm"], result.passed
+    result.figures()["learning_curve"]          # a matplotlib Figure
+    result                                      # in a notebook: its claims, metrics and main figure
+
+Everything the command line accepts is accepted here, and refused with the same sentences: a
+bad spec raises :class:`nrc_cli.errors.SpecError` (an :class:`~nrc_cli.errors.NrcError`) whose
+text is what ``nrc validate`` prints. Paths may be ``str`` or ``Path``; ``set`` is a mapping of
+dotted keys to values (``{"method.lr": 0.01}``) or the command line's ``"a.b=value"`` strings.
+Nothing is written unless ``save=True`` (then run folders go to ``out``, as ``nrc run`` writes
+them).
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+import json
+import os
+from collections.abc import Iterable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from nrc_cli import artifacts, results, runner
+from nrc_cli import spec as spec_mod
+from nrc_cli.errors import SpecError, UsageError
+from nrc_cli.results import Experiment, RunResult
+from nrc_cli.spec import ExperimentSpec
+
+PathLike = str | os.PathLike
+Sets = Mapping[str, Any] | Iterable[str] | str | None
+
+__all__ = ["Result", "Results", "SweepResult", "load", "methods", "plants", "read_run", "run", "sweep"]
+
+
+# -- specs ---------------------------------------------------------------------------------------
+def _set_strings(sets: Sets) -> list[str]:
+    """``set`` as the command line's ``key=value`` strings (a value given from Python is written
+    as JSON, which YAML reads back as the same value)."""
+    if sets is None:
+        return []
+    if isinstance(sets, str):
+        return [sets]
+    if isinstance(sets, Mapping):
+        return [f"{k}={json.dumps(v)}" for k, v in sets.items()]
+    return [str(s) for s in sets]
+
+
+def load(path: PathLike, *, set: Sets = None, seed: int | None = None) -> ExperimentSpec | list[ExperimentSpec]:
+    """Read and validate a spec file (an ``ExperimentSpec``) or a suite file (a list of them,
+    its ``config:`` entries resolved), with ``set`` and ``seed`` applied as ``--set`` and
+    ``--seed`` would be. Raises SpecError listing every problem."""
+    path = Path(path)
+    pairs = spec_mod.load(path, _set_strings(set), seed)
+    if "experiments" in spec_mod.read_yaml(path):
+        return [s for _, s in pairs]
+    return pairs[0][1]
+
+
+def _specs(
+    what: Any, sets: Sets, seed: int | None, seeds: int | Sequence[int] | None
+) -> tuple[list[ExperimentSpec], bool]:
+    """The experiments ``run`` was given (a path, a spec, a dict, or a list of specs), with the
+    overrides applied; and whether it was a suite."""
+    extra = _set_strings(sets) + (
+        [f"seeds={json.dumps(seeds if isinstance(seeds, int) else list(seeds))}"] if seeds is not None else []
+    )
+    if isinstance(what, (str, os.PathLike)):
+        path = Path(what)
+        pairs = spec_mod.load(path, extra, seed)
+        return [s for _, s in pairs], "experiments" in spec_mod.read_yaml(path)
+    if isinstance(what, ExperimentSpec):
+        data = what.model_dump(mode="json", exclude_unset=True)
+    elif isinstance(what, Mapping):
+        data = dict(what)
+    elif isinstance(what, (list, tuple)) and all(isinstance(s, ExperimentSpec) for s in what):
+        return [_override(s, extra, seed) for s in what], True
+    else:
+        raise UsageError(f"run: give a spec file's path, an ExperimentSpec or a dict, not {type(what).__name__}")
+    return [_override_data(data, extra, seed, "<python>")], False
+
+
+def _override(spec: ExperimentSpec, extra: list[str], seed: int | None) -> ExperimentSpec:
+    if not extra and seed is None:
+        return spec
+    return _override_data(spec.model_dump(mode="json", exclude_unset=True), extra, seed, f"<{spec.name}>")
+
+
+def _override_data(data: dict, extra: list[str], seed: int | None, source: str) -> ExperimentSpec:
+    sets = [spec_mod.parse_set(s) for s in extra] + ([("seed", seed)] if seed is not None else [])
+    data = spec_mod.apply_sets(data, sets, source) if sets else data
+    data.setdefault("name", "experiment")
+    spec = spec_mod.validate_spec(data, source)
+    if problems := spec_mod.semantic_problems(spec):
+        raise SpecError([f"{source}: {p}" for p in problems])
+    return spec
+
+
+# -- running ---------------------------------------------------------------------------------------
+def run(
+    spec: PathLike | ExperimentSpec | Mapping[str, Any] | Sequence[ExperimentSpec],
+    *,
+    set: Sets = None,
+    seed: int | None = None,
+    seeds: int | Sequence[int] | None = None,
+    quick: bool = False,
+    save: bool = False,
+    out: PathLike = "runs",
+) -> Result | Results:
+    """Run an experiment (or a suite) and check its claims, as ``nrc run`` does; returns a
+    :class:`Result` (a :class:`Results` list for a suite). ``seeds`` runs the experiment over
+    several seeds (a count, from ``seed`` on, or a list); ``quick`` uses each method's smoke
+    budget (claims shown, not judged); ``save`` writes run folders under ``out``."""
+    if seeds is not None and not isinstance(seeds, int) and seed is None:
+        seed = next(iter(seeds))  # a list of seeds starts the experiment's own seed there
+    specs, suite = _specs(spec, set, seed, seeds)
+    if problems := spec_mod.reference_problems([(s.name, s) for s in specs]):
+        raise SpecError(problems)
+    owner, done = [], []
+    for e, one in enumerate(specs):
+        for seeded in results.per_seed_specs(one):
+            result = runner.run(runner.resolve(seeded, quick=quick), quick=quick)
+            owner.append(e)
+            done.append(result)
+    outcomes = results.group_runs(specs, owner, done)
+    results.resolve_references(outcomes)
+    for item in outcomes:  # claims against other runs are checked: now a run may be saved
+        for r in item.runs if isinstance(item, Experiment) else [item]:
+            if save:
+                artifacts.write_run(r, Path(out), f"python: nrc_cli.run({_describe(spec)})")
+    wrapped = Results([Result(o) for o in outcomes])
+    return wrapped if suite else wrapped[0]
+
+
+def _describe(spec: Any) -> str:
+    return repr(str(spec)) if isinstance(spec, (str, os.PathLike)) else type(spec).__name__
+
+
+def sweep(
+    spec: PathLike,
+    grid: Mapping[str, Sequence[Any]] | Iterable[str],
+    *,
+    seeds: int | None = None,
+    set: Sets = None,
+    quick: bool = False,
+    metrics: Sequence[str] | None = None,
+    out: PathLike | None = None,
+) -> SweepResult:
+    """Run a spec over the product of ``grid``'s values, as ``nrc sweep`` does (one process,
+    in order); ``grid`` maps a dotted key to its values (or is the command line's
+    ``"key=v1,v2"`` strings). Returns a :class:`SweepResult`: one row per point, each metric's
+    mean, spread and range over the seeds. With ``out`` the sweep folder is written there too."""
+    from nrc_cli import sweeps as sw
+
+    axes = (
+        [f"{k}={','.join(json.dumps(v) for v in values)}" for k, values in grid.items()]
+        if isinstance(grid, Mapping)
+        else list(grid)
+    )
+    overrides = [(*spec_mod.parse_set(s), f"--set {s}") for s in _set_strings(set)]
+    plan = sw.build(Path(spec), axes, seeds, overrides)
+    records: dict[str, dict] = {}
+    folder = Path(out) if out is not None else None
+    if folder is not None:
+        records = sw.start(folder, plan, False)
+    for point, s, one in plan.runs():
+        try:
+            result = runner.run(runner.resolve(one, quick=quick), quick=quick)
+            rec = sw.record(point, s, result)
+            if folder is not None:
+                artifacts.write_run(result, folder / "runs", f"python: nrc_cli.sweep({str(spec)!r})")
+        except Exception as exc:  # a run that fails is a row that says so, as on the command line
+            rec = sw.record(point, s, None, f"{type(exc).__name__}: {exc}")
+        if folder is not None:
+            sw.append(folder / "sweep.jsonl", rec)
+        records[sw._key(point.params, s)] = rec
+    names = list(metrics or sw.default_metrics(plan, records))
+    return SweepResult(sw.aggregate(plan, records, names), names, list(records.values()))
+
+
+def read_run(folder: PathLike) -> Result:
+    """A run folder as ``nrc run`` wrote it, read back (its spec, metrics, claims, history and
+    arrays); shows itself in a notebook as a fresh run does."""
+    return Result(artifacts.read_run(Path(folder)))
+
+
+def methods() -> list[dict[str, Any]]:
+    """The methods a spec can name, as ``nrc list-methods --format json`` lists them."""
+    from nrc_cli.methods import METHODS
+
+    return [
+        {"name": m.name, "summary": m.summary, "plants": list(m.plants), "reference": m.reference, "learns": m.learns}
+        for m in METHODS
+    ]
+
+
+def plants() -> list[dict[str, Any]]:
+    """The plants a spec can name, as ``nrc list-plants --format json`` lists them."""
+    from nrc_cli.methods import METHODS
+    from nrc_cli.plants import PLANTS
+
+    return [
+        {
+            "name": p.name,
+            "summary": p.summary,
+            "reference": p.reference,
+            "methods": [m.name for m in METHODS if p.name in m.plants],
+        }
+        for p in PLANTS
+    ]
+
+
+# -- results ---------------------------------------------------------------------------------------
+class Result:
+    """One experiment's outcome: a run, or (``seeds``) the runs of its seeds, with its claims.
+
+    ``metrics`` (name -> float; over several seeds their mean), ``claims`` (a list of dicts:
+    metric, op, value, measured, status, ...), ``passed`` (True, False, or None while pending),
+    ``history`` (learning curves, numpy arrays; over seeds the first seed's), ``arrays`` (what
+    the run folder's arrays.npz holds), ``runs`` (one Result per seed), ``figures()``,
+    ``save(dir)``, ``to_pandas()``."""
+
+    def __init__(self, outcome: RunResult | Experiment) -> None:
+        self._outcome = outcome
+
+    # what it measured
+    @property
+    def spec(self) -> ExperimentSpec:
+        return self._outcome.spec
+
+    @property
+    def name(self) -> str:
+        return str(self.spec.name)
+
+    @property
+    def metrics(self) -> dict[str, float]:
+        return dict(self._outcome.metrics)
+
+    @property
+    def claims(self) -> list[dict[str, Any]]:
+        return [c.as_dict() | {"text": str(c)} for c in self._outcome.claims]
+
+    @property
+    def passed(self) -> bool | None:
+        return self._outcome.passed
+
+    @property
+    def status(self) -> str:
+        return self._outcome.status
+
+    @property
+    def error(self) -> str | None:
+        return self._outcome.error
+
+    @property
+    def warnings(self) -> list[str]:
+        return list(self._outcome.warnings)
+
+    @property
+    def runs(self) -> list[Result]:
+        o = self._outcome
+        return [Result(r) for r in o.runs] if isinstance(o, Experiment) else [self]
+
+    @property
+    def _first(self) -> RunResult:
+        o = self._outcome
+        return o.runs[0] if isinstance(o, Experiment) else o
+
+    @property
+    def history(self) -> dict[str, Any]:
+        return dict(self._first.history)
+
+    @property
+    def arrays(self) -> dict[str, Any]:
+        return dict(self._first.arrays)
+
+    @property
+    def run_dir(self) -> str | None:
+        return self._first.run_dir
+
+    def figures(self) -> dict[str, Any]:
+        """The run's figures (matplotlib Figures, by name: reach, learning_curve, ...), as its
+        run folder's PNGs; over seeds, the first seed's."""
+        from nrc_cli import plots
+
+        return plots.figures(self._first)
+
+    def save(self, folder: PathLike = "runs") -> list[Path]:
+        """Write the run folders (one per seed) under ``folder``, as ``nrc run`` does."""
+        return [artifacts.write_run(r._first, Path(folder), f"python: Result.save({str(folder)!r})") for r in self.runs]
+
+    def to_pandas(self):
+        """The metrics as a pandas DataFrame, one row per seed (pandas is not a dependency of
+        nrc: install it to use this)."""
+        try:
+            import pandas as pd
+        except ImportError as exc:
+            raise ImportError("to_pandas needs pandas (pip install pandas); nrc does not depend on it") from exc
+        rows = [{"seed": r.spec.seed, **r.metrics} for r in self.runs]
+        return pd.DataFrame(rows).set_index("seed")
+
+    # how it shows itself
+    def __repr__(self) -> str:
+        verdict = {True: "passed", False: "FAILED", None: "pending"}[self.passed]
+        seeds = (
+            f", seeds {self._outcome.seeds}" if isinstance(self._outcome, Experiment) else f", seed {self.spec.seed}"
+        )
+        return f"<nrc Result {self.name}: {self.spec.method.kind} on {self.spec.plant.kind}{seeds}, {self.status}, {verdict}>"
+
+    def _repr_html_(self) -> str:
+        """A notebook's view: the verdict, the claims, the metrics and the main figure."""
+        verdict = {True: "passed", False: "failed", None: "pending"}[self.passed]
+        colour = {True: "#1a7f37", False: "#cf222e", None: "#9a6700"}[self.passed]
+        parts = [
+            f"<div><b>{html.escape(self.name)}</b>: {html.escape(self.spec.method.kind)} on "
+            f"{html.escape(self.spec.plant.kind)}, {html.escape(_seed_text(self._outcome))} &mdash; "
+            f"<span style='color:{colour}'><b>{verdict}</b></span> ({html.escape(self.status)})</div>"
+        ]
+        if self.error:
+            parts.append(f"<div style='color:#cf222e'>{html.escape(self.error)}</div>")
+        if self._outcome.claims:
+            rows = "".join(
+                f"<tr><td>{html.escape(str(c))}</td><td>{_num(c.measured)}</td><td>{html.escape(c.status)}</td></tr>"
+                for c in self._outcome.claims
+            )
+            parts.append(f"<table><tr><th>claim</th><th>measured</th><th>status</th></tr>{rows}</table>")
+        rows = "".join(f"<tr><td>{html.escape(k)}</td><td>{_num(v)}</td></tr>" for k, v in self.metrics.items())
+        parts.append(f"<details open><summary>metrics</summary><table>{rows}</table></details>")
+        for w in self.warnings:
+            parts.append(f"<div style='color:#9a6700'>warning: {html.escape(w)}</div>")
+        figure = _main_figure(self)
+        if figure is not None:
+            parts.append(figure)
+        return "\n".join(parts)
+
+
+def _seed_text(o: RunResult | Experiment) -> str:
+    return f"seeds {', '.join(map(str, o.seeds))}" if isinstance(o, Experiment) else f"seed {o.spec.seed}"
+
+
+def _num(v: Any) -> str:
+    if v is None:
+        return "&ndash;"
+    try:
+        return f"{float(v):.4g}"
+    except (TypeError, ValueError):
+        return html.escape(str(v))
+
+
+def _main_figure(result: Result) -> str | None:
+    """The run's first figure as an inline PNG (none for a run that drew none)."""
+    try:
+        figures = result.figures()
+    except Exception:  # a figure that cannot be drawn must not hide the table
+        return None
+    if not figures:
+        return None
+    name, fig = next(iter(figures.items()))
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=80)
+    data = base64.b64encode(buf.getvalue()).decode()
+    return f"<div><img alt='{html.escape(name)}' src='data:image/png;base64,{data}'/></div>"
+
+
+class Results(list):
+    """The outcomes of a suite, in its order (a list of :class:`Result`); ``passed`` is True
+    when every experiment passed; ``[name]`` finds one by name too."""
+
+    def __getitem__(self, key):
+        if isinstance(key, str):
+            for r in self:
+                if r.name == key:
+                    return r
+            raise KeyError(f"no experiment named {key!r} in these results")
+        return super().__getitem__(key)
+
+    @property
+    def passed(self) -> bool | None:
+        verdicts = [r.passed for r in self]
+        return False if False in verdicts else (None if None in verdicts else True)
+
+    def to_pandas(self):
+        """Every experiment's metrics, one row per experiment and seed."""
+        import pandas as pd
+
+        return pd.concat({r.name: r.to_pandas() for r in self}, names=["experiment"])
+
+    def _repr_html_(self) -> str:
+        rows = "".join(
+            f"<tr><td>{html.escape(r.name)}</td><td>{html.escape(str(c))}</td><td>{_num(c.measured)}</td>"
+            f"<td>{html.escape(c.status)}</td></tr>"
+            for r in self
+            for c in r._outcome.claims
+        )
+        return f"<table><tr><th>experiment</th><th>claim</th><th>measured</th><th>status</th></tr>{rows}</table>"
+
+
+class SweepResult:
+    """A sweep's table: ``rows`` (one dict per grid point: the parameters, ``seeds_ok`` and
+    ``seeds``, and each metric's ``<name>_mean``, ``_std``, ``_min``, ``_max`` over the seeds),
+    ``metrics``, ``records`` (one per run)."""
+
+    def __init__(self, rows: list[dict[str, Any]], metrics: list[str], records: list[dict[str, Any]]) -> None:
+        self.rows, self.metrics, self.records = rows, metrics, records
+
+    def to_pandas(self):
+        import pandas as pd
+
+        return pd.DataFrame(self.rows)
+
+    def __repr__(self) -> str:
+        return f"<nrc SweepResult: {len(self.rows)} points, metrics {self.metrics}>"
+
+    def _repr_html_(self) -> str:
+        if not self.rows:
+            return "<i>an empty sweep</i>"
+        keys = list(self.rows[0])
+        head = "".join(f"<th>{html.escape(k)}</th>" for k in keys)
+        body = "".join(
+            "<tr>"
+            + "".join(f"<td>{_num(r[k]) if isinstance(r[k], float) else html.escape(str(r[k]))}</td>" for k in keys)
+            + "</tr>"
+            for r in self.rows
+        )
+        return f"<table><tr>{head}</tr>{body}</table>"

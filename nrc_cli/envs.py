@@ -1,0 +1,376 @@
+"""nrc's plants as Gymnasium environments (``pip install 'nrc[gym]'``), for reinforcement learning.
+
+    import gymnasium
+    import nrc_cli.envs  # registers the nrc/ environments (or: gymnasium.make("nrc_cli.envs:nrc/Arm3Reach-v0"))
+
+    env = gymnasium.make("nrc/Arm3Reach-v0", l2=0.6)
+    obs, info = env.reset(seed=1)
+
+Each environment is built from the same spec models a YAML experiment uses: its keyword
+arguments are the plant's settings (``l2=0.6``, ``sensor={"kind": "direct"}``), validated as a
+spec's ``plant:`` is and refused with the same sentences (:class:`~nrc_cli.errors.SpecError`);
+the environment's own settings (steps, tolerances) are named apart below. ``wear`` takes a
+spec's ``perturb:`` list: the events are met during each episode on the plant's own clock
+(plant calls, frames, simulated seconds), as in an experiment. ``reset(seed=...)`` seeds
+everything random in an episode (the target, the start, the sensors' noise); a random rollout
+is the same for the same seed. Actions are scaled to [-1, 1] (Gymnasium's convention); the
+unscaled command is in ``info["command"]``.
+
+- ``nrc/PlanarReach-v0`` and ``nrc/Arm3Reach-v0``: reach a target. Observation: the sensor's view
+  of the target and of the hand (for arm3's two cameras, 4 image coordinates each, and whether
+  each is seen), and the joint angles. Action: a joint step of at most ``step_rad`` per joint.
+  Reward: minus the hand's distance to the target (m); the episode ends when it is within
+  ``tolerance_mm`` (success), or is truncated after ``max_steps``.
+- ``nrc/Arm3Track-v0``: follow the book's joint pattern (figure 8.7) with arm3-dynamics. Observation:
+  the joint angles and rates and the desired ones; action: joint torques up to ``max_torque``;
+  reward: minus the squared tracking error (rad^2); truncated after ``seconds``.
+- ``nrc/RoadFollow-v0``: steer the pymunk car along a wooded road (section 8.3.2). Observation:
+  the camera and the laser range finder retinas (30 x 32 and 8 x 32, flattened, in [0, 1]);
+  action: the steering curvature; reward: minus the lateral offset (m); an intervention (more
+  than the plant's ``off_road_m`` off the centre line) ends the episode.
+- ``nrc/SoftArmReach-v0``: the rubber-muscle arm: reach with pressure steps (bar) seen by its two
+  cameras; the arm's hysteresis and any temperature wear are the plant's.
+- ``nrc/Rooms-v0``: find the way from the door to a goal cell in one of the rooms (section 8.3.1),
+  drawn at reset, seeing it through the sonar. Observation: the fused scan from the robot's cell
+  (+1 occupied, -1 free, 0 unseen, a cell each) and the robot's and the goal's cells (scaled to
+  [0, 1]); action: one of the eight moves; reward: minus the step's length in cells, minus
+  ``collision_penalty`` for a step into a wall or across a corner (which ends the episode).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import gymnasium
+import numpy as np
+from gymnasium import spaces
+from pydantic import TypeAdapter, ValidationError
+
+from nrc_cli.errors import SpecError
+from nrc_cli.plants import PLANTS
+from nrc_cli.plants.configs import PerturbConfig
+from nrc_cli.spec import format_errors
+
+#: Joint angles and rates past this (rad, rad/s) end a tracking episode: the arm was flung off.
+LIMIT = 1000.0
+
+#: The two cameras and the block of targets of the map's experiments (som-jacobian on arm3).
+ARM3_STEREO = {
+    "sensor": {"kind": "stereo"},
+    "workspace": {"kind": "box", "lo": [0.3, -0.4, 0.2], "hi": [0.8, 0.4, 0.8]},
+}
+
+
+def plant_config(kind: str, settings: dict[str, Any], defaults: dict[str, Any] | None = None):
+    """The plant's spec model from keyword arguments, validated as a spec's ``plant:``."""
+    model = PLANTS.get(kind)
+    data = {**(defaults or {}), **settings, "kind": kind}
+    try:
+        return model(**data)
+    except ValidationError as exc:
+        raise SpecError([f"plant.{line}" for line in format_errors(exc, model)]) from None
+
+
+def wear_events(wear: Sequence[dict] | None, plant) -> list:
+    """A spec's ``perturb:`` list, validated, each checked against the plant."""
+    adapter = TypeAdapter(PerturbConfig)
+    events = []
+    for i, item in enumerate(wear or []):
+        try:
+            event = adapter.validate_python(item)
+        except ValidationError as exc:
+            lines = [
+                f"wear.{'.'.join(map(str, (i, *e['loc'][1:])))}: {e['msg']}" for e in exc.errors(include_url=False)
+            ]
+            raise SpecError(lines) from None
+        if problem := event.problem(plant):
+            raise SpecError([f"wear.{i}: {problem}"])
+        events.append(event)
+    return events
+
+
+class _NrcEnv(gymnasium.Env):
+    metadata: dict[str, Any] = {"render_modes": []}  # noqa: RUF012 (Gymnasium's class attribute)
+
+    def _streams(self) -> tuple[np.random.Generator, np.random.Generator]:
+        """The plant's and the sensors' generators, drawn from the episode's (reset's seed)."""
+        return (
+            np.random.default_rng(self.np_random.integers(2**63)),
+            np.random.default_rng(self.np_random.integers(2**63)),
+        )
+
+
+class ReachEnv(_NrcEnv):
+    """Reach a target with a kinematic arm (planar-arm, arm3) or the soft arm: see the module."""
+
+    def __init__(
+        self,
+        kind: str = "arm3",
+        *,
+        step: float = 0.05,
+        tolerance_mm: float = 1.0,
+        max_steps: int = 200,
+        wear: Sequence[dict] | None = None,
+        defaults: dict[str, Any] | None = None,
+        **plant: Any,
+    ) -> None:
+        if not (step > 0 and tolerance_mm > 0 and max_steps >= 1):
+            raise SpecError(
+                [f"step ({step}), tolerance_mm ({tolerance_mm}) and max_steps ({max_steps}) must be above 0"]
+            )
+        self.config = plant_config(kind, plant, defaults)
+        self.wear = wear_events(wear, self.config)
+        self.step_size, self.tolerance_m, self.max_steps = float(step), tolerance_mm / 1000.0, int(max_steps)
+        probe = self.config.build(self.wear, np.random.default_rng(0))
+        command = probe.command
+        self.dof = command.size
+        self.lower, self.upper = np.asarray(command.lower, float), np.asarray(command.upper, float)
+        cameras = getattr(probe.sensor, "cameras", None)
+        if cameras:  # image coordinates, inside each image
+            v_lo = np.zeros(2 * len(cameras))
+            v_hi = np.array([d for c in cameras for d in (c.width_px, c.height_px)], float)
+        else:  # positions, within twice the farthest target
+            reach = 2.0 * float(np.max(np.abs(probe.targets(1000, np.random.default_rng(0))))) + 1.0
+            n = np.asarray(
+                probe.sensor.observe(probe.targets(1, np.random.default_rng(0)), np.random.default_rng(0))
+            ).shape[-1]
+            v_lo, v_hi = np.full(n, -reach), np.full(n, reach)
+        self.view_size = len(v_lo)
+        low = np.concatenate(
+            [v_lo, [0.0], v_lo, [0.0], self.lower]
+        )  # target and hand views (and seen flags), the command
+        high = np.concatenate([v_hi, [1.0], v_hi, [1.0], self.upper])
+        self.observation_space = spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(self.dof,), dtype=np.float32)
+
+    def _view(self, x: np.ndarray) -> np.ndarray:
+        u = np.asarray(self.plant.sensor.observe(x[None], self.sensor_rng), float).reshape(-1)
+        seen = bool(np.isfinite(u).all())
+        return np.append(np.nan_to_num(u) if seen else np.zeros_like(u), 1.0 if seen else 0.0)
+
+    def _observation(self) -> np.ndarray:
+        obs = np.concatenate([self._view(self.target), self._view(self.hand), self.command])
+        return np.clip(obs, self.observation_space.low, self.observation_space.high).astype(np.float32)
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        plant_rng, self.sensor_rng = self._streams()
+        self.plant = self.config.build(self.wear, plant_rng)
+        self.target = self.plant.targets(1, self.np_random)[0]
+        lo, hi = np.maximum(self.lower, -1.0), np.minimum(self.upper, 1.0)  # a start near the middle of the range
+        self.command = self.np_random.uniform(lo, hi)
+        self.hand = np.asarray(self.plant.move(self.command), float)
+        self.steps = 0
+        return self._observation(), {"distance_m": self._distance(), "command": self.command.copy()}
+
+    def _distance(self) -> float:
+        return float(np.linalg.norm(self.hand - self.target))
+
+    def step(self, action):
+        a = np.clip(np.asarray(action, float), -1.0, 1.0)
+        self.command = np.clip(self.command + self.step_size * a, self.lower, self.upper)
+        self.hand = np.asarray(self.plant.move(self.command), float)
+        self.steps += 1
+        d = self._distance()
+        reached = d <= self.tolerance_m
+        info = {"distance_m": d, "command": self.command.copy(), "is_success": reached, "plant_calls": self.plant.cost}
+        return self._observation(), -d, reached, self.steps >= self.max_steps and not reached, info
+
+
+class TrackEnv(_NrcEnv):
+    """Follow the book's joint pattern (``kawato``) with arm3-dynamics: see the module."""
+
+    def __init__(
+        self,
+        *,
+        control_dt: float = 0.01,
+        seconds: float = 10.0,
+        max_torque: float = 50.0,
+        wear: Sequence[dict] | None = None,
+        **plant: Any,
+    ) -> None:
+        from nrc_cli.methods.dynamics.tracking_base import KawatoPatternConfig
+
+        self.config = plant_config("arm3-dynamics", plant)
+        self.wear = wear_events(wear, self.config)
+        self.pattern = KawatoPatternConfig(kind="kawato").build(seconds, np.random.default_rng(0))
+        probe = self.config.build(self.wear, np.random.default_rng(0))
+        self.substeps = max(1, round(control_dt / probe.dt))
+        self.control_dt, self.max_t, self.max_torque = self.substeps * probe.dt, float(seconds), float(max_torque)
+        self.observation_space = spaces.Box(-LIMIT, LIMIT, shape=(12,), dtype=np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
+
+    def _desired(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        q, v, _ = self.pattern(np.array([t]))
+        return np.asarray(q, float).reshape(3), np.asarray(v, float).reshape(3)
+
+    def _observation(self) -> np.ndarray:
+        qd, vd = self._desired(self.t)
+        return np.clip(np.concatenate([self.x[:3], self.x[3:], qd, vd]), -LIMIT, LIMIT).astype(np.float32)
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        from nrc_cli.plants.arm3_dynamics import stepper
+
+        super().reset(seed=seed)
+        plant_rng, _ = self._streams()
+        self.plant = self.config.build(self.wear, plant_rng)
+        self.step_fn = stepper(self.plant.dyn.p, self.plant.dt, self.plant.integrator)
+        qd, vd = self._desired(0.0)
+        self.x = np.concatenate([qd + self.np_random.normal(0, 0.02, 3), vd])
+        self.t, self.steps_in_second = 0.0, 0
+        self.plant.apply_due()
+        return self._observation(), {}
+
+    def step(self, action):
+        tau = self.max_torque * np.clip(np.asarray(action, float), -1.0, 1.0)
+        x = tuple(float(v) for v in self.x)
+        for _ in range(self.substeps):
+            x = self.step_fn(*x, *map(float, tau))
+            self.steps_in_second += 1
+            if self.steps_in_second == self.plant.steps_per_second:  # the plant's clock: simulated seconds
+                self.steps_in_second = 0
+                self.plant.seconds += 1
+                self.plant.apply_due()
+        self.x = np.array(x)
+        self.t += self.control_dt
+        qd, _ = self._desired(self.t)
+        diverged = not np.isfinite(self.x).all() or float(np.max(np.abs(self.x))) > LIMIT
+        err = float(np.sum((qd - self.x[:3]) ** 2)) if not diverged else 1e6
+        if diverged:  # the arm was flung off: the episode ends, the state kept finite
+            self.x = np.nan_to_num(self.x, nan=0.0, posinf=LIMIT, neginf=-LIMIT).clip(-LIMIT, LIMIT)
+        info = {"tracking_err_rad2": err, "command": tau, "diverged": diverged}
+        return self._observation(), -err, diverged, self.t >= self.max_t - 1e-9 and not diverged, info
+
+
+class RoadEnv(_NrcEnv):
+    """Steer the car along a road of its world: see the module."""
+
+    def __init__(self, *, max_steps: int = 600, world_seed: int = 0, wear: Sequence[dict] | None = None, **plant: Any):
+        self.config = plant_config("road-vehicle", plant)
+        self.wear = wear_events(wear, self.config)
+        self.world = self.config.build(self.wear, np.random.default_rng(world_seed))
+        cam, las = self.world.sense(None)
+        self.sizes = (cam.size, las.size)
+        k = self.world.command
+        self.kappa_max = float(k.upper[0])
+        self.max_steps = int(max_steps)
+        self.observation_space = spaces.Box(0.0, 1.0, shape=(cam.size + las.size,), dtype=np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
+
+    def _observation(self) -> np.ndarray:
+        cam, las = self.world.sense(self.sensor_rng)
+        return np.clip(np.concatenate([np.ravel(cam), np.ravel(las)]), 0.0, 1.0).astype(np.float32)
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        _, self.sensor_rng = self._streams()
+        w = self.world.reset()
+        w.pending = list(self.wear)
+        w.happened = []
+        room = len(w.road.s) - int(200 / w.road.ds)
+        i = int(self.np_random.integers(int(10 / w.road.ds), max(int(10 / w.road.ds) + 1, room)))
+        w.start(i, float(self.np_random.uniform(-0.3, 0.3)), float(self.np_random.uniform(-0.05, 0.05)))
+        self.steps = 0
+        return self._observation(), {}
+
+    def step(self, action):
+        kappa = self.kappa_max * float(np.clip(np.asarray(action, float).reshape(-1)[0], -1.0, 1.0))
+        intervened = self.world.drive(kappa)
+        self.steps += 1
+        off = float(self.world.last_offset)
+        info = {"offset_m": off, "command": kappa, "intervention": intervened, "frames": self.world.cost}
+        truncated = not intervened and (self.steps >= self.max_steps or self.world.at_end)
+        return self._observation(), -abs(off), intervened, truncated, info
+
+
+class RoomsEnv(_NrcEnv):
+    """Find the way to a goal cell in one of the rooms, seeing them through the sonar: see the module."""
+
+    #: The eight moves (row, column), and their lengths in cells.
+    MOVES = ((-1, 0), (-1, 1), (0, 1), (1, 1), (1, 0), (1, -1), (0, -1), (-1, -1))
+
+    def __init__(self, *, max_steps: int = 300, collision_penalty: float = 10.0, wear: Sequence[dict] | None = None,
+                 **plant: Any) -> None:  # fmt: skip
+        self.config = plant_config("rooms", plant)
+        self.wear = wear_events(wear, self.config)
+        self.rooms = self.config.build(self.wear, np.random.default_rng(self.config.layout_seed or 0))
+        n = self.rooms.cells
+        self.max_steps, self.penalty = int(max_steps), float(collision_penalty)
+        low = np.concatenate([np.full(n, -1.0), np.zeros(4)]).astype(np.float32)
+        self.observation_space = spaces.Box(low, np.ones(n + 4, dtype=np.float32), dtype=np.float32)
+        self.action_space = spaces.Discrete(8)
+
+    def _observation(self, heading: float) -> np.ndarray:
+        r, c = self.cell
+        scan = self.plant.scan(self.room, (r + 0.5, c + 0.5, heading), self.sensor_rng).astype(np.float32)
+        h, w = self.plant.layout.height - 1, self.plant.layout.width - 1
+        where = np.array([r / h, c / w, self.goal[0] / h, self.goal[1] / w], dtype=np.float32)
+        return np.concatenate([scan, where])
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        _, self.sensor_rng = self._streams()
+        self.plant = self.rooms.reset()
+        self.plant.pending, self.plant.happened = list(self.wear), []
+        self.room = int(self.np_random.integers(len(self.plant.rooms)))
+        self.cell = tuple(int(v) for v in self.plant.layout.entry)
+        self.goal = tuple(int(v) for v in self.plant.goals(self.room, 1, self.np_random)[0])
+        self.steps = 0
+        return self._observation(-math.pi / 2), {"room": self.room, "goal": self.goal}
+
+    def step(self, action):
+        dr, dc = self.MOVES[int(action)]
+        path = [self.cell, (self.cell[0] + dr, self.cell[1] + dc)]
+        h, w = self.plant.layout.height, self.plant.layout.width
+        inside = 0 <= path[1][0] < h and 0 <= path[1][1] < w
+        collided = not inside or self.plant.execute(self.room, path, path[1]) == "collided"
+        self.steps += 1
+        if not collided:
+            self.cell = path[1]
+        reached = self.cell == self.goal
+        obs = self._observation(math.atan2(dr, dc))
+        info = {"room": self.room, "goal": self.goal, "collided": collided, "is_success": reached, "scans": self.plant.cost}
+        if collided:  # the step ran into a wall or cut a corner: the robot stays, the episode ends
+            return obs, -self.penalty, True, False, info
+        return obs, -math.hypot(dr, dc), reached, self.steps >= self.max_steps and not reached, info
+
+
+def _soft_reach(**kwargs) -> ReachEnv:
+    from nrc_cli.plants.soft_arm import SOFT_CAMERAS, SOFT_TARGETS
+
+    kwargs.setdefault("step", 0.05)
+    kwargs.setdefault("tolerance_mm", 5.0)
+    return ReachEnv("soft-arm", defaults={"sensor": SOFT_CAMERAS, "workspace": SOFT_TARGETS}, **kwargs)
+
+
+def _arm3_reach(**kwargs) -> ReachEnv:
+    return ReachEnv("arm3", defaults=ARM3_STEREO, **kwargs)
+
+
+def _planar_reach(**kwargs) -> ReachEnv:
+    return ReachEnv("planar-arm", **kwargs)
+
+
+#: id -> (entry point, the episode limit Gymnasium is told of)
+ENVS = {
+    "nrc/PlanarReach-v0": ("nrc_cli.envs:_planar_reach", None),
+    "nrc/Arm3Reach-v0": ("nrc_cli.envs:_arm3_reach", None),
+    "nrc/Arm3Track-v0": ("nrc_cli.envs:TrackEnv", None),
+    "nrc/RoadFollow-v0": ("nrc_cli.envs:RoadEnv", None),
+    "nrc/SoftArmReach-v0": ("nrc_cli.envs:_soft_reach", None),
+    "nrc/Rooms-v0": ("nrc_cli.envs:RoomsEnv", None),
+}
+
+
+def register_envs() -> None:
+    """Register nrc's environments with Gymnasium (importing this module does it)."""
+    for env_id, (entry, limit) in ENVS.items():
+        if env_id not in gymnasium.registry:
+            gymnasium.register(id=env_id, entry_point=entry, max_episode_steps=limit)
+
+
+register_envs()
+
+__all__ = ["ENVS", "ReachEnv", "RoadEnv", "RoomsEnv", "TrackEnv", "register_envs"]

@@ -1,0 +1,129 @@
+"""nrc's plants as Gymnasium environments: Gymnasium's own checker, seeded rollouts, wear in an
+episode, and the spec's sentences for bad settings."""
+
+from __future__ import annotations
+
+import warnings
+
+import gymnasium
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import nrc_cli.envs  # registers the nrc/ environments
+from nrc_cli.errors import SpecError
+
+ENV_IDS = list(nrc_cli.envs.ENVS)
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_every_environment_passes_gymnasiums_checker_without_a_warning(env_id):
+    env = gymnasium.make(env_id)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the checker warns where it would not fail: none of those either
+        check_env(env.unwrapped, skip_render_check=True)
+
+
+def rollout(env_id: str, seed: int, steps: int = 25, **kw):
+    env = gymnasium.make(env_id, **kw)
+    obs, _ = env.reset(seed=seed)
+    env.action_space.seed(seed)
+    trace = [obs]
+    for _ in range(steps):
+        obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+        trace.append(np.append(obs, reward))
+        if terminated or truncated:
+            break
+    return np.concatenate(trace), info
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_a_random_rollout_is_the_same_for_a_seed_and_another_for_another(env_id):
+    a, _ = rollout(env_id, 4)
+    b, _ = rollout(env_id, 4)
+    c, _ = rollout(env_id, 5)
+    assert np.array_equal(a, b)
+    assert not (len(a) == len(c) and np.array_equal(a, c))
+
+
+def test_reaching_ends_at_the_tolerance_and_the_reward_is_minus_the_distance():
+    env = gymnasium.make("nrc/PlanarReach-v0", tolerance_mm=1e4)  # every pose is within 10 m
+    env.reset(seed=1)
+    _, reward, terminated, _, info = env.step(np.zeros(2, dtype=np.float32))
+    assert terminated and info["is_success"] and reward == pytest.approx(-info["distance_m"])
+    env = gymnasium.make("nrc/Arm3Reach-v0", max_steps=3)
+    env.reset(seed=1)
+    for _ in range(3):
+        _, _, terminated, truncated, _ = env.step(np.zeros(3, dtype=np.float32))
+    assert truncated and not terminated
+
+
+def test_the_plants_settings_are_the_spec_models_and_bad_ones_are_refused_in_its_words():
+    env = gymnasium.make("nrc/Arm3Reach-v0", l2=0.6)
+    assert env.unwrapped.config.l2 == 0.6
+    with pytest.raises(SpecError, match=r"plant.l2"):
+        gymnasium.make("nrc/Arm3Reach-v0", l2=-1)
+    with pytest.raises(SpecError, match=r"plant.*extra|not a setting|unknown|plant.wings"):
+        gymnasium.make("nrc/Arm3Reach-v0", wings=2)
+    with pytest.raises(SpecError, match=r"wear.0: .*not modelled on soft-arm"):
+        gymnasium.make("nrc/SoftArmReach-v0", wear=[{"kind": "link-length", "at": 3, "link": 2}])
+    with pytest.raises(SpecError, match=r"wear.0.delta: Extra inputs"):
+        gymnasium.make("nrc/Arm3Reach-v0", wear=[{"kind": "link-length", "delta": 0.1}])
+
+
+def test_wear_is_met_during_an_episode_on_the_plants_clock():
+    """The forearm 20% longer from the 5th plant call: the same actions put the hand elsewhere
+    from then on, and not before."""
+    wear = [{"kind": "link-length", "at": 5, "link": 3, "scale": 1.2}]
+    plain, _ = rollout("nrc/Arm3Reach-v0", 2, steps=10)
+    worn, info = rollout("nrc/Arm3Reach-v0", 2, steps=10, wear=wear)
+    size = gymnasium.make("nrc/Arm3Reach-v0").observation_space.shape[0] + 1
+    first, later = slice(0, size * 3), slice(size * 7, None)
+    assert np.array_equal(plain[first], worn[first]) and not np.array_equal(plain[later], worn[later])
+    assert info["plant_calls"] == 11  # the start and ten steps
+
+
+def test_the_soft_arm_meets_a_temperature_change_in_an_episode():
+    env = gymnasium.make("nrc/SoftArmReach-v0", wear=[{"kind": "temperature", "at": 3, "delta_c": 10}])
+    env.reset(seed=1)
+    for _ in range(4):
+        env.step(np.zeros(3, dtype=np.float32))
+    assert env.unwrapped.plant.temperature == 10.0
+
+
+def test_tracking_is_rewarded_by_minus_the_squared_error_and_a_flung_arm_ends_the_episode():
+    env = gymnasium.make("nrc/Arm3Track-v0", seconds=0.5)
+    env.reset(seed=1)
+    _, reward, terminated, truncated, info = env.step(np.zeros(3, dtype=np.float32))
+    assert reward == pytest.approx(-info["tracking_err_rad2"]) and not terminated
+    steps = 1
+    while not (terminated or truncated):
+        _, _, terminated, truncated, _ = env.step(np.zeros(3, dtype=np.float32))
+        steps += 1
+    assert truncated and steps == 50  # 0.5 s at 10 ms a step
+
+
+def test_the_car_ends_its_episode_at_an_intervention():
+    env = gymnasium.make("nrc/RoadFollow-v0")
+    env.reset(seed=1)
+    terminated = False
+    for _ in range(200):  # full lock to one side leaves the road within a few seconds
+        _, _, terminated, truncated, info = env.step(np.ones(1, dtype=np.float32))
+        if terminated or truncated:
+            break
+    assert terminated and info["intervention"]
+
+
+def test_the_rooms_robot_pays_for_its_steps_and_a_wall_ends_the_episode():
+    env = gymnasium.make("nrc/Rooms-v0")
+    obs, info = env.reset(seed=1)
+    n = env.unwrapped.rooms.cells
+    assert set(np.unique(obs[:n])) <= {-1.0, 0.0, 1.0} and (obs[:n] != 0).any()  # the sonar saw something
+    _, reward, _, _, info = env.step(0)  # one step up, into the room
+    assert reward == -1.0 and not info["collided"] and info["scans"] == 2
+    env.reset(seed=1)
+    for _ in range(100):  # keep going down, back through the bottom wall: a collision
+        _, reward, terminated, _, info = env.step(4)
+        if terminated:
+            break
+    assert terminated and info["collided"] and reward == -10.0
