@@ -52,7 +52,9 @@ def main() -> None:
             plant.move(dp)
             plant.move(fine)
         trial_us = 1e6 * (time.perf_counter() - t0) / args.reaches
-        table.add_row(f"{mu:g}", f"{plant.loop_width(2):.2f}", f"{rand_us:.0f}", f"{trial_us:.0f}", f"{1e6 / trial_us:,.0f}")
+        table.add_row(
+            f"{mu:g}", f"{plant.loop_width(2):.2f}", f"{rand_us:.0f}", f"{trial_us:.0f}", f"{1e6 / trial_us:,.0f}"
+        )
     Console().print(table)
 
     from nrc_cli.methods.dynamics.muscle_feedback_error import MuscleFeedbackError, MuscleFeedbackErrorConfig
@@ -67,7 +69,9 @@ def main() -> None:
     dyn.add_row("simulated s per wall s (1 ms steps)", f"{20.0 / (time.perf_counter() - t0):,.0f}")
     plant = SoftArmConfig(kind="soft-arm", friction=0.3).build()
     t0 = time.perf_counter()
-    fel = MuscleFeedbackError(MuscleFeedbackErrorConfig(kind="muscle-feedback-error")).fit(plant, np.random.default_rng(1), 300)
+    fel = MuscleFeedbackError(MuscleFeedbackErrorConfig(kind="muscle-feedback-error")).fit(
+        plant, np.random.default_rng(1), 300
+    )
     fit_s = time.perf_counter() - t0
     t0 = time.perf_counter()
     fel.evaluate(plant, np.random.default_rng(2), 1)

@@ -331,7 +331,13 @@ class RoomsEnv(_NrcEnv):
             self.cell = path[1]
         reached = self.cell == self.goal
         obs = self._observation(math.atan2(dr, dc))
-        info = {"room": self.room, "goal": self.goal, "collided": collided, "is_success": reached, "scans": self.plant.cost}
+        info = {
+            "room": self.room,
+            "goal": self.goal,
+            "collided": collided,
+            "is_success": reached,
+            "scans": self.plant.cost,
+        }
         if collided:  # the step ran into a wall or cut a corner: the robot stays, the episode ends
             return obs, -self.penalty, True, False, info
         return obs, -math.hypot(dr, dc), reached, self.steps >= self.max_steps and not reached, info
