@@ -96,10 +96,7 @@ def _override_data(data: dict, extra: list[str], seed: int | None, source: str) 
     sets = [spec_mod.parse_set(s) for s in extra] + ([("seed", seed)] if seed is not None else [])
     data = spec_mod.apply_sets(data, sets, source) if sets else data
     data.setdefault("name", "experiment")
-    spec = spec_mod.validate_spec(data, source)
-    if problems := spec_mod.semantic_problems(spec):
-        raise SpecError([f"{source}: {p}" for p in problems])
-    return spec
+    return spec_mod.validate_spec(data, source)  # the registries' checks included, as for a file
 
 
 # -- running ---------------------------------------------------------------------------------------
