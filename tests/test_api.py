@@ -220,3 +220,14 @@ def test_a_fresh_process_lists_from_the_stored_listing_without_the_registries():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
     assert out == [str(len(nrc.methods())), "False", "False"]
+
+
+def test_a_suites_results_go_to_pandas_a_row_per_experiment_and_seed(write):
+    pytest.importorskip("pandas")  # a dev extra; not a dependency of nrc
+    suite = write(
+        f"suite: two\nexperiments:\n  - config: {PLANAR}\n    set: {{evaluate.n_targets: 20, expect: {{}}, seeds: [3, 4]}}\n"
+        f"  - config: {PLANAR}\n    name: again\n    set: {{evaluate.n_targets: 20}}\n",
+        "suite.yaml",
+    )
+    frame = nrc.run(suite).to_pandas()
+    assert list(frame.index) == [("analytic-ik-planar", 3), ("analytic-ik-planar", 4), ("again", 3)]
