@@ -56,11 +56,8 @@ def load(path: PathLike, *, set: Sets = None, seed: int | None = None) -> Experi
     """Read and validate a spec file (an ``ExperimentSpec``) or a suite file (a list of them,
     its ``config:`` entries resolved), with ``set`` and ``seed`` applied as ``--set`` and
     ``--seed`` would be. Raises SpecError listing every problem."""
-    path = Path(path)
-    pairs = spec_mod.load(path, _set_strings(set), seed)
-    if "experiments" in spec_mod.read_yaml(path):
-        return [s for _, s in pairs]
-    return pairs[0][1]
+    specs, suite = _specs(path, set, seed, None)
+    return specs if suite else specs[0]
 
 
 def _specs(
@@ -354,8 +351,8 @@ def _main_figure(result: Result) -> str | None:
     """The run's first figure as an inline PNG (none for a run that drew none)."""
     try:
         figures = result.figures()
-    except Exception:  # a figure that cannot be drawn must not hide the table
-        return None
+    except Exception as exc:  # a figure that cannot be drawn must not hide the table: say why instead
+        return f"<div style='color:#9a6700'>the figures could not be drawn: {html.escape(f'{type(exc).__name__}: {exc}')}</div>"
     if not figures:
         return None
     name, fig = next(iter(figures.items()))

@@ -312,7 +312,7 @@ def run(
         experiments = [spec for _, spec in specs]
         owner, runs = [], []  # every run of every experiment (one per seed), and whose it is
         for e, spec in enumerate(experiments):
-            for one in _per_seed(spec):
+            for one in results_.per_seed_specs(spec):
                 owner.append(e)
                 runs.append(_resolved(one, quick))
         if problems := [p for spec in runs if (p := runner.memory_problem(spec, limit, max_memory is None))]:
@@ -362,7 +362,7 @@ def run(
                     unsaved.append(spec.name)
                 finished[i] = result
                 tick()
-            results = _experiments(experiments, owner, [finished[i] for i in range(len(runs))])  # in spec order
+            results = results_.group_runs(experiments, owner, [finished[i] for i in range(len(runs))])  # in spec order
             _resolve_references(results)
     if fmt is Format.table:
 
@@ -476,14 +476,6 @@ def _finished_runs(folder: Path, runs: list[ExperimentSpec]) -> dict[int, object
                 found[i] = old
                 break
     return found
-
-
-def _per_seed(spec: ExperimentSpec) -> list[ExperimentSpec]:
-    return results_.per_seed_specs(spec)
-
-
-def _experiments(experiments: list[ExperimentSpec], owner: list[int], runs: list) -> list:
-    return results_.group_runs(experiments, owner, runs)
 
 
 def _resolve_references(results: list) -> None:

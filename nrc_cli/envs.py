@@ -56,11 +56,11 @@ from nrc_cli.spec import format_errors
 #: Joint angles and rates past this (rad, rad/s) end a tracking episode: the arm was flung off.
 LIMIT = 1000.0
 
-#: The two cameras and the block of targets of the map's experiments (som-jacobian on arm3).
-ARM3_STEREO = {
-    "sensor": {"kind": "stereo"},
-    "workspace": {"kind": "box", "lo": [0.3, -0.4, 0.2], "hi": [0.8, 0.4, 0.8]},
-}
+
+def positive(**settings: float) -> None:
+    """Refuse an environment setting that must be above 0, in a spec error's words."""
+    if bad := [f"{k}: must be above 0, got {v!r}" for k, v in settings.items() if not v > 0]:
+        raise SpecError(bad)
 
 
 def plant_config(kind: str, settings: dict[str, Any], defaults: dict[str, Any] | None = None):
@@ -116,10 +116,7 @@ class ReachEnv(_NrcEnv):
         defaults: dict[str, Any] | None = None,
         **plant: Any,
     ) -> None:
-        if not (step > 0 and tolerance_mm > 0 and max_steps >= 1):
-            raise SpecError(
-                [f"step ({step}), tolerance_mm ({tolerance_mm}) and max_steps ({max_steps}) must be above 0"]
-            )
+        positive(step=step, tolerance_mm=tolerance_mm, max_steps=max_steps)
         self.config = plant_config(kind, plant, defaults)
         self.wear = wear_events(wear, self.config)
         self.step_size, self.tolerance_m, self.max_steps = float(step), tolerance_mm / 1000.0, int(max_steps)
@@ -138,9 +135,8 @@ class ReachEnv(_NrcEnv):
             ).shape[-1]
             v_lo, v_hi = np.full(n, -reach), np.full(n, reach)
         self.view_size = len(v_lo)
-        low = np.concatenate(
-            [v_lo, [0.0], v_lo, [0.0], self.lower]
-        )  # target and hand views (and seen flags), the command
+        # the target's and the hand's views (each with its seen flag), the command
+        low = np.concatenate([v_lo, [0.0], v_lo, [0.0], self.lower])
         high = np.concatenate([v_hi, [1.0], v_hi, [1.0], self.upper])
         self.observation_space = spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(self.dof,), dtype=np.float32)
@@ -159,7 +155,7 @@ class ReachEnv(_NrcEnv):
         plant_rng, self.sensor_rng = self._streams()
         self.plant = self.config.build(self.wear, plant_rng)
         self.target = self.plant.targets(1, self.np_random)[0]
-        lo, hi = np.maximum(self.lower, -1.0), np.minimum(self.upper, 1.0)  # a start near the middle of the range
+        lo, hi = np.maximum(self.lower, -1.0), np.minimum(self.upper, 1.0)  # a start within 1 unit of the zero command
         self.command = self.np_random.uniform(lo, hi)
         self.hand = np.asarray(self.plant.move(self.command), float)
         self.steps = 0
@@ -193,6 +189,7 @@ class TrackEnv(_NrcEnv):
     ) -> None:
         from nrc_cli.methods.dynamics.tracking_base import KawatoPatternConfig
 
+        positive(control_dt=control_dt, seconds=seconds, max_torque=max_torque)
         self.config = plant_config("arm3-dynamics", plant)
         self.wear = wear_events(wear, self.config)
         self.pattern = KawatoPatternConfig(kind="kawato").build(seconds, np.random.default_rng(0))
@@ -248,6 +245,7 @@ class RoadEnv(_NrcEnv):
     """Steer the car along a road of its world: see the module."""
 
     def __init__(self, *, max_steps: int = 600, world_seed: int = 0, wear: Sequence[dict] | None = None, **plant: Any):
+        positive(max_steps=max_steps)
         self.config = plant_config("road-vehicle", plant)
         self.wear = wear_events(wear, self.config)
         self.world = self.config.build(self.wear, np.random.default_rng(world_seed))
@@ -293,6 +291,9 @@ class RoomsEnv(_NrcEnv):
 
     def __init__(self, *, max_steps: int = 300, collision_penalty: float = 10.0, wear: Sequence[dict] | None = None,
                  **plant: Any) -> None:  # fmt: skip
+        positive(max_steps=max_steps)
+        if not collision_penalty >= 0:
+            raise SpecError([f"collision_penalty: must be at least 0, got {collision_penalty!r}"])
         self.config = plant_config("rooms", plant)
         self.wear = wear_events(wear, self.config)
         self.rooms = self.config.build(self.wear, np.random.default_rng(self.config.layout_seed or 0))
@@ -352,7 +353,9 @@ def _soft_reach(**kwargs) -> ReachEnv:
 
 
 def _arm3_reach(**kwargs) -> ReachEnv:
-    return ReachEnv("arm3", defaults=ARM3_STEREO, **kwargs)
+    from nrc_cli.methods.reaching.som_jacobian import SOM_PLANT  # the map's cameras and targets
+
+    return ReachEnv("arm3", defaults=SOM_PLANT, **kwargs)
 
 
 def _planar_reach(**kwargs) -> ReachEnv:

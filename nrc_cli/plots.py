@@ -343,7 +343,7 @@ def curve_figure(result: RunResult) -> Figure:
         ax.set_ylabel(name)
         ax.grid(alpha=0.3)
     calls = result.history.get("plant_calls")
-    events = list(getattr(result.spec, "perturb", None) or [])
+    events = list(result.spec.perturb)
     if calls is not None and len(calls) and events:  # the wear and tear, where the plant's clock met it
         for e in events:
             met = np.flatnonzero(np.asarray(calls) >= e.at)

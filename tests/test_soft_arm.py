@@ -231,6 +231,14 @@ def test_feedback_error_learning_takes_over_from_the_pd_loop_on_a_muscle_joint()
     assert pd_alone["share"] == pytest.approx(1.0) and pd_alone["weight_norm_bar"] == 0.0
 
 
+def test_with_no_budget_the_untrained_controller_is_measured():
+    """No periods of learning: the report is the PD loop alone over the window, finite, the
+    feedback doing all the work, and the baseline the same run."""
+    m = _fel(0, window_periods=3).metrics
+    assert all(np.isfinite(v) for v in m.values()), m
+    assert m["share"] == pytest.approx(1.0) and m["weight_norm_bar"] == 0.0 and m["pd_ratio"] == pytest.approx(1.0)
+
+
 def test_feedback_error_learning_that_makes_tracking_worse_says_so():
     """Without friction and without rate feedback the learned command excites the joint's lightly
     damped mode: the run says the learning made tracking worse."""
@@ -247,6 +255,7 @@ def test_feedback_error_learning_that_makes_tracking_worse_says_so():
         ("plant: {kind: soft-arm}\nmethod: {kind: muscle-feedback-error, offset: 0.8, amplitude: 0.5}",
          "reaches the joint's stops"),
         ("plant: {kind: soft-arm, dynamics: {joint: 1}}\nmethod: {kind: muscle-feedback-error}", "plant.dynamics.joint"),
+        ("plant: {kind: soft-arm}\nmethod: {kind: muscle-feedback-error, period_s: 0.05}", "fewer than 10 control steps"),
     ],
 )  # fmt: skip
 def test_bad_muscle_settings_are_refused_in_one_line(write, setting, message):

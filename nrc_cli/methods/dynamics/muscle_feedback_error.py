@@ -104,6 +104,11 @@ class MuscleFeedbackError(Method):
                 f"the swing offset +- amplitude ({config.offset:g} +- {config.amplitude:g} rad) reaches the "
                 f"joint's stops (+-{lim:g} rad)"
             )
+        if config.period_s * config.control_hz < 10:
+            return (
+                f"period_s {config.period_s:g} s holds fewer than 10 control steps at control_hz "
+                f"{config.control_hz:g}: the swing would not be followed, only sampled"
+            )
         if 1.0 / config.control_hz < plant_config.dynamics.step_s:
             return f"control_hz {config.control_hz:g} is faster than the plant's integration step ({plant_config.dynamics.step_s:g} s)"
         return None
@@ -145,14 +150,15 @@ class MuscleFeedbackError(Method):
         feed-forward command (learning it by eq. 8.11 when ``learn``); per period its RMS
         error and feedback share, and the traces of the first and the last period."""
         c = self.config
-        lo, hi = float(-joint_span(joint)), float(joint_span(joint))
+        j = joint.joint - 1
+        lo, hi = float(joint.arm.command.lower[j]), float(joint.arm.command.upper[j])  # the pair's dP range, bar
         w = self.w_ if learn else np.zeros(c.features)
         rate = c.eta * self.dt_
         n = self.steps_
         per_err, per_share, saturated = [], [], 0
         keep = max(1, min(c.window_periods, periods))
         window = {"err": [], "ff": [], "fb": [], "phi": []}
-        first = None
+        first_phi = None
         for period in range(periods):
             if progress and period % max(1, periods // 20) == 0:
                 progress(period, periods)
@@ -179,46 +185,51 @@ class MuscleFeedbackError(Method):
                 )
             per_err.append(float(np.degrees(np.sqrt(np.mean(err**2)))))
             per_share.append(float(np.sqrt(np.mean(fb**2)) / max(np.sqrt(np.mean((ff + fb) ** 2)), 1e-12)))
-            if first is None:
-                first = {"err": err.copy(), "phi": phis.copy(), "ff": ff.copy(), "fb": fb.copy()}
+            if first_phi is None:
+                first_phi = phis.copy()
             if period >= periods - keep:
                 for key, v in (("err", err), ("ff", ff), ("fb", fb), ("phi", phis)):
                     window[key].append(v.copy())
         cat = {k: np.concatenate(v) if v else np.zeros(0) for k, v in window.items()}
         return {"per_err": per_err, "per_share": per_share, "saturated": saturated / max(1, periods * n),
-                "window": cat, "first": first, "last_phi": cat["phi"][-n:] if len(cat["phi"]) else None}  # fmt: skip
+                "window": cat, "first_phi": first_phi, "last_phi": cat["phi"][-n:]}  # fmt: skip
 
     def evaluate(self, plant: SoftArm, rng: np.random.Generator, n: int) -> Evaluation:
-        c, run = self.config, self.run_
+        """The report over the last ``window_periods`` periods of learning (with no budget: of
+        the untrained controller, the PD loop alone, run that long), and the PD loop alone over
+        as many periods as learning ran, from the same start."""
+        c = self.config
+        periods = self.trials_ or c.window_periods
+        run = (
+            self.run_ if self.trials_ else self.drive(copy.deepcopy(self._start_arm).joint_in_motion(), periods, False)
+        )
         win = run["window"]
-        metrics: dict[str, float] = {}
-        if self.trials_:
-            rms = float(np.degrees(np.sqrt(np.mean(win["err"] ** 2))))
-            metrics |= {
-                "rms_err_deg": rms,
-                "max_err_deg": float(np.degrees(np.max(np.abs(win["err"])))),
-                "share": float(
-                    np.sqrt(np.mean(win["fb"] ** 2)) / max(np.sqrt(np.mean((win["ff"] + win["fb"]) ** 2)), 1e-12)
-                ),
-                "first_rms_err_deg": run["per_err"][0],
-                "saturated_fraction": float(run["saturated"]),
-            }
-        else:
-            metrics |= {k: float("nan") for k in ("rms_err_deg", "max_err_deg", "share", "first_rms_err_deg")}
-            metrics["saturated_fraction"] = 0.0
-        metrics |= {
+        metrics = {
+            "rms_err_deg": float(np.degrees(np.sqrt(np.mean(win["err"] ** 2)))),
+            "max_err_deg": float(np.degrees(np.max(np.abs(win["err"])))),
+            "share": float(
+                np.sqrt(np.mean(win["fb"] ** 2)) / max(np.sqrt(np.mean((win["ff"] + win["fb"]) ** 2)), 1e-12)
+            ),
+            "first_rms_err_deg": run["per_err"][0],
+            "saturated_fraction": float(run["saturated"]),
             "weight_norm_bar": float(np.linalg.norm(self.w_)),
             "lag_s": float(self._start_arm.dynamics.lag_s),
             "kp_bar_per_rad": float(c.kp),
         }
-        t = np.arange(self.steps_) * self.dt_
-        arrays = {"muscle_t": t, "muscle_phi_d": self.Sd_[:, 0]}
-        if self.trials_:
-            arrays |= {"muscle_first_phi": run["first"]["phi"], "muscle_last_phi": run["last_phi"],
-                       "muscle_last_ff": win["ff"][-self.steps_:], "muscle_last_fb": win["fb"][-self.steps_:]}  # fmt: skip
-        warnings = []
-        if c.baseline and self.trials_:
-            pd = self.drive(copy.deepcopy(self._start_arm).joint_in_motion(), self.trials_, learn=False)
+        arrays = {
+            "muscle_t": np.arange(self.steps_) * self.dt_,
+            "muscle_phi_d": self.Sd_[:, 0],
+            "muscle_first_phi": run["first_phi"],
+            "muscle_last_phi": run["last_phi"],
+            "muscle_last_ff": win["ff"][-self.steps_ :],
+            "muscle_last_fb": win["fb"][-self.steps_ :],
+        }
+        if c.baseline:
+            pd = (
+                self.drive(copy.deepcopy(self._start_arm).joint_in_motion(), periods, learn=False)
+                if self.trials_
+                else run
+            )
             pd_rms = float(np.degrees(np.sqrt(np.mean(pd["window"]["err"] ** 2))))
             metrics |= {
                 "pd_rms_err_deg": pd_rms,
@@ -226,6 +237,7 @@ class MuscleFeedbackError(Method):
                 "pd_ratio": pd_rms / max(metrics["rms_err_deg"], 1e-12),
             }
             arrays["muscle_pd_phi"] = pd["last_phi"]
+        warnings = []
         if self.trials_ > 1 and c.learn and metrics["rms_err_deg"] > run["per_err"][0]:
             warnings.append(
                 f"learning made the tracking worse: {metrics['rms_err_deg']:.3g} degrees RMS over the last periods "
@@ -239,9 +251,3 @@ class MuscleFeedbackError(Method):
         curve = {"period": np.arange(1, len(run["per_err"]) + 1, dtype=float),
                  "rms_err_deg": np.asarray(run["per_err"]), "share": np.asarray(run["per_share"])}  # fmt: skip
         return Evaluation(metrics, history=curve if self.trials_ else {}, arrays=arrays, warnings=warnings)
-
-
-def joint_span(joint) -> float:
-    """The largest pressure difference a pair can take, bar: 2 min(P_m, P_max - P_m)."""
-    m = joint.muscles
-    return 2 * min(m.Pm, m.Pmax - m.Pm) / 1e5

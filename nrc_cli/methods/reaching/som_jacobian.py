@@ -276,7 +276,7 @@ class SOMJacobian(Method):
         lat = self.lattice_
         k = lat.winners(U)
         theta = lat.theta[k] + np.einsum("nij,nj->ni", lat.A[k], U - lat.w[k])
-        if hasattr(plant, "hands"):  # an arm whose rest depends on its history: move by move, as trained
+        if _has_history(plant):  # an arm whose rest depends on its history: move by move, as trained
             return _reach_in_turn(plant, lat.theta[k], theta, lat.A[k], U, extra)
         first = plant.hand(theta)
         hand = first
@@ -344,7 +344,7 @@ class SOMJacobian(Method):
             "w": lat.w.copy(),
             "theta": lat.theta.copy(),
             "A": lat.A.copy(),
-            "lattice_hand": plant.hands(lat.theta) if hasattr(plant, "hands") else plant.hand(lat.theta),
+            "lattice_hand": plant.hands(lat.theta) if _has_history(plant) else plant.hand(lat.theta),
             "lattice_edges": lat.edges(),
             "wins": lat.wins.copy(),
         }
@@ -387,7 +387,7 @@ class SOMJacobian(Method):
         test_ok = np.isfinite(test_u).all(axis=1)
         kt = lat.winners(test_u[test_ok])
         q = theta[kt] + np.einsum("nij,nj->ni", A[kt], test_u[test_ok] - lat.w[kt])
-        if hasattr(plant, "hands"):  # the map's own procedure: gross move, then fine move
+        if _has_history(plant):  # the map's own procedure: gross move, then fine move
             hands, _ = _reach_in_turn(plant, theta[kt], q, A[kt], test_u[test_ok], 0)
         else:
             hands = plant.hand(q)
@@ -414,6 +414,12 @@ def nominal_baselines(plant, rng: np.random.Generator, n: int) -> dict[str, floa
         "nominal_corrected_err_mean_mm": corrected["pos_err_mean_mm"],
         "loop_width_deg": alone["loop_width_deg"],
     }
+
+
+def _has_history(plant) -> bool:
+    """Whether where the arm comes to rest depends on where it was (the muscle arm's friction):
+    then reaches are made one after the other, on a copy of the arm (``plant.hands``)."""
+    return hasattr(plant, "hands")
 
 
 def _kinematics(plant):
