@@ -1,12 +1,16 @@
 """Named, documented entries for every family of parts a spec can name (plants, methods).
 
 Each family keeps one explicit list in its package's ``__init__.py``; there is no import-time
-registration magic, so reading that list tells you everything that exists.
+registration magic, so reading that list tells you everything that exists. The list names each
+entry and where it lives (``"analytic-ik": "reaching.analytic_ik:AnalyticIK"``); an entry's
+module is imported the first time the entry is asked for, so validating a spec loads its plant
+and its method and nothing else.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator
+import importlib
+from collections.abc import Iterator, Mapping
 from typing import Any, Generic, TypeVar, get_args
 
 from pydantic import BaseModel, ConfigDict, model_validator
@@ -62,39 +66,50 @@ E = TypeVar("E")
 
 class Registry(Generic[E]):
     """An ordered mapping of name -> entry (anything with a ``name``: a plant's config class, a
-    method class) with a did-you-mean lookup."""
+    method class) with a did-you-mean lookup. Entries are given as ``name -> "module:attribute"``
+    (the module relative to ``package``) and imported when first asked for; iterating imports
+    them all."""
 
-    def __init__(self, family: str, entries: Iterable[E]) -> None:
+    def __init__(self, family: str, entries: Mapping[str, str], package: str) -> None:
         self.family = family
+        self._package = package
+        self._where: dict[str, str] = dict(entries)
         self._entries: dict[str, E] = {}
-        for entry in entries:
-            if entry.name in self._entries:
-                raise ValueError(f"duplicate {family} {entry.name!r}")
-            self._entries[entry.name] = entry
 
     def add(self, entry: E) -> None:
         """Register one more entry (a plugin, a test's tiny plant); see ``testing.registered``."""
-        if entry.name in self._entries:
+        if entry.name in self._where:
             raise ValueError(f"duplicate {self.family} {entry.name!r}")
+        self._where[entry.name] = ""
         self._entries[entry.name] = entry
 
     def remove(self, name: str) -> None:
-        del self._entries[name]
+        del self._where[name]
+        self._entries.pop(name, None)
 
     def get(self, name: str) -> E:
-        try:
-            return self._entries[name]
-        except KeyError:
-            raise UnknownName(self.family, name, self._entries) from None
+        if name not in self._where:
+            raise UnknownName(self.family, name, self._where)
+        if name not in self._entries:
+            self._entries[name] = self._load(name)
+        return self._entries[name]
+
+    def _load(self, name: str) -> E:
+        module, _, attr = self._where[name].partition(":")
+        entry = getattr(importlib.import_module(f"{self._package}.{module}"), attr)
+        if entry.name != name:  # the list and the class disagree: a mistake in nrc, not the user's
+            where = self._where[name]
+            raise RuntimeError(f"{self.family} {name!r} is listed at {where}, whose entry is named {entry.name!r}")
+        return entry
 
     def names(self) -> list[str]:
-        return list(self._entries)
+        return list(self._where)
 
     def __iter__(self) -> Iterator[E]:
-        return iter(self._entries.values())
+        return iter([self.get(name) for name in self._where])
 
     def __contains__(self, name: object) -> bool:
-        return name in self._entries
+        return name in self._where
 
     def __len__(self) -> int:
-        return len(self._entries)
+        return len(self._where)

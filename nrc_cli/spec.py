@@ -3,12 +3,15 @@ one-line error sentences a user sees when a file is wrong.
 
 A spec names registry entries, never Python import paths. ``plant`` and ``method`` are
 discriminated unions on ``kind`` built from the registries, so a new method is a new spec
-kind the day it is registered.
+kind the day it is registered. The unions are built when the model first is, not at import;
+and a spec whose kinds are known is validated by the model narrowed to those two kinds
+(:func:`narrowed`), so that ``nrc validate`` imports one plant and one method, not all of them.
 """
 
 from __future__ import annotations
 
 import copy
+import functools
 import math
 import re
 import stat
@@ -18,7 +21,7 @@ from pathlib import Path
 from typing import Annotated, Any, Literal, Union, get_args, get_origin
 
 import yaml
-from pydantic import BaseModel, Field, ValidationError, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Discriminator, Field, ValidationError, field_validator, model_validator
 
 from nrc_cli.errors import SpecError, did_you_mean
 from nrc_cli.methods import METHODS
@@ -26,26 +29,46 @@ from nrc_cli.plants import PLANTS
 from nrc_cli.plants.configs import PerturbConfig
 from nrc_cli.registry import Config
 
-PlantConfig = Annotated[Union[tuple(PLANTS)], Field(discriminator="kind")]  # noqa: UP007
-MethodConfig = Annotated[Union[tuple(m.config_model for m in METHODS)], Field(discriminator="kind")]  # noqa: UP007
+
+class Kinds:
+    """The type of a spec's ``plant`` or ``method``: a discriminated union on ``kind`` of config
+    models, given as a function returning them, called when the spec model is built (the
+    annotation ``Annotated[Config, Kinds(...)]``; pydantic asks it for its schema)."""
+
+    def __init__(self, members) -> None:
+        self.members = members
+
+    def union(self) -> Any:
+        return Union[tuple(self.members())]  # noqa: UP007
+
+    def __get_pydantic_core_schema__(self, source: Any, handler: Any) -> Any:
+        return handler(Annotated[self.union(), Discriminator("kind")])
+
+
+PlantConfig = Annotated[Config, Kinds(lambda: tuple(PLANTS))]
+MethodConfig = Annotated[Config, Kinds(lambda: tuple(m.config_model for m in METHODS))]
 
 OPS = {"lt": "<", "le": "<=", "gt": ">", "ge": ">="}
 
 
-#: What a trial of each method is, and its default budget, for the budget's description.
-BUDGET_UNITS = "; ".join(
-    f"{m.name}: {m.budget_unit} (default {m.default_trials:,})" for m in METHODS if m.default_trials
-)
+def _budget_units(schema: dict) -> None:
+    """The budget's description names what a trial of each method is and its default budget
+    (written when the schema is: it needs every method)."""
+    units = "; ".join(f"{m.name}: {m.budget_unit} (default {m.default_trials:,})" for m in METHODS if m.default_trials)
+    trials = schema["properties"]["trials"]
+    trials["description"] = trials["description"].replace("{units}", units)
 
 
 class Budget(Config):
     """How much a learning method may interact with the plant, in the method's own unit."""
 
+    model_config = ConfigDict(json_schema_extra=_budget_units)
+
     trials: int | None = Field(
         None,
         ge=0,
         le=10**9,
-        description=f"Trials a method may use, in its own unit; default the method's own. {BUDGET_UNITS}; the "
+        description="Trials a method may use, in its own unit; default the method's own. {units}; the "
         "others use no trials.",
     )
 
@@ -213,12 +236,43 @@ class ExperimentSpec(Config):
 def rebuild() -> None:
     """Rebuild the spec's plant and method unions from the registries, after an entry was added
     to or removed from PLANTS or METHODS at run time (``nrc_cli.testing.registered``)."""
-    for name, models in (("plant", tuple(PLANTS)), ("method", tuple(m.config_model for m in METHODS))):
-        field = ExperimentSpec.model_fields[name]
-        field.annotation = Union[models]  # noqa: UP007
-        field.discriminator = "kind"
     ExperimentSpec.model_rebuild(force=True)
     Suite.model_rebuild(force=True)
+
+
+@functools.cache
+def narrowed(plant: type[Config], method: type[Config]) -> type[ExperimentSpec]:
+    """``ExperimentSpec`` with ``plant`` and ``method`` narrowed to one config model each: it
+    validates a spec of those kinds as the whole model does (the same checks, the same error
+    locations), but building it needs only their two modules."""
+    fields = ExperimentSpec.model_fields  # the same defaults and descriptions, with the narrowed types
+    return type(
+        "ExperimentSpec",
+        (ExperimentSpec,),
+        {
+            "__module__": __name__,
+            "__annotations__": {
+                "plant": Annotated[Config, Kinds(lambda: (plant,))],
+                "method": Annotated[Config, Kinds(lambda: (method,))],
+            },
+            "plant": Field(default_factory=fields["plant"].default_factory, description=fields["plant"].description),
+            "method": Field(default_factory=fields["method"].default_factory, description=fields["method"].description),
+        },
+    )
+
+
+def _narrowed_for(data: dict) -> type[ExperimentSpec]:
+    """The model to validate ``data`` with: narrowed to its plant and method kinds when both
+    are registered names (or left to their defaults), else the whole model (whose errors then
+    list the kinds there are)."""
+    models = []
+    for name, registry, default in (("plant", PLANTS, "arm3"), ("method", METHODS, "analytic-ik")):
+        section = data.get(name, {"kind": default})
+        kind = section.get("kind") if isinstance(section, dict) else None
+        if not isinstance(kind, str) or kind not in registry:
+            return ExperimentSpec
+        models.append(registry.get(kind) if name == "plant" else registry.get(kind).config_model)
+    return narrowed(*models)
 
 
 class SuiteRef(Config):
@@ -421,12 +475,15 @@ def validate_spec(data: dict, source: str, blame: Iterable[tuple[str, str]] = ()
     applied to ``data``: a problem at (or inside) such a key is reported against its origin, not
     against the file."""
     blame = list(blame)
+    model = _narrowed_for(data)
     try:
-        spec = ExperimentSpec.model_validate(data)
+        validated = model.model_validate(data)
     except ValidationError as exc:
-        raise SpecError([_blamed(line, source, blame) for line in format_errors(exc, ExperimentSpec)]) from None
+        raise SpecError([_blamed(line, source, blame) for line in format_errors(exc, model)]) from None
     except RecursionError:
         raise SpecError([f"{source}: the spec refers to itself (a YAML alias cycle)"]) from None
+    # the spec as the whole model's own (a narrowed model is not one a pickle can name)
+    spec = ExperimentSpec.model_construct(validated.model_fields_set, **dict(validated))
     problems = semantic_problems(spec)
     if problems:
         raise SpecError([_blamed(p, source, blame) for p in problems])
@@ -700,6 +757,12 @@ def _strip(tp: Any) -> Any:
             return tp
 
 
+def _field_type(field: Any) -> Any:
+    """A model field's type, a :class:`Kinds` union as the union of its members."""
+    kinds = [m for m in field.metadata if isinstance(m, Kinds)]
+    return kinds[0].union() if kinds else field.annotation
+
+
 def _is_model(tp: Any) -> bool:
     return isinstance(tp, type) and issubclass(tp, BaseModel)
 
@@ -729,6 +792,8 @@ def _walk(root: type[BaseModel], loc: tuple) -> tuple[list[str], Any]:
                 node = tagged.get(part) or names[part]
                 continue
             node = None
+        elif _is_model(node) and part not in node.model_fields and part in _tags(node):
+            continue  # the tag of a union of one (a narrowed spec's plant or method)
         if isinstance(part, int):
             if display:
                 display[-1] += f"[{part}]"
@@ -738,7 +803,7 @@ def _walk(root: type[BaseModel], loc: tuple) -> tuple[list[str], Any]:
             continue
         display.append(str(part) if re.fullmatch(r"[\w.-]+", str(part)) else repr(part))
         if _is_model(node) and part in node.model_fields:
-            node = node.model_fields[part].annotation
+            node = _field_type(node.model_fields[part])
         elif get_origin(node) is dict and get_args(node):
             node = get_args(node)[1]
         else:

@@ -136,6 +136,21 @@ def test_importing_the_command_line_loads_neither_matplotlib_nor_scipy():
     assert json.loads(out.replace("'", '"')) == []  # validating a spec needs neither
 
 
+def test_validating_a_spec_imports_its_own_plant_and_method_and_no_other():
+    """``nrc validate`` of one spec narrows the spec model to its kinds: of the registries'
+    modules it imports the method's and the plant's (and what they build on), no other."""
+    code = (
+        "import sys; from nrc_cli.cli import app\n"
+        f"try: app(['validate', {str(ROOT / 'configs' / 'soft-arm-fel.yaml')!r}])\n"
+        "except SystemExit as exc: assert exc.code == 0, exc.code\n"
+        "from nrc_cli.methods import METHODS; from nrc_cli.plants import PLANTS\n"
+        "for r in (METHODS, PLANTS):\n"
+        "    print(sorted(n for n, w in r._where.items() if f'{r._package}.' + w.split(':')[0] in sys.modules))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.splitlines()
+    assert out[-2:] == ["['muscle-feedback-error']", "['arm3', 'soft-arm']"]  # the soft arm is built on arm3
+
+
 def test_nrc_init_copies_the_bundled_suite_and_refuses_to_overwrite(tmp_path):
     r = CliRunner().invoke(app, ["init", str(tmp_path / "chapter")])
     assert r.exit_code == 0, r.stderr

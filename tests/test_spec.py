@@ -286,3 +286,49 @@ def test_a_set_below_a_defaulted_sub_model_changes_one_value_of_the_default():
     assert spec.plant.sensor.noise_px == 0.0
     assert spec.plant.sensor.left.focal_px == 800.0 and spec.plant.sensor.left.position == (1.9, -1.0, 1.2)
     assert spec.plant.nominal.braid_deg == 0.5 and spec.plant.nominal.mass_scale == 1.0
+
+
+def _field_values(model) -> st.SearchStrategy:
+    """Mappings of some of a config model's own keys (and a stranger) to arbitrary YAML values."""
+    keys = [k for k in model.model_fields if k != "kind"] + ["not_a_key"]
+    return st.dictionaries(st.sampled_from(keys), yaml_values, max_size=3)
+
+
+def _outcome(model, data):
+    from pydantic import ValidationError
+
+    from nrc_cli.spec import format_errors
+
+    try:
+        return model.model_validate(data).model_dump(mode="json")
+    except ValidationError as exc:
+        return format_errors(exc, model)
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(data=st.data())
+def test_a_spec_narrowed_to_its_kinds_validates_as_the_whole_model_does(data):
+    """``nrc validate`` checks a spec with the model narrowed to its plant and method (so that it
+    imports two modules, not fifty): the same spec, or the same error lines, as the whole model."""
+    from nrc_cli.methods import METHODS
+    from nrc_cli.plants import PLANTS
+    from nrc_cli.spec import narrowed
+
+    plant = data.draw(st.sampled_from(list(PLANTS)))
+    method = data.draw(st.sampled_from([m.config_model for m in METHODS]))
+    top_keys = st.sampled_from(["seed", "budget", "evaluate", "expect", "name", "x"])
+    top = data.draw(st.dictionaries(top_keys, yaml_values, max_size=2))
+    spec = top | {
+        "plant": {"kind": plant.model_fields["kind"].annotation.__args__[0], **data.draw(_field_values(plant))},
+        "method": {"kind": method.model_fields["kind"].annotation.__args__[0], **data.draw(_field_values(method))},
+    }
+    assert _outcome(narrowed(plant, method), spec) == _outcome(ExperimentSpec, spec)
+
+
+def test_a_validated_spec_is_the_whole_models_own_and_pickles(write):
+    import pickle
+
+    spec = validate_spec({"plant": {"kind": "soft-arm"}, "method": {"kind": "muscle-feedback-error"}}, "<p>")
+    assert type(spec) is ExperimentSpec
+    assert pickle.loads(pickle.dumps(spec)) == spec
+    assert spec == ExperimentSpec.model_validate(spec.model_dump(mode="json"))

@@ -1,67 +1,60 @@
 """Learning schemes and baselines, one readable file each. ``METHODS`` is the one list of
 methods a spec can name; ``nrc list-methods`` prints it. What each method is (its config, the
 plants it works on, its metrics and budget, ...) is declared on its class: see
-:class:`~nrc_cli.methods.base.Method`."""
+:class:`~nrc_cli.methods.base.Method`. A method's module is imported when a spec first names it.
+"""
 
 from __future__ import annotations
 
 import sys
+from typing import TYPE_CHECKING
 
 from nrc_cli.lazy import Listing
-from nrc_cli.methods.base import Method
-from nrc_cli.methods.driving.alvinn import Alvinn
-from nrc_cli.methods.driving.oracle import PurePursuitOracle
-from nrc_cli.methods.driving.road_follower import RoadFollower
-from nrc_cli.methods.dynamics.computed_torque import ComputedTorque
-from nrc_cli.methods.dynamics.feedback_error import FeedbackError
-from nrc_cli.methods.dynamics.muscle_feedback_error import MuscleFeedbackError
-from nrc_cli.methods.dynamics.pd_feedback import PDFeedback
-from nrc_cli.methods.mobile.baselines import NearestMap, ScanOnly, StoredMap
-from nrc_cli.methods.mobile.hopfield_map import HopfieldMap
-from nrc_cli.methods.mobile.path_planning import PathPlanning
-from nrc_cli.methods.reaching.analytic_ik import AnalyticIK
-from nrc_cli.methods.reaching.dls_ik import DLSIK
-from nrc_cli.methods.reaching.eye_in_hand import EyeInHand
-from nrc_cli.methods.reaching.ffn_general import FFNGeneral
-from nrc_cli.methods.reaching.ffn_hybrid import FFNHybrid
-from nrc_cli.methods.reaching.ffn_indirect import FFNIndirect
-from nrc_cli.methods.reaching.ffn_specialised import FFNSpecialised
-from nrc_cli.methods.reaching.nominal_model import NominalModel
-from nrc_cli.methods.reaching.reconstruct_ik import ReconstructIK
-from nrc_cli.methods.reaching.som_jacobian import SOMJacobian
-from nrc_cli.methods.reaching.visual_servo import VisualServo
 from nrc_cli.registry import Registry
+
+if TYPE_CHECKING:
+    from nrc_cli.methods.base import Method
 
 METHODS: Registry[type[Method]] = Registry(
     "method",
-    [
-        AnalyticIK,
-        DLSIK,
-        FFNSpecialised,
-        FFNGeneral,
-        FFNIndirect,
-        FFNHybrid,
-        EyeInHand,
-        VisualServo,
-        ReconstructIK,
-        SOMJacobian,
-        FeedbackError,
-        PDFeedback,
-        ComputedTorque,
-        HopfieldMap,
-        NearestMap,
-        ScanOnly,
-        StoredMap,
-        PathPlanning,
-        Alvinn,
-        RoadFollower,
-        PurePursuitOracle,
-        NominalModel,
-        MuscleFeedbackError,
-    ],
+    {
+        "analytic-ik": "reaching.analytic_ik:AnalyticIK",
+        "dls-ik": "reaching.dls_ik:DLSIK",
+        "ffn-specialised": "reaching.ffn_specialised:FFNSpecialised",
+        "ffn-general": "reaching.ffn_general:FFNGeneral",
+        "ffn-indirect": "reaching.ffn_indirect:FFNIndirect",
+        "ffn-hybrid": "reaching.ffn_hybrid:FFNHybrid",
+        "ffn-eye-in-hand": "reaching.eye_in_hand:EyeInHand",
+        "visual-servo": "reaching.visual_servo:VisualServo",
+        "reconstruct-ik": "reaching.reconstruct_ik:ReconstructIK",
+        "som-jacobian": "reaching.som_jacobian:SOMJacobian",
+        "feedback-error": "dynamics.feedback_error:FeedbackError",
+        "pd-feedback": "dynamics.pd_feedback:PDFeedback",
+        "computed-torque": "dynamics.computed_torque:ComputedTorque",
+        "hopfield-map": "mobile.hopfield_map:HopfieldMap",
+        "nearest-map": "mobile.baselines:NearestMap",
+        "scan-only": "mobile.baselines:ScanOnly",
+        "stored-map": "mobile.baselines:StoredMap",
+        "path-planning": "mobile.path_planning:PathPlanning",
+        "alvinn": "driving.alvinn:Alvinn",
+        "road-follower": "driving.road_follower:RoadFollower",
+        "pure-pursuit-oracle": "driving.oracle:PurePursuitOracle",
+        "nominal-model": "reaching.nominal_model:NominalModel",
+        "muscle-feedback-error": "dynamics.muscle_feedback_error:MuscleFeedbackError",
+    },
+    package=__name__,
 )
 
 __all__ = ["METHODS", "Method"]
+
+
+def __getattr__(name: str):
+    if name == "Method":
+        from nrc_cli.methods.base import Method
+
+        return Method
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 # nrc_cli.methods() lists them (the Python API's nrc.methods(); see nrc_cli.lazy.Listing)
 sys.modules[__name__].__class__ = Listing

@@ -2,51 +2,63 @@
 config model declaring the kind's name, summary and reference, whose ``build`` makes the runtime
 plant); the protocol every plant and every arm follows is in :mod:`nrc_cli.plants.base`.
 
-``PLANTS`` is the one list of plant kinds a spec can name: the config classes themselves.
+``PLANTS`` is the one list of plant kinds a spec can name: the config classes themselves, each
+imported when a spec first names it (as are the names below, on first use).
 """
 
 from __future__ import annotations
 
+import importlib
 import sys
 
 from nrc_cli.lazy import Listing
-from nrc_cli.plants.arm3 import SOLUTION_NAMES, Arm3, Arm3Config
-from nrc_cli.plants.arm3_dynamics import Arm3Dynamics, Arm3DynamicsConfig, LinkInertia, simulate, stepper
-from nrc_cli.plants.base import Arm, Command, Plant
-from nrc_cli.plants.planar_arm import PlanarArm, PlanarArmConfig
-from nrc_cli.plants.road_vehicle import RoadVehicle, RoadVehicleConfig
-from nrc_cli.plants.rooms import Rooms, RoomsConfig
-from nrc_cli.plants.soft_arm import SoftArm, SoftArmConfig
-from nrc_cli.plants.workcell import Workcell
-from nrc_cli.registry import Config, Registry
+from nrc_cli.registry import Registry
 
-PLANTS: Registry[type[Config]] = Registry(
-    "plant", [PlanarArmConfig, Arm3Config, Arm3DynamicsConfig, RoomsConfig, RoadVehicleConfig, SoftArmConfig]
+PLANTS = Registry(
+    "plant",
+    {
+        "planar-arm": "planar_arm:PlanarArmConfig",
+        "arm3": "arm3:Arm3Config",
+        "arm3-dynamics": "arm3_dynamics:Arm3DynamicsConfig",
+        "rooms": "rooms:RoomsConfig",
+        "road-vehicle": "road_vehicle:RoadVehicleConfig",
+        "soft-arm": "soft_arm:SoftArmConfig",
+    },
+    package=__name__,
 )
 
-__all__ = [
-    "PLANTS",
-    "SOLUTION_NAMES",
-    "Arm",
-    "Arm3",
-    "Arm3Config",
-    "Arm3Dynamics",
-    "Arm3DynamicsConfig",
-    "Command",
-    "LinkInertia",
-    "PlanarArm",
-    "PlanarArmConfig",
-    "Plant",
-    "RoadVehicle",
-    "RoadVehicleConfig",
-    "Rooms",
-    "RoomsConfig",
-    "SoftArm",
-    "SoftArmConfig",
-    "Workcell",
-    "simulate",
-    "stepper",
-]
+#: What ``from nrc_cli.plants import X`` finds, and the module it is in.
+_EXPORTS = {
+    "SOLUTION_NAMES": "arm3",
+    "Arm": "base",
+    "Arm3": "arm3",
+    "Arm3Config": "arm3",
+    "Arm3Dynamics": "arm3_dynamics",
+    "Arm3DynamicsConfig": "arm3_dynamics",
+    "Command": "base",
+    "LinkInertia": "arm3_dynamics",
+    "PlanarArm": "planar_arm",
+    "PlanarArmConfig": "planar_arm",
+    "Plant": "base",
+    "RoadVehicle": "road_vehicle",
+    "RoadVehicleConfig": "road_vehicle",
+    "Rooms": "rooms",
+    "RoomsConfig": "rooms",
+    "SoftArm": "soft_arm",
+    "SoftArmConfig": "soft_arm",
+    "Workcell": "workcell",
+    "simulate": "arm3_dynamics",
+    "stepper": "arm3_dynamics",
+}
+
+__all__ = ["PLANTS", *_EXPORTS]
+
+
+def __getattr__(name: str):
+    if name in _EXPORTS:
+        return getattr(importlib.import_module(f"{__name__}.{_EXPORTS[name]}"), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 # nrc_cli.plants() lists them (the Python API's nrc.plants(); see nrc_cli.lazy.Listing)
 sys.modules[__name__].__class__ = Listing
