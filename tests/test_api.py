@@ -224,6 +224,27 @@ def test_the_stored_listing_is_what_the_registries_say():
     assert stored == json.loads(json.dumps(listing.live())), "nrc_cli/listing.json is stale: python -m nrc_cli.listing"
 
 
+def test_each_registry_entry_is_where_its_list_says_and_every_method_file_is_listed():
+    """The registries name each entry and its module (imported when first asked for): a name
+    that is not its class's own, or a method file no list names, is a mistake found here."""
+    import importlib
+    import pkgutil
+
+    from nrc_cli.methods import METHODS
+    from nrc_cli.methods.base import Method
+    from nrc_cli.plants import PLANTS
+
+    for registry in (METHODS, PLANTS):
+        assert [entry.name for entry in registry] == registry.names()
+    listed = {m for m in METHODS}
+    package = importlib.import_module("nrc_cli.methods")
+    for info in pkgutil.walk_packages(package.__path__, "nrc_cli.methods."):
+        module = importlib.import_module(info.name)
+        for obj in vars(module).values():
+            if isinstance(obj, type) and issubclass(obj, Method) and obj.__module__ == info.name and "name" in vars(obj):
+                assert obj in listed, f"{obj.__name__} ({info.name}) is not in METHODS"
+
+
 def test_a_fresh_process_lists_from_the_stored_listing_without_the_registries():
     code = (
         "import sys, json, io, contextlib; from nrc_cli.cli import app\n"
