@@ -87,8 +87,9 @@ def main() -> None:
         from sklearn.exceptions import ConvergenceWarning
         from sklearn.neural_network import MLPRegressor
 
-        sk = MLPRegressor(hidden_layer_sizes=(29,), activation="tanh", solver="adam", learning_rate_init=1e-3, batch_size=16,
-                          max_iter=args.epochs, shuffle=True, random_state=0, tol=0, n_iter_no_change=10**9)  # fmt: skip
+        sk = MLPRegressor(hidden_layer_sizes=(29,), activation="tanh", solver="adam", learning_rate_init=1e-3,
+                          batch_size=16, max_iter=args.epochs, shuffle=True, random_state=0, tol=0,
+                          n_iter_no_change=10**9)  # fmt: skip
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ConvergenceWarning)
             t0 = time.perf_counter()
@@ -97,7 +98,9 @@ def main() -> None:
     except ImportError:
         pass
 
-    table = Table(title=f"ALVINN on one core: {frames:,} closed-loop frames, {args.views:,} views x {args.epochs} epochs")
+    table = Table(
+        title=f"ALVINN on one core: {frames:,} closed-loop frames, {args.views:,} views x {args.epochs} epochs"
+    )
     for col in ("what", "measured", "target", "note"):
         table.add_column(col)
     table.add_row("control frames per second", f"{fps:,.0f}", ">= 1,000", f"{fps / 10:.0f}x real time at 10 Hz")

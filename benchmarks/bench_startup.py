@@ -52,7 +52,8 @@ def wall(cmd: list[str], repeat: int) -> float:
 
 
 def imports(module: str) -> tuple[float, list[str]]:
-    code = f"import sys, {module}; print(','.join(m for m in ('numpy', 'pydantic', 'scipy', 'matplotlib') if m in sys.modules))"
+    heavy = "('numpy', 'pydantic', 'scipy', 'matplotlib')"
+    code = f"import sys, {module}; print(','.join(m for m in {heavy} if m in sys.modules))"
     out = subprocess.run(
         [sys.executable, "-X", "importtime", "-c", code], capture_output=True, text=True, check=True, env=ENV
     )

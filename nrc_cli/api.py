@@ -305,7 +305,8 @@ class Result:
         seeds = (
             f", seeds {self._outcome.seeds}" if isinstance(self._outcome, Experiment) else f", seed {self.spec.seed}"
         )
-        return f"<nrc Result {self.name}: {self.spec.method.kind} on {self.spec.plant.kind}{seeds}, {self.status}, {verdict}>"
+        what = f"{self.spec.method.kind} on {self.spec.plant.kind}"
+        return f"<nrc Result {self.name}: {what}{seeds}, {self.status}, {verdict}>"
 
     def _repr_html_(self) -> str:
         """A notebook's view: the verdict, the claims, the metrics and the main figure."""
@@ -352,7 +353,8 @@ def _main_figure(result: Result) -> str | None:
     try:
         figures = result.figures()
     except Exception as exc:  # a figure that cannot be drawn must not hide the table: say why instead
-        return f"<div style='color:#9a6700'>the figures could not be drawn: {html.escape(f'{type(exc).__name__}: {exc}')}</div>"
+        why = html.escape(f"{type(exc).__name__}: {exc}")
+        return f"<div style='color:#9a6700'>the figures could not be drawn: {why}</div>"
     if not figures:
         return None
     name, fig = next(iter(figures.items()))

@@ -79,9 +79,9 @@ def remove_stale(parent: Path, now: float | None = None) -> list[Path]:
     return removed
 
 
-def write_run(result: RunResult, out: Path, command: str, *, figures: bool = True) -> Path:
+def write_run(result: RunResult, out: str | os.PathLike, command: str, *, figures: bool = True) -> Path:
     """Write the run folder for ``result`` under ``out`` and return its path."""
-    parent = out / str(result.spec.name)
+    parent = Path(out) / str(result.spec.name)
     parent.mkdir(parents=True, exist_ok=True)
     result.cleaned = remove_stale(parent)
     stem = f"{time.strftime('%Y%m%d-%H%M%S')}-s{result.spec.seed}"
@@ -154,7 +154,7 @@ def write_history(history: dict[str, np.ndarray], path: Path) -> None:
             writer.writerow(row)
 
 
-def read_run(folder: Path) -> RunResult:
+def read_run(folder: str | os.PathLike) -> RunResult:
     """Read a finished run folder back into a RunResult (for reports and comparisons). Anything
     missing, unreadable or of the wrong shape raises RunFolderError naming the file."""
     folder = Path(folder)

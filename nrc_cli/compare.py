@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -20,8 +21,8 @@ from nrc_cli.errors import UsageError
 RUN_FILES = ("metrics.json", "result.json")
 
 
-def is_run(folder: Path) -> bool:
-    return all((folder / f).is_file() for f in RUN_FILES)
+def is_run(folder: str | os.PathLike) -> bool:
+    return all((Path(folder) / f).is_file() for f in RUN_FILES)
 
 
 def find_runs(root: Path, what: str = "") -> dict[tuple[str, int | None], Path]:
@@ -47,9 +48,9 @@ def find_runs(root: Path, what: str = "") -> dict[tuple[str, int | None], Path]:
     return out
 
 
-def read_metrics(folder: Path) -> dict[str, float | None]:
+def read_metrics(folder: str | os.PathLike) -> dict[str, float | None]:
     try:
-        data = json.loads((folder / "metrics.json").read_text())
+        data = json.loads((Path(folder) / "metrics.json").read_text())
     except (OSError, ValueError):
         raise UsageError(f"{folder}/metrics.json: cannot be read as JSON") from None
     if not isinstance(data, dict):

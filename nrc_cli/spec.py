@@ -13,6 +13,7 @@ from __future__ import annotations
 import copy
 import functools
 import math
+import os
 import re
 import stat
 import types
@@ -328,10 +329,11 @@ _UniqueKeyLoader.add_implicit_resolver(
 MAX_SPEC_BYTES = 10 * 2**20
 
 
-def read_yaml(path: Path) -> dict:
+def read_yaml(path: str | os.PathLike) -> dict:
     """Read a YAML mapping from ``path`` with the safe loader, or raise a one-line SpecError.
     Only a regular file of at most MAX_SPEC_BYTES is read (a pipe would block, a device
     never end)."""
+    path = Path(path)
     try:
         info = path.stat()
     except FileNotFoundError:
@@ -585,7 +587,7 @@ def _unpaired(spec: ExperimentSpec, other: ExperimentSpec) -> str | None:
 
 
 def load(
-    path: Path, sets: Iterable[str] = (), seed: int | None = None, only: Iterable[str] | None = None
+    path: str | os.PathLike, sets: Iterable[str] = (), seed: int | None = None, only: Iterable[str] | None = None
 ) -> list[tuple[str, ExperimentSpec]]:
     """Load a spec file or a suite file into (source, spec) pairs, with the command line's
     ``--set`` and ``--seed`` applied to every experiment, or with ``only`` the ``--set``s only to
@@ -595,6 +597,7 @@ def load(
     if seed is not None:
         overrides.append(("seed", seed, f"--seed {seed}"))
     picked = None if only is None else set(only)
+    path = Path(path)
     data = read_yaml(path)
     if "experiments" not in data:
         return [(str(path), _one(data, default_name(path), overrides, str(path), picked))]

@@ -111,11 +111,12 @@ class Sweep:
         }
 
 
-def build(path: Path, grid: list[str], seeds: int | None, sets: list[tuple[str, Any, str]] = ()) -> Sweep:
+def build(path: str | os.PathLike, grid: list[str], seeds: int | None, sets: list[tuple[str, Any, str]] = ()) -> Sweep:
     """The sweep of the experiment in ``path`` over ``grid`` (``--grid`` arguments) and
     ``seeds`` seeds (the spec's seed and the ones after it; default the spec's own seeds).
     Every point is validated; problems are one line each, blamed on the ``--grid`` that made
     them, with did-you-mean for an unknown key."""
+    path = Path(path)
     data = read_yaml(path)
     if "experiments" in data:
         raise UsageError(f"{path}: is a suite; a sweep is of one experiment (name one of its config files)")

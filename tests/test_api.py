@@ -128,12 +128,27 @@ def test_the_registries_are_listed_as_on_the_command_line():
 
 
 def test_importing_the_command_line_loads_neither_matplotlib_nor_scipy():
-    code = "import sys, nrc_cli.cli; print(sorted(m for m in ('matplotlib', 'scipy', 'numpy', 'pydantic') if m in sys.modules))"
+    code = "import sys, nrc_cli.cli; print(sorted(m for m in ('matplotlib', 'scipy', 'numpy', 'pydantic') if m in sys.modules))"  # noqa: E501
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert json.loads(out.replace("'", '"')) == []
-    code = "import sys, nrc_cli.methods, nrc_cli.spec; print(sorted(m for m in ('matplotlib', 'scipy') if m in sys.modules))"
+    code = "import sys, nrc_cli.methods, nrc_cli.spec; print(sorted(m for m in ('matplotlib', 'scipy') if m in sys.modules))"  # noqa: E501
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert json.loads(out.replace("'", '"')) == []  # validating a spec needs neither
+
+
+def test_the_library_functions_take_a_path_as_text_too(tmp_path, monkeypatch):
+    """The issue's first try from Python: ``nrc_cli.spec.load("configs/...")`` was an
+    AttributeError on the str."""
+    from nrc_cli import artifacts, compare, runner, spec, sweeps
+
+    monkeypatch.chdir(ROOT)
+    [(source, loaded)] = spec.load("configs/analytic-ik-planar.yaml")
+    assert source == "configs/analytic-ik-planar.yaml" and loaded.name == "analytic-ik-planar"
+    assert spec.read_yaml("configs/analytic-ik-planar.yaml")["method"]["kind"] == "analytic-ik"
+    assert len(sweeps.build("configs/analytic-ik-planar.yaml", ["evaluate.n_targets=10,20"], None).points) == 2
+    result = runner.run(loaded.model_copy(update={"evaluate": loaded.evaluate.model_copy(update={"n_targets": 20})}))
+    folder = artifacts.write_run(result, str(tmp_path), "test")
+    assert compare.is_run(str(folder)) and compare.read_metrics(str(folder)) == artifacts.read_run(str(folder)).metrics
 
 
 def test_validating_a_spec_imports_its_own_plant_and_method_and_no_other():
@@ -241,7 +256,12 @@ def test_each_registry_entry_is_where_its_list_says_and_every_method_file_is_lis
     for info in pkgutil.walk_packages(package.__path__, "nrc_cli.methods."):
         module = importlib.import_module(info.name)
         for obj in vars(module).values():
-            if isinstance(obj, type) and issubclass(obj, Method) and obj.__module__ == info.name and "name" in vars(obj):
+            if (
+                isinstance(obj, type)
+                and issubclass(obj, Method)
+                and obj.__module__ == info.name
+                and "name" in vars(obj)
+            ):
                 assert obj in listed, f"{obj.__name__} ({info.name}) is not in METHODS"
 
 
@@ -261,7 +281,8 @@ def test_a_fresh_process_lists_from_the_stored_listing_without_the_registries():
 def test_a_suites_results_go_to_pandas_a_row_per_experiment_and_seed(write):
     pytest.importorskip("pandas")  # a dev extra; not a dependency of nrc
     suite = write(
-        f"suite: two\nexperiments:\n  - config: {PLANAR}\n    set: {{evaluate.n_targets: 20, expect: {{}}, seeds: [3, 4]}}\n"
+        f"suite: two\nexperiments:\n  - config: {PLANAR}\n"
+        "    set: {evaluate.n_targets: 20, expect: {}, seeds: [3, 4]}\n"
         f"  - config: {PLANAR}\n    name: again\n    set: {{evaluate.n_targets: 20}}\n",
         "suite.yaml",
     )

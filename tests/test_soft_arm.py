@@ -254,8 +254,10 @@ def test_feedback_error_learning_that_makes_tracking_worse_says_so():
          "the soft arm's baseline"),
         ("plant: {kind: soft-arm}\nmethod: {kind: muscle-feedback-error, offset: 0.8, amplitude: 0.5}",
          "reaches the joint's stops"),
-        ("plant: {kind: soft-arm, dynamics: {joint: 1}}\nmethod: {kind: muscle-feedback-error}", "plant.dynamics.joint"),
-        ("plant: {kind: soft-arm}\nmethod: {kind: muscle-feedback-error, period_s: 0.05}", "fewer than 10 control steps"),
+        ("plant: {kind: soft-arm, dynamics: {joint: 1}}\nmethod: {kind: muscle-feedback-error}",
+         "plant.dynamics.joint"),
+        ("plant: {kind: soft-arm}\nmethod: {kind: muscle-feedback-error, period_s: 0.05}",
+         "fewer than 10 control steps"),
     ],
 )  # fmt: skip
 def test_bad_muscle_settings_are_refused_in_one_line(write, setting, message):

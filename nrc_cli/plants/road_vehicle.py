@@ -288,7 +288,9 @@ class RoadVehicleConfig(Config):
 
     def build(self, perturb: Sequence = (), rng: np.random.Generator | None = None) -> RoadVehicle:
         """Training road 0 of the world; the other roads come from ``world``."""
-        seed = self.layout_seed if self.layout_seed is not None else int((rng or np.random.default_rng(0)).integers(2**63))
+        seed = (
+            self.layout_seed if self.layout_seed is not None else int((rng or np.random.default_rng(0)).integers(2**63))
+        )
         plant = self.world(road_seed(seed, "train", 0), seed)
         plant.pending = list(perturb)
         return plant

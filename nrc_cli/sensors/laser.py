@@ -55,6 +55,8 @@ class Laser:
         ground = np.minimum(self.ground, self.max_range)[:, None]  # (rows, 1)
         # a beam is at height h - d tan(depression) at distance d: it meets a tree whose top is above that
         with np.errstate(invalid="ignore"):
-            meets = (t_dist[None, :] < ground) & (self.height - t_dist[None, :] * np.tan(self.down)[:, None] <= t_height)
+            meets = (t_dist[None, :] < ground) & (
+                self.height - t_dist[None, :] * np.tan(self.down)[:, None] <= t_height
+            )
         rng = np.where(meets, t_dist[None, :], ground)
         return np.maximum(0.0, 1.0 - rng / self.max_range)

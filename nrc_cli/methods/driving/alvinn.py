@@ -57,7 +57,9 @@ class AlvinnConfig(DrivingConfig):
     kind: Literal["alvinn"]
     hidden: int = Field(29, ge=1, le=10_000, description="Hidden units (the book's 29).")
     epochs: int = Field(40, ge=1, le=10_000, description="Presentations of each training view (the book's 40).")
-    lr: PositiveFloat = Field(1e-3, le=10, description="Learning rate (Adam's step; 3e-3 saturates most tanh hidden units).")
+    lr: PositiveFloat = Field(
+        1e-3, le=10, description="Learning rate (Adam's step; 3e-3 saturates most tanh hidden units)."
+    )
     optimiser: Literal["adam", "sgd"] = Field("adam", description="Adam, or SGD with momentum 0.9.")
     batch: int = Field(16, ge=1, le=100_000, description="Views per update.")
     hidden_bias_lr: PositiveFloat = Field(
@@ -108,7 +110,9 @@ class Alvinn(DrivingMethod):
 
     @classmethod
     def memory(cls, spec) -> list[tuple[float, str]]:
-        per_view = 8.0 * (spec.plant.camera_rows * spec.plant.camera_cols + spec.plant.laser_rows * spec.plant.laser_cols)
+        per_view = 8.0 * (
+            spec.plant.camera_rows * spec.plant.camera_cols + spec.plant.laser_rows * spec.plant.laser_cols
+        )
         views = spec.budget.trials * (2 if spec.method.mirror else 1)
         return [(3 * per_view * views, f"{views:,} training views and their inputs")]
 
@@ -201,8 +205,11 @@ class Alvinn(DrivingMethod):
         margin = int(10 / worlds[0].road.ds), int(20 / worlds[0].road.ds)
         if cfg.order == "sequential":  # the roads in turn, the views evenly along each, in order
             per = np.bincount(rng.choice(k, size=n, p=weights), minlength=k)
-            spots = [(j, int(i)) for j in range(k)
-                     for i in np.linspace(margin[0], len(worlds[j].road.s) - margin[1], per[j], endpoint=False)]  # fmt: skip
+            spots = [
+                (j, int(i))
+                for j in range(k)
+                for i in np.linspace(margin[0], len(worlds[j].road.s) - margin[1], per[j], endpoint=False)
+            ]
         else:
             spots = []
         views = []
@@ -266,7 +273,9 @@ class Alvinn(DrivingMethod):
             oracle = PurePursuitOracle(PurePursuitOracleConfig(kind="pure-pursuit-oracle", **shared))
             for prefix, method in (("follower", follower), ("oracle", oracle)):
                 ev = method.fit(plant, base_rng, 0).evaluate(plant, base_rng, n)
-                out.metrics |= {f"{prefix}_{k}": v for k, v in ev.metrics.items() if f"{prefix}_{k}" in BASELINE_METRICS}
+                out.metrics |= {
+                    f"{prefix}_{k}": v for k, v in ev.metrics.items() if f"{prefix}_{k}" in BASELINE_METRICS
+                }
         pred = out.arrays.get("test_kappa_pred")
         spread = float(np.std(pred[:, 1]) / max(np.std(pred[:, 0]), 1e-12)) if pred is not None else None
         out.collapsed = collapse_reason(saturated=self.saturated_) or (

@@ -56,7 +56,9 @@ class DrivingConfig(Config):
     kappa_max: PositiveFloat = Field(0.15, le=10, description="The units span -kappa_max..+kappa_max, 1/m.")
     closed_loop: bool = Field(True, description="Drive the held-out roads closed loop (else open loop only).")
     drive_km: PositiveFloat = Field(10.0, le=10_000, description="Closed loop: km driven over the held-out roads.")
-    gif_frames: int = Field(60, ge=0, le=2000, description="Frames of the first drive kept for the animation (about 40 ms each to draw).")
+    gif_frames: int = Field(
+        60, ge=0, le=2000, description="Frames of the first drive kept for the animation (about 40 ms each to draw)."
+    )
 
 
 def check_driving(plant_config, config) -> str | None:

@@ -110,7 +110,8 @@ class MuscleFeedbackError(Method):
                 f"{config.control_hz:g}: the swing would not be followed, only sampled"
             )
         if 1.0 / config.control_hz < plant_config.dynamics.step_s:
-            return f"control_hz {config.control_hz:g} is faster than the plant's integration step ({plant_config.dynamics.step_s:g} s)"
+            step = plant_config.dynamics.step_s
+            return f"control_hz {config.control_hz:g} is faster than the plant's integration step ({step:g} s)"
         return None
 
     # -- the desired swing and the features --------------------------------------------------------
