@@ -80,7 +80,7 @@ class Registry(Generic[E]):
         """Register one more entry (a plugin, a test's tiny plant); see ``testing.registered``."""
         if entry.name in self._where:
             raise ValueError(f"duplicate {self.family} {entry.name!r}")
-        self._where[entry.name] = ""
+        self._where[entry.name] = ""  # given, not listed: nothing to import
         self._entries[entry.name] = entry
 
     def remove(self, name: str) -> None:
@@ -101,6 +101,11 @@ class Registry(Generic[E]):
             where = self._where[name]
             raise RuntimeError(f"{self.family} {name!r} is listed at {where}, whose entry is named {entry.name!r}")
         return entry
+
+    def module_of(self, name: str) -> str | None:
+        """The module a listed entry is in (imported or not); None for an entry given by ``add``."""
+        module = self._where[name].partition(":")[0]
+        return f"{self._package}.{module}" if module else None
 
     def names(self) -> list[str]:
         return list(self._where)

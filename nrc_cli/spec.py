@@ -48,6 +48,8 @@ class Kinds:
 
 PlantConfig = Annotated[Config, Kinds(lambda: tuple(PLANTS))]
 MethodConfig = Annotated[Config, Kinds(lambda: tuple(m.config_model for m in METHODS))]
+#: The plant and the method of a spec that names none.
+DEFAULT_PLANT, DEFAULT_METHOD = "arm3", "analytic-ik"
 
 OPS = {"lt": "<", "le": "<=", "gt": ">", "ge": ">="}
 
@@ -165,10 +167,10 @@ class ExperimentSpec(Config):
         "names its statistic over the seeds (over: mean, median, min, max or all).",
     )
     plant: PlantConfig = Field(
-        default_factory=lambda: PLANTS.get("arm3")(kind="arm3"), description="What is controlled."
+        default_factory=lambda: PLANTS.get(DEFAULT_PLANT)(kind=DEFAULT_PLANT), description="What is controlled."
     )
     method: MethodConfig = Field(
-        default_factory=lambda: METHODS.get("analytic-ik").config_model(kind="analytic-ik"),
+        default_factory=lambda: METHODS.get(DEFAULT_METHOD).config_model(kind=DEFAULT_METHOD),
         description="How it is controlled.",
     )
     budget: Budget = Field(default_factory=Budget, description="Learning budget.")
@@ -267,7 +269,7 @@ def _narrowed_for(data: dict) -> type[ExperimentSpec]:
     are registered names (or left to their defaults), else the whole model (whose errors then
     list the kinds there are)."""
     models = []
-    for name, registry, default in (("plant", PLANTS, "arm3"), ("method", METHODS, "analytic-ik")):
+    for name, registry, default in (("plant", PLANTS, DEFAULT_PLANT), ("method", METHODS, DEFAULT_METHOD)):
         section = data.get(name, {"kind": default})
         kind = section.get("kind") if isinstance(section, dict) else None
         if not isinstance(kind, str) or kind not in registry:

@@ -160,7 +160,7 @@ def test_validating_a_spec_imports_its_own_plant_and_method_and_no_other():
         "except SystemExit as exc: assert exc.code == 0, exc.code\n"
         "from nrc_cli.methods import METHODS; from nrc_cli.plants import PLANTS\n"
         "for r in (METHODS, PLANTS):\n"
-        "    print(sorted(n for n, w in r._where.items() if f'{r._package}.' + w.split(':')[0] in sys.modules))"
+        "    print(sorted(n for n in r.names() if r.module_of(n) in sys.modules))"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.splitlines()
     assert out[-2:] == ["['muscle-feedback-error']", "['arm3', 'soft-arm']"]  # the soft arm is built on arm3
