@@ -251,6 +251,9 @@ def test_each_registry_entry_is_where_its_list_says_and_every_method_file_is_lis
 
     for registry in (METHODS, PLANTS):
         assert [entry.name for entry in registry] == registry.names()
+    for package in (importlib.import_module("nrc_cli.plants"), importlib.import_module("nrc_cli.methods")):
+        for name in package.__all__:  # exported lazily, and shown to tab completion
+            assert getattr(package, name) is not None and name in dir(package)
     listed = {m for m in METHODS}
     package = importlib.import_module("nrc_cli.methods")
     for info in pkgutil.walk_packages(package.__path__, "nrc_cli.methods."):

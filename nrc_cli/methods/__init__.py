@@ -56,5 +56,9 @@ def __getattr__(name: str):
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
+def __dir__() -> list[str]:
+    return sorted([*globals(), "Method"])
+
+
 # nrc_cli.methods() lists them (the Python API's nrc.methods(); see nrc_cli.lazy.Listing)
 sys.modules[__name__].__class__ = Listing

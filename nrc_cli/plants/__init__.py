@@ -60,5 +60,9 @@ def __getattr__(name: str):
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
+def __dir__() -> list[str]:
+    return sorted([*globals(), *_EXPORTS])
+
+
 # nrc_cli.plants() lists them (the Python API's nrc.plants(); see nrc_cli.lazy.Listing)
 sys.modules[__name__].__class__ = Listing
