@@ -5,8 +5,8 @@ Those commands must start at once, and the registries they describe are a hundre
 models in fifty modules (numpy, pydantic and their building take about 0.3 s). The listing is
 therefore also stored beside this module (``listing.json``, package data), written from the
 registries by ``python -m nrc_cli.listing``; a test keeps it equal to what the registries say.
-A process that has already imported the registries (a test, a Python session that registered an
-extension with ``nrc_cli.testing.registered``) is answered from them, live.
+A process that registered an extension (a test, a Python session, with
+``nrc_cli.testing.registered``) is answered from the registries, live.
 """
 
 from __future__ import annotations
@@ -50,10 +50,20 @@ def live() -> dict[str, Any]:
     }
 
 
+def _extended() -> bool:
+    """Whether this process registered a plant or a method of its own (``testing.registered``),
+    which the stored listing cannot know."""
+    registries = [
+        getattr(sys.modules.get(package), name, None)
+        for package, name in (("nrc_cli.methods", "METHODS"), ("nrc_cli.plants", "PLANTS"))
+    ]
+    return any(r is not None and any(r.module_of(n) is None for n in r.names()) for r in registries)
+
+
 def current() -> dict[str, Any]:
-    """The registries' listing: live once they are imported (or if the stored one is missing),
-    else the stored one."""
-    if "nrc_cli.methods" in sys.modules or not STORED.is_file():
+    """The registries' listing: live when this process registered an entry of its own (or if
+    the stored one is missing), else the stored one."""
+    if _extended() or not STORED.is_file():
         return live()
     try:
         return json.loads(STORED.read_text())
