@@ -23,11 +23,12 @@ import html
 import io
 import json
 import os
+import warnings
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from nrc_cli import artifacts, results, runner
+from nrc_cli import artifacts, engines, results, runner
 from nrc_cli import spec as spec_mod
 from nrc_cli.errors import SpecError, UsageError
 from nrc_cli.results import Experiment, RunResult
@@ -119,14 +120,14 @@ def run(
     owner, done = [], []
     for e, one in enumerate(specs):
         for seeded in results.per_seed_specs(one):
-            result = runner.run(runner.resolve(seeded, quick=quick), quick=quick)
+            result = runner.run(seeded, quick=quick)
             owner.append(e)
             done.append(result)
     outcomes = results.group_runs(specs, owner, done)
     results.resolve_references(outcomes)
-    for item in outcomes:  # claims against other runs are checked: now a run may be saved
-        for r in item.runs if isinstance(item, Experiment) else [item]:
-            if save:
+    if save:  # claims against other runs are checked: now a run may be saved
+        for item in outcomes:
+            for r in item.runs if isinstance(item, Experiment) else [item]:
                 artifacts.write_run(r, Path(out), f"python: nrc_cli.run({_describe(spec)})")
     wrapped = Results([Result(o) for o in outcomes])
     return wrapped if suite else wrapped[0]
@@ -163,17 +164,19 @@ def sweep(
     folder = Path(out) if out is not None else None
     if folder is not None:
         records = sw.start(folder, plan, False)
-    for point, s, one in plan.runs():
-        try:
-            result = runner.run(runner.resolve(one, quick=quick), quick=quick)
-            rec = sw.record(point, s, result)
-            if folder is not None:
+    todo = plan.runs()
+    # a run that fails is a row that says so, as on the command line
+    for k, result in engines.run_all([one for _, _, one in todo], None, quick, keep_going=True):
+        point, s, one = todo[k]
+        if folder is not None and not isinstance(result, BaseException):
+            try:
                 artifacts.write_run(result, folder / "runs", f"python: nrc_cli.sweep({str(spec)!r})")
-        except Exception as exc:  # a run that fails is a row that says so, as on the command line
-            rec = sw.record(point, s, None, f"{type(exc).__name__}: {exc}")
+            except OSError as exc:
+                warnings.warn(f"{one.name}: could not save the run folder: {exc}", stacklevel=2)
+        rec = sw.record(point, s, result)
         if folder is not None:
             sw.append(folder / "sweep.jsonl", rec)
-        records[sw._key(point.params, s)] = rec
+        records[sw.run_key(point.params, s)] = rec
     names = list(metrics or sw.default_metrics(plan, records))
     return SweepResult(sw.aggregate(plan, records, names), names, list(records.values()))
 
@@ -186,28 +189,16 @@ def read_run(folder: PathLike) -> Result:
 
 def methods() -> list[dict[str, Any]]:
     """The methods a spec can name, as ``nrc list-methods --format json`` lists them."""
-    from nrc_cli.methods import METHODS
+    from nrc_cli import listing
 
-    return [
-        {"name": m.name, "summary": m.summary, "plants": list(m.plants), "reference": m.reference, "learns": m.learns}
-        for m in METHODS
-    ]
+    return listing.current()["methods"]
 
 
 def plants() -> list[dict[str, Any]]:
     """The plants a spec can name, as ``nrc list-plants --format json`` lists them."""
-    from nrc_cli.methods import METHODS
-    from nrc_cli.plants import PLANTS
+    from nrc_cli import listing
 
-    return [
-        {
-            "name": p.name,
-            "summary": p.summary,
-            "reference": p.reference,
-            "methods": [m.name for m in METHODS if p.name in m.plants],
-        }
-        for p in PLANTS
-    ]
+    return listing.current()["plants"]
 
 
 # -- results ---------------------------------------------------------------------------------------

@@ -614,7 +614,7 @@ def sweep_cmd(
         folder = resume or out or Path("sweeps") / str(sweep.base.name)
         records = sw.start(folder, sweep, resume is not None)
         runs = sweep.runs()
-        todo = [(p, s, spec) for p, s, spec in runs if sw._key(p.params, s) not in records]
+        todo = [(p, s, spec) for p, s, spec in runs if sw.run_key(p.params, s) not in records]
         if resume is not None:
             _say(f"--resume {folder}: {len(runs) - len(todo)} of {len(runs)} runs already finished there")
         command = shlex.join(
@@ -628,16 +628,14 @@ def sweep_cmd(
         with _stdout_is_stderr(), engines.executor(engine.value, workers if specs else 1, address) as pool:
             for done, (k, result) in enumerate(engines.run_all(specs, pool, quick, keep_going=True), 1):
                 point, seed, spec = todo[k]
-                if isinstance(result, BaseException):
-                    rec = sw.record(point, seed, None, f"{type(result).__name__}: {result}")
-                else:
+                if not isinstance(result, BaseException):
                     try:
                         artifacts.write_run(result, folder / "runs", command, figures=not no_figures)
                     except OSError as exc:
                         _say(f"{spec.name}: could not save the run folder: {_os_problem(exc)}", "red")
-                    rec = sw.record(point, seed, result)
+                rec = sw.record(point, seed, result)
                 sw.append(lines, rec)
-                records[sw._key(point.params, seed)] = rec
+                records[sw.run_key(point.params, seed)] = rec
                 bad = rec["status"] not in ("ok", spec.expect_status)
                 params = ", ".join(f"{k}={v}" for k, v in point.params.items())
                 _say(

@@ -155,7 +155,7 @@ def build(path: str | os.PathLike, grid: list[str], seeds: int | None, sets: lis
 
 
 # -- the sweep folder ---------------------------------------------------------------------------------
-def _key(params: dict[str, Any], seed: int) -> str:
+def run_key(params: dict[str, Any], seed: int) -> str:
     return json.dumps([params, seed], sort_keys=True, default=str)
 
 
@@ -191,21 +191,21 @@ def read_records(path: Path) -> dict[str, dict]:
     for line in path.read_text().splitlines():
         try:
             rec = json.loads(line)
-            out[_key(rec["params"], rec["seed"])] = rec
+            out[run_key(rec["params"], rec["seed"])] = rec
         except (ValueError, KeyError, TypeError):
             continue
     return out
 
 
-def record(point: Point, seed: int, result: RunResult | None, error: str | None = None) -> dict[str, Any]:
-    """A run's line of ``sweep.jsonl``."""
-    if result is None:
+def record(point: Point, seed: int, result: RunResult | BaseException) -> dict[str, Any]:
+    """A run's line of ``sweep.jsonl``: its result, or the error it raised."""
+    if isinstance(result, BaseException):
         return {
             "point": point.index,
             "params": point.params,
             "seed": seed,
             "status": "error",
-            "error": error,
+            "error": f"{type(result).__name__}: {result}",
             "metrics": {},
             "wall_s": 0.0,
             "run_dir": None,
@@ -236,7 +236,7 @@ def aggregate(sweep: Sweep, records: dict[str, dict], metrics: list[str]) -> lis
     min and max over those seeds."""
     rows = []
     for p in sweep.points:
-        recs = [records.get(_key(p.params, s)) for s in sweep.seeds]
+        recs = [records.get(run_key(p.params, s)) for s in sweep.seeds]
         ok = [r for r in recs if r and r["status"] == "ok"]
         row: dict[str, Any] = dict(p.params)
         row["seeds_ok"], row["seeds"] = len(ok), len(sweep.seeds)

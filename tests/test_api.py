@@ -117,10 +117,28 @@ def test_sweep_mirrors_the_command_line(tmp_path):
     assert all(row["seeds_ok"] == 1 and row["pos_err_max_mm_mean"] < 1e-3 for row in out.rows)
 
 
+def test_a_sweep_run_that_raises_is_a_row_that_says_so_and_the_sweep_goes_on(tmp_path, monkeypatch):
+    from nrc_cli import runner
+
+    real = runner.run
+
+    def flaky(spec, **kw):
+        if spec.evaluate.n_targets == 20:
+            raise RuntimeError("the plant fell over")
+        return real(spec, **kw)
+
+    monkeypatch.setattr(runner, "run", flaky)
+    spec = ROOT / "configs" / "analytic-ik-planar.yaml"
+    out = nrc.sweep(spec, {"evaluate.n_targets": [20, 40]}, metrics=["pos_err_max_mm"], out=tmp_path / "sw")
+    assert [row["seeds_ok"] for row in out.rows] == [0, 1]
+    lines = [json.loads(line) for line in (tmp_path / "sw" / "sweep.jsonl").read_text().splitlines()]
+    assert [r["status"] for r in lines] == ["error", "ok"] and lines[0]["error"] == "RuntimeError: the plant fell over"
+
+
 def test_the_registries_are_listed_as_on_the_command_line():
-    names = [m["name"] for m in nrc.methods()]
     r = CliRunner().invoke(app, ["list-methods", "--format", "json"])
-    assert names == [m["name"] for m in json.loads(r.stdout)]
+    assert nrc.methods() == json.loads(r.stdout)
+    names = [m["name"] for m in nrc.methods()]
     assert "soft-arm" in [p["name"] for p in nrc.plants()]
     from nrc_cli.methods import METHODS  # the package is still the registry's home
 
