@@ -80,13 +80,13 @@ def wear_events(wear: Sequence[dict] | None, plant) -> list:
     for i, item in enumerate(wear or []):
         try:
             event = adapter.validate_python(item)
-        except ValidationError as exc:
-            lines = [
-                f"wear.{'.'.join(map(str, (i, *e['loc'][1:])))}: {e['msg']}" for e in exc.errors(include_url=False)
-            ]
-            raise SpecError(lines) from None
+        except ValidationError as exc:  # in a spec's perturb: words, located in the wear list
+            lines = format_errors(exc, PerturbConfig)
+            raise SpecError(
+                [f"wear[{i}]: {line[11:]}" if line.startswith("top level: ") else f"wear[{i}].{line}" for line in lines]
+            ) from None
         if problem := event.problem(plant):
-            raise SpecError([f"wear.{i}: {problem}"])
+            raise SpecError([f"wear[{i}]: {problem}"])
         events.append(event)
     return events
 

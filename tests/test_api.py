@@ -103,7 +103,8 @@ def test_save_writes_run_folders_only_when_asked(tmp_path, monkeypatch):
 
 
 def test_to_pandas_gives_one_row_per_seed():
-    pd = pytest.importorskip("pandas")  # a dev extra; not a dependency of nrc
+    import pandas as pd  # the dev extra has it; not a dependency of nrc
+
     many = nrc.run(PLANAR, set={"evaluate.n_targets": 20, "expect": {}}, seeds=[1, 2])
     frame = many.to_pandas()
     assert isinstance(frame, pd.DataFrame) and list(frame.index) == [1, 2] and "pos_err_mean_mm" in frame
@@ -300,7 +301,8 @@ def test_a_fresh_process_lists_from_the_stored_listing_without_the_registries():
 
 
 def test_a_suites_results_go_to_pandas_a_row_per_experiment_and_seed(write):
-    pytest.importorskip("pandas")  # a dev extra; not a dependency of nrc
+    import pandas  # noqa: F401  (the dev extra has it; not a dependency of nrc)
+
     suite = write(
         f"suite: two\nexperiments:\n  - config: {PLANAR}\n"
         "    set: {evaluate.n_targets: 20, expect: {}, seeds: [3, 4]}\n"

@@ -67,10 +67,12 @@ def test_the_plants_settings_are_the_spec_models_and_bad_ones_are_refused_in_its
         gymnasium.make("nrc/Arm3Reach-v0", wings=2)
     with pytest.raises(SpecError, match=r"max_torque: must be above 0"):
         gymnasium.make("nrc/Arm3Track-v0", max_torque=-5)
-    with pytest.raises(SpecError, match=r"wear.0: .*not modelled on soft-arm"):
+    with pytest.raises(SpecError, match=r"wear\[0\]: .*not modelled on soft-arm"):
         gymnasium.make("nrc/SoftArmReach-v0", wear=[{"kind": "link-length", "at": 3, "link": 2}])
-    with pytest.raises(SpecError, match=r"wear.0.delta: Extra inputs"):
+    with pytest.raises(SpecError, match=r"wear\[0\]\.delta: unknown key 'delta'; valid: at, kind, link, scale"):
         gymnasium.make("nrc/Arm3Reach-v0", wear=[{"kind": "link-length", "delta": 0.1}])
+    with pytest.raises(SpecError, match=r"wear\[1\]: unknown kind 'link-lenght' \(did you mean 'link-length'\?\)"):
+        gymnasium.make("nrc/Arm3Reach-v0", wear=[{"kind": "link-length", "at": 5}, {"kind": "link-lenght"}])
 
 
 def test_wear_is_met_during_an_episode_on_the_plants_clock():

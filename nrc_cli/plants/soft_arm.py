@@ -379,9 +379,8 @@ def settle(m: Muscles, arm: Arm3, theta_n: np.ndarray, dp: np.ndarray, phi: np.n
         t23 = t2 + tn2 + (x if j == 2 else q[2])
         elbow, d_elbow = g_elbow * math.cos(t23), -g_elbow * math.sin(t23)
         if j == 1:
-            return tau - k_el * x - g_shoulder * math.cos(t2) - elbow, slope - k_el + g_shoulder * math.sin(
-                t2
-            ) - d_elbow
+            shoulder, d_shoulder = g_shoulder * math.cos(t2), -g_shoulder * math.sin(t2)
+            return tau - k_el * x - shoulder - elbow, slope - k_el - d_shoulder - d_elbow
         return tau - k_el * x - elbow, slope - k_el - d_elbow
 
     for _ in range(sweeps):

@@ -76,6 +76,17 @@ class MuscleFeedbackErrorConfig(Config):
     baseline: bool = Field(True, description="Also run the PD loop alone, as many periods, and report the ratio.")
 
 
+def _rms_deg(err: np.ndarray) -> float:
+    """The RMS of a tracking error in radians, in degrees."""
+    return float(np.degrees(np.sqrt(np.mean(err**2))))
+
+
+def _share(ff: np.ndarray, fb: np.ndarray) -> float:
+    """The feedback command's share of the whole command, RMS over RMS (Kawato's measure of how
+    much the learned feed-forward has taken over)."""
+    return float(np.sqrt(np.mean(fb**2)) / max(np.sqrt(np.mean((ff + fb) ** 2)), 1e-12))
+
+
 class MuscleFeedbackError(Method):
     name = "muscle-feedback-error"
     config_model = MuscleFeedbackErrorConfig
@@ -184,8 +195,8 @@ class MuscleFeedbackError(Method):
                     f"feedback-error learning diverged in period {period + 1} (|w| = {np.max(np.abs(w)):.3g} bar); "
                     "lower method.eta or method.kp"
                 )
-            per_err.append(float(np.degrees(np.sqrt(np.mean(err**2)))))
-            per_share.append(float(np.sqrt(np.mean(fb**2)) / max(np.sqrt(np.mean((ff + fb) ** 2)), 1e-12)))
+            per_err.append(_rms_deg(err))
+            per_share.append(_share(ff, fb))
             if first_phi is None:
                 first_phi = phis.copy()
             if period >= periods - keep:
@@ -206,11 +217,9 @@ class MuscleFeedbackError(Method):
         )
         win = run["window"]
         metrics = {
-            "rms_err_deg": float(np.degrees(np.sqrt(np.mean(win["err"] ** 2)))),
+            "rms_err_deg": _rms_deg(win["err"]),
             "max_err_deg": float(np.degrees(np.max(np.abs(win["err"])))),
-            "share": float(
-                np.sqrt(np.mean(win["fb"] ** 2)) / max(np.sqrt(np.mean((win["ff"] + win["fb"]) ** 2)), 1e-12)
-            ),
+            "share": _share(win["ff"], win["fb"]),
             "first_rms_err_deg": run["per_err"][0],
             "saturated_fraction": float(run["saturated"]),
             "weight_norm_bar": float(np.linalg.norm(self.w_)),
@@ -231,7 +240,7 @@ class MuscleFeedbackError(Method):
                 if self.trials_
                 else run
             )
-            pd_rms = float(np.degrees(np.sqrt(np.mean(pd["window"]["err"] ** 2))))
+            pd_rms = _rms_deg(pd["window"]["err"])
             metrics |= {
                 "pd_rms_err_deg": pd_rms,
                 "pd_max_err_deg": float(np.degrees(np.max(np.abs(pd["window"]["err"])))),
