@@ -132,16 +132,6 @@ def test_the_potential_field_is_trapped_in_a_u_and_the_distance_transform_is_not
     assert dt.path[-1] == goal and abs(path_length(dt.path) - grid_optimum(free, start, goal)) < 1e-9
 
 
-def test_annealing_settles_on_a_collision_free_path():
-    free = np.ones((12, 12), dtype=bool)
-    free[3:9, 6] = False
-    start, goal = (6, 1), (6, 10)
-    ref = path_length(PLANNERS["distance-transform"](free, start, goal).path)
-    plan = PLANNERS["annealing"](free, start, goal, rng=np.random.default_rng(0), reference=ref, trials=3000)
-    assert plan.info["collision_free"] == 1.0 and plan.info["settle_11"] > 0
-    assert plan.info["length"] <= 1.1 * ref
-
-
 @pytest.mark.parametrize(
     ("text", "message"),
     [

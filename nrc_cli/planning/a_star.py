@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from nrc_cli.planning.grid import SQRT2, STEPS, Cell, Plan, can_step
+from nrc_cli.planning.grid import SQRT2, STEPS, Cell, Plan, at_endpoints, can_step
 
 
 def octile(a: Cell, b: Cell) -> float:
@@ -18,6 +18,9 @@ def octile(a: Cell, b: Cell) -> float:
 
 def a_star(free: np.ndarray, start: Cell, goal: Cell, rng=None, **_) -> Plan:
     start, goal = tuple(start), tuple(goal)
+    if (answer := at_endpoints(free, start, goal)) is not None:
+        answer.info["expanded"] = 0.0
+        return answer
     g = {start: 0.0}
     came: dict[Cell, Cell] = {}
     heap = [(octile(start, goal), 0, start)]

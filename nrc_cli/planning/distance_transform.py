@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from nrc_cli.planning.grid import STEPS, Cell, Plan, can_step
+from nrc_cli.planning.grid import STEPS, Cell, Plan, at_endpoints, can_step
 
 
 def distance_field(free: np.ndarray, goal: Cell) -> tuple[np.ndarray, int]:
@@ -65,5 +65,8 @@ def descend(free: np.ndarray, dist: np.ndarray, start: Cell, goal: Cell) -> list
 
 
 def plan(free: np.ndarray, start: Cell, goal: Cell, rng=None, **_) -> Plan:
+    if (answer := at_endpoints(free, start, goal)) is not None:
+        answer.info["passes"] = 0.0
+        return answer
     dist, passes = distance_field(free, goal)
     return Plan(descend(free, dist, start, goal), {"passes": float(passes)})

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from nrc_cli.planning.grid import STEPS, Cell, Plan, can_step
+from nrc_cli.planning.grid import STEPS, Cell, Plan, at_endpoints, can_step
 
 
 def potential(free: np.ndarray, goal: Cell, eta: float = 25.0, rho0: float = 2.0) -> np.ndarray:
@@ -27,6 +27,9 @@ def potential(free: np.ndarray, goal: Cell, eta: float = 25.0, rho0: float = 2.0
 
 
 def plan(free: np.ndarray, start: Cell, goal: Cell, rng=None, eta: float = 25.0, rho0: float = 2.0, **_) -> Plan:
+    if (answer := at_endpoints(free, start, goal)) is not None:
+        answer.info["local_minimum"] = 0.0
+        return answer
     u = potential(free, goal, eta, rho0)
     h, w = free.shape
     path = [tuple(start)]

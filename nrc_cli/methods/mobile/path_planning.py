@@ -48,6 +48,7 @@ PLANNING_METRICS = (
 ANNEALING_METRICS = (
     "sa_success_rate",
     "sa_collision_rate",
+    "sa_path_ratio_mean",
     "sa_settle_11_median",
     "sa_settle_10_median",
     "sa_settle_10_p90",
@@ -98,7 +99,7 @@ class PathPlanning(Method):
         start = plant.layout.entry
         rec: dict[str, list] = {k: [] for k in ("dt_ok", "dt_opt", "dt_euc", "as_ok", "as_opt", "pf_ok", "pf_min",
                                                   "pf_min_ns", "sa_ok", "s11", "s10", "los", "dt_ratio", "as_ratio",
-                                                  "pf_ratio", "pf_hit", "sa_hit")}  # fmt: skip
+                                                  "pf_ratio", "pf_hit", "sa_hit", "sa_ratio")}  # fmt: skip
         ms: dict[str, list] = {k: [] for k in PLANNERS}
         sa_done = 0
         for _ in range(n):
@@ -142,8 +143,11 @@ class PathPlanning(Method):
                 reference = path_length(dt.path) if dt.path else opt
                 sa = timed("annealing", reference=reference, trials=cfg.sa_trials, via=cfg.sa_via,
                            penalty=cfg.sa_penalty, t0=cfg.sa_t0, t1=cfg.sa_t1)  # fmt: skip
-                rec["sa_ok"].append(sa.info["collision_free"] > 0)
-                rec["sa_hit"].append(sa.info["collision_free"] == 0)
+                outcome = plant.execute(room, sa.path, goal)  # scored as every planner is: on the true room
+                rec["sa_ok"].append(outcome == "reached")
+                rec["sa_hit"].append(outcome == "collided")
+                if outcome == "reached":
+                    rec["sa_ratio"].append(path_length(sa.path) / opt)
                 rec["s11"].append(sa.info["settle_11"])
                 rec["s10"].append(sa.info["settle_10"])
 
@@ -183,6 +187,7 @@ class PathPlanning(Method):
             metrics |= {
                 "sa_success_rate": rate("sa_ok"),
                 "sa_collision_rate": rate("sa_hit"),
+                "sa_path_ratio_mean": mean("sa_ratio"),
                 "sa_settle_11_median": settled("s11", 50),
                 "sa_settle_10_median": settled("s10", 50),
                 "sa_settle_10_p90": settled("s10", 90),
