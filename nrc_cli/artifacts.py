@@ -101,8 +101,12 @@ def update_result(result: RunResult) -> None:
     suite) atomically: a reader sees the old file or the new one, never half of either."""
     folder = Path(result.run_dir)
     tmp = folder / f".result.json.{uuid.uuid4().hex[:8]}"
-    tmp.write_text(to_json(result.summary()))
-    os.replace(tmp, folder / "result.json")
+    try:
+        tmp.write_text(to_json(result.summary()))
+        os.replace(tmp, folder / "result.json")
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
 
 
 def _rename_free(result: RunResult, tmp: Path, parent: Path, stem: str) -> Path:

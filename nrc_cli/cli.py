@@ -172,6 +172,43 @@ def _guard(debug: bool):
         raise typer.Exit(1) from None
 
 
+class _Signalled(BaseException):
+    """SIGTERM (or Ctrl-C) arrived while runs were under way: not an error of nrc's, so not an
+    Exception that :func:`_guard` would report as one."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = signum
+
+
+@contextmanager
+def _stops_cleanly(progress):
+    """Ctrl-C and SIGTERM (a timeout, Slurm, ``docker stop``, a cancelled CI job) stop runs the
+    same way: the exception unwinds through the engine, which ends its workers (and a Dask
+    client's futures), and through every folder being written, which removes its temporary
+    files; then one line says what had finished (``progress()``) and how to go on, and the
+    command exits 128 + the signal's number (130, 143). A second signal while that cleaning
+    goes on is ignored."""
+
+    def handler(signum, frame):
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, signal.SIG_IGN)
+        raise _Signalled(signum)
+
+    old = {sig: signal.signal(sig, handler) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    except (_Signalled, KeyboardInterrupt) as exc:
+        for sig in old:
+            signal.signal(sig, signal.SIG_IGN)
+        signum = exc.signum if isinstance(exc, _Signalled) else signal.SIGINT
+        _say(f"stopped by {signal.Signals(signum).name}: {progress()}", "red")
+        raise typer.Exit(128 + signum) from None
+    finally:
+        for sig, previous in old.items():
+            signal.signal(sig, previous)
+
+
 def _os_problem(exc: OSError) -> str:
     where = f"{exc.filename}: " if exc.filename else ""
     return f"{where}{exc.strerror or exc}"
@@ -340,15 +377,30 @@ def run(
         )
         todo = [i for i in range(len(runs)) if i not in done]
         workers = min(jobs or engines.cores(), len(todo)) or 1
+        finished: dict[int, object] = dict(done)
+
+        def so_far() -> str:
+            saved = len(finished) - len(done) - len(unsaved)
+            if no_save:
+                return f"{len(finished) - len(done)} of {len(todo)} runs had finished; nothing was saved (--no-save)"
+            if saved + len(done):  # go on from what the folder holds
+                flags = _flags(only, set_, seed, quick, "runs", False, max_memory, fmt, strict, verbose, jobs, out)
+            else:  # nothing there yet: the same command again
+                flags = _flags(only, set_, seed, quick, out, False, max_memory, fmt, strict, verbose, jobs)
+            again = shlex.join(["nrc", "run", *map(str, paths), *flags])
+            return f"{saved} of {len(todo)} runs finished and saved in {out}; go on with: {again}"
+
         with (
+            _stops_cleanly(so_far),
             _stdout_is_stderr(),
             engines.executor("local", workers) as pool,
             _overall(len(todo), pool is not None) as tick,
         ):
-            finished: dict[int, object] = dict(done)
             one = functools.partial(_run_with_progress, quick=quick)
             beat = functools.partial(_heartbeat, total=len(runs), finished=finished)
-            for k, result in engines.run_all([runs[i] for i in todo], pool, quick, one=one, heartbeat=beat):
+            for k, result in _unless_lost(
+                engines.run_all([runs[i] for i in todo], pool, quick, one=one, heartbeat=beat), so_far
+            ):
                 i = todo[k]
                 spec = runs[i]
                 if pool is not None:
@@ -382,6 +434,18 @@ def run(
         _say(f"error: {len(unsaved)} run(s) could not be saved: {', '.join(unsaved)} (their results are above)", "red")
         raise typer.Exit(2)
     raise typer.Exit(_exit_code(results, strict))
+
+
+def _unless_lost(outcomes, so_far):
+    """The runs' outcomes as they come, until a worker process dies under them (killed, or out
+    of memory): then one line says so and what had finished, and the command exits 1."""
+    try:
+        yield from outcomes
+    except Exception as exc:
+        if not engines.lost(exc):
+            raise
+        _say(f"a worker process died ({type(exc).__name__}: {exc}): {so_far()}", "red")
+        raise typer.Exit(1) from None
 
 
 def _exit_code(results: list, strict: bool) -> int:
@@ -625,9 +689,38 @@ def sweep_cmd(
         lines = folder / "sweep.jsonl"
         specs = [spec for _, _, spec in todo]
         workers = min(jobs or engines.cores(), len(specs)) or 1
-        with _stdout_is_stderr(), engines.executor(engine.value, workers if specs else 1, address) as pool:
+        recorded, lost = [0], []
+
+        def so_far() -> str:
+            again = [
+                "nrc",
+                "sweep",
+                str(path),
+                *(f"--grid={g}" for g in grid or []),
+                *(f"--set={a}" for a in set_ or []),
+            ]
+            again += [f"--seeds={seeds}"] if seeds else []
+            again += ["--quick"] if quick else []
+            again += [f"--engine={engine.value}"] if engine is not Engine.local else []
+            again += [f"--address={address}"] if address else []
+            again += ["--no-figures"] if no_figures else []
+            again += [f"--resume={folder}"]
+            return (
+                f"{recorded[0]} of {len(todo)} runs finished and recorded in {lines}; go on with: {shlex.join(again)}"
+            )
+
+        with (
+            _stops_cleanly(so_far),
+            _stdout_is_stderr(),
+            engines.executor(engine.value, workers if specs else 1, address) as pool,
+        ):
             for done, (k, result) in enumerate(engines.run_all(specs, pool, quick, keep_going=True), 1):
                 point, seed, spec = todo[k]
+                params = ", ".join(f"{k}={v}" for k, v in point.params.items())
+                if engines.lost(result):  # its worker went away: not a result, so nothing is recorded
+                    lost.append(spec.name)
+                    _say(f"{params}, seed {seed}: lost with its worker ({type(result).__name__}: {result})", "red")
+                    continue
                 if not isinstance(result, BaseException):
                     try:
                         artifacts.write_run(result, folder / "runs", command, figures=not no_figures)
@@ -636,8 +729,8 @@ def sweep_cmd(
                 rec = sw.record(point, seed, result)
                 sw.append(lines, rec)
                 records[sw.run_key(point.params, seed)] = rec
+                recorded[0] += 1
                 bad = rec["status"] not in ("ok", spec.expect_status)
-                params = ", ".join(f"{k}={v}" for k, v in point.params.items())
                 _say(
                     f"{params}, seed {seed}: {rec['status']}"
                     + (f": {rec['error']}" if bad else "")
@@ -655,7 +748,9 @@ def sweep_cmd(
         else:
             _write_out(lambda: sys.stdout.write(report.rows_as_text(rows, fmt.value)))
         failed = sum(r["status"] not in ("ok", sweep.base.expect_status) for r in records.values())
-    raise typer.Exit(1 if failed else 0)
+        if lost:
+            _say(f"{len(lost)} of {len(todo)} runs were lost with their workers and not recorded: {so_far()}", "red")
+    raise typer.Exit(1 if failed or lost else 0)
 
 
 class ReportFormat(StrEnum):

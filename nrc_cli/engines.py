@@ -8,9 +8,12 @@ from __future__ import annotations
 
 import functools
 import os
+import signal
+import sys
 import time
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import FIRST_COMPLETED, Executor, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, CancelledError, Executor, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from contextlib import contextmanager
 
 from nrc_cli import runner
@@ -38,8 +41,14 @@ def executor(engine: str = "local", jobs: int | None = None, address: str | None
         if (jobs or cores()) == 1:
             yield None
             return
-        with ProcessPoolExecutor(max_workers=jobs or cores()) as pool:
+        pool = ProcessPoolExecutor(max_workers=jobs or cores(), initializer=_worker_signals)
+        try:
             yield pool
+        except BaseException:  # Ctrl-C, SIGTERM, an error: the workers stop with the command
+            stop_workers(pool)
+            raise
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
         return
     if engine != "dask":
         raise UsageError(f"--engine must be one of {', '.join(ENGINES)}, got {engine!r}")
@@ -61,6 +70,41 @@ def executor(engine: str = "local", jobs: int | None = None, address: str | None
         Client(cluster) as client,
     ):
         yield client.get_executor(pure=False)
+
+
+def _worker_signals() -> None:
+    """A pool worker leaves Ctrl-C to the command (a terminal sends it to every process of the
+    group; the command then stops the workers itself) and dies at once on SIGTERM."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+def stop_workers(pool: ProcessPoolExecutor, grace_s: float = 5.0) -> None:
+    """Cancel what has not started and end the pool's worker processes now: terminated, then
+    killed if one has not gone within ``grace_s`` (the executor itself only waits for them)."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())  # no public list; shutdown drops it
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        if process.is_alive():
+            process.terminate()
+    deadline = time.monotonic() + grace_s
+    for process in processes:
+        process.join(max(0.0, deadline - time.monotonic()))
+        if process.is_alive():
+            process.kill()
+            process.join(1.0)
+
+
+def lost(outcome: object) -> bool:
+    """Whether a run's outcome says its worker went away (a pool whose process was killed, a
+    Dask worker lost too often, a run cancelled), not that the run itself failed: such a run has
+    no result to record, and a resumed sweep runs it again."""
+    if not isinstance(outcome, BaseException):
+        return False
+    if isinstance(outcome, (BrokenProcessPool, CancelledError)):
+        return True
+    distributed = sys.modules.get("distributed")  # only a Dask engine loses Dask workers
+    return distributed is not None and isinstance(outcome, distributed.KilledWorker)
 
 
 def run_all(

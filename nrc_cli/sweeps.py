@@ -223,9 +223,16 @@ def record(point: Point, seed: int, result: RunResult | BaseException) -> dict[s
 
 
 def append(path: Path, rec: dict[str, Any]) -> None:
-    """One line, appended and flushed to the disk before the next run is recorded."""
-    with path.open("a") as fh:
-        fh.write(json.dumps(rec, default=str) + "\n")
+    """One line, appended and flushed to the disk before the next run is recorded. A last line
+    cut short (the machine went down while writing it) is ended first, so it stays one bad line
+    that :func:`read_records` leaves out, not the start of this one."""
+    with path.open("a+b") as fh:
+        fh.seek(0, os.SEEK_END)
+        cut = False
+        if fh.tell():
+            fh.seek(-1, os.SEEK_END)
+            cut = fh.read(1) != b"\n"
+        fh.write((b"\n" if cut else b"") + (json.dumps(rec, default=str) + "\n").encode())
         fh.flush()
         os.fsync(fh.fileno())
 
