@@ -737,10 +737,11 @@ experiments:
       expect:
         share: {lt: 0.10}
         pd_ratio: {ge: 5.0}
-  # -- reported: a 10x higher gain (the PD loop itself oscillates against the lag), a 1 s period
+  # -- a 10x higher gain: the PD loop itself oscillates against the lag, worse than holding the
+  #    joint still, and the run ends diverged, saying so (its metrics kept); reported: a 1 s period
   - config: configs/soft-arm-fel.yaml
     name: soft-arm-fel-kp30
-    set: {method.kp: 30.0}
+    set: {method.kp: 30.0, expect_status: diverged}
   - config: configs/soft-arm-fel.yaml
     name: soft-arm-fel-1s
     set: {method.period_s: 1.0}

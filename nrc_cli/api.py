@@ -21,16 +21,18 @@ from __future__ import annotations
 import base64
 import html
 import io
+import itertools
 import json
 import os
 import warnings
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence, Sized
+from contextlib import ExitStack
 from pathlib import Path
 from typing import Any
 
 from nrc_cli import artifacts, engines, results, runner
 from nrc_cli import spec as spec_mod
-from nrc_cli.errors import SpecError, UsageError
+from nrc_cli.errors import NrcError, SpecError, UsageError
 from nrc_cli.results import Experiment, RunResult
 from nrc_cli.spec import ExperimentSpec
 
@@ -49,7 +51,13 @@ def _set_strings(sets: Sets) -> list[str]:
     if isinstance(sets, str):
         return [sets]
     if isinstance(sets, Mapping):
-        return [f"{k}={json.dumps(v)}" for k, v in sets.items()]
+        out = []
+        for k, v in sets.items():
+            try:
+                out.append(f"{k}={json.dumps(v)}")
+            except (TypeError, ValueError) as exc:  # not JSON (an object), or an integer of thousands of digits
+                raise SpecError([f"set: {k}: {exc}"]) from None
+        return out
     return [str(s) for s in sets]
 
 
@@ -128,7 +136,12 @@ def run(
     if save:  # claims against other runs are checked: now a run may be saved
         for item in outcomes:
             for r in item.runs if isinstance(item, Experiment) else [item]:
-                artifacts.write_run(r, Path(out), f"python: nrc_cli.run({_describe(spec)})")
+                try:
+                    artifacts.write_run(r, out, f"python: nrc_cli.run({_describe(spec)})")
+                except (OSError, NrcError) as exc:  # the results are kept and returned, as the command line keeps them
+                    why = f"could not save the run folder under {out}: {getattr(exc, 'strerror', None) or exc}"
+                    r.warnings.append(why)
+                    warnings.warn(f"{r.spec.name}: {why}", stacklevel=2)
     wrapped = Results([Result(o) for o in outcomes])
     return wrapped if suite else wrapped[0]
 
@@ -153,32 +166,47 @@ def sweep(
     mean, spread and range over the seeds. With ``out`` the sweep folder is written there too."""
     from nrc_cli import sweeps as sw
 
-    axes = (
-        [f"{k}={','.join(json.dumps(v) for v in values)}" for k, values in grid.items()]
-        if isinstance(grid, Mapping)
-        else list(grid)
-    )
+    if isinstance(grid, Mapping):  # Python values as they are: lists, mappings, text with commas
+        axes = []
+        for k, values in grid.items():
+            if not isinstance(values, Sized):  # a generator: read once, up to the sweep's limit
+                values = list(itertools.islice(values, sw.MAX_RUNS + 1))
+            axes.append(sw.axis(k, values, f"{k}={_shown(values)}"))
+    elif isinstance(grid, str):
+        axes = [grid]
+    else:
+        axes = list(grid)
     overrides = [(*spec_mod.parse_set(s), f"--set {s}") for s in _set_strings(set)]
-    plan = sw.build(Path(spec), axes, seeds, overrides)
+    plan = sw.build(Path(spec), axes, seeds, overrides, quick=quick)
     records: dict[str, dict] = {}
-    folder = Path(out) if out is not None else None
-    if folder is not None:
-        records = sw.start(folder, plan, False)
-    todo = plan.runs()
-    # a run that fails is a row that says so, as on the command line
-    for k, result in engines.run_all([one for _, _, one in todo], None, quick, keep_going=True):
-        point, s, one = todo[k]
-        if folder is not None and not isinstance(result, BaseException):
-            try:
-                artifacts.write_run(result, folder / "runs", f"python: nrc_cli.sweep({str(spec)!r})")
-            except OSError as exc:
-                warnings.warn(f"{one.name}: could not save the run folder: {exc}", stacklevel=2)
-        rec = sw.record(point, s, result)
+    with ExitStack() as stack:
+        folder = None if out is None else stack.enter_context(sw.holding(Path(out)))
         if folder is not None:
-            sw.append(folder / "sweep.jsonl", rec)
-        records[sw.run_key(point.params, s)] = rec
+            records = sw.start(folder, plan, False)
+        todo = plan.runs()
+        # a run that fails is a row that says so, as on the command line
+        for k, result in engines.run_all([one for _, _, one in todo], None, quick, keep_going=True):
+            point, s, one = todo[k]
+            if folder is not None and not isinstance(result, BaseException):
+                try:
+                    artifacts.write_run(result, folder / "runs", f"python: nrc_cli.sweep({str(spec)!r})")
+                except (OSError, NrcError) as exc:
+                    warnings.warn(f"{one.name}: could not save the run folder: {exc}", stacklevel=2)
+            rec = sw.record(point, s, result)
+            if folder is not None:
+                sw.append(folder / "sweep.jsonl", rec)
+            records[sw.run_key(point.params, s)] = rec
     names = list(metrics or sw.default_metrics(plan, records))
     return SweepResult(sw.aggregate(plan, records, names), names, list(records.values()))
+
+
+def _shown(values: Any) -> str:
+    """A grid axis's values as text for its messages (its first few)."""
+    if isinstance(values, (str, bytes)) or not isinstance(values, Iterable):
+        return repr(values)
+    head = list(itertools.islice(values, 4))
+    text = ",".join(json.dumps(v, default=repr) for v in head[:3])
+    return text + (",..." if len(head) > 3 else "")
 
 
 def read_run(folder: PathLike) -> Result:

@@ -13,19 +13,21 @@ the file and what is wrong with it, for anything it cannot trust.
 from __future__ import annotations
 
 import csv
+import io
 import json
 import os
 import shutil
 import time
 import uuid
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any, Literal
 
 import numpy as np
 import yaml
-from pydantic import ValidationError
+from pydantic import BaseModel, ConfigDict, Field, RootModel, ValidationError
 
 from nrc_cli.errors import RunFolderError
+from nrc_cli.files import FileProblem, folder_inside, read_bytes, read_text
 from nrc_cli.results import Claim, RunResult, jsonable
 from nrc_cli.spec import ExperimentSpec, format_errors
 
@@ -46,6 +48,72 @@ FILES = (
 REQUIRED = ("result.json", "spec.yaml", "versions.json", "history.csv")
 
 
+# -- the files of a run folder, as one model each: what writes a file checks it, what reads it back
+#    validates it, so a damaged file is one sentence naming it ------------------------------------
+Number = Annotated[float, Field(allow_inf_nan=False)]
+#: A metric as metrics.json and result.json hold it: a finite number, or null (not measured).
+Metrics = dict[str, Number | None]
+
+
+class ClaimRecord(BaseModel):
+    """A claim as result.json holds it (``results.Claim.as_dict``)."""
+
+    model_config = ConfigDict(extra="forbid", strict=True)
+
+    metric: str
+    op: Literal["lt", "le", "gt", "ge"]
+    value: Number | None
+    measured: Number | None
+    passed: bool | None
+    against: str | None = None
+    known: str | None = None
+    judged: bool = True
+    over: str | None = None
+    seeds: int = 1
+    status: str | None = None
+
+
+class ResultFile(BaseModel):
+    """result.json: a run's summary (``RunResult.summary``), the stable shape of ``--format json``."""
+
+    model_config = ConfigDict(extra="forbid", strict=True)
+
+    schema_version: int
+    name: str
+    method: str
+    plant: str
+    seed: int | None
+    seeds: list[int]
+    status: Literal["ok", "diverged", "collapsed", "stalled"]
+    error: str | None
+    passed: bool | None
+    quick: bool = False
+    metrics: Metrics
+    claims: list[ClaimRecord]
+    warnings: list[str] = Field(default_factory=list)
+    timings: dict[str, Number | None] = Field(default_factory=dict)
+    run_dir: str | None
+    wall_s: Number
+
+
+def _checked(model, data: Any, path: Path):
+    """``data`` validated by ``model``, or a RunFolderError naming the file and the first problem."""
+    try:
+        return model.model_validate(data)
+    except ValidationError as exc:
+        err = exc.errors(include_url=False)[0]
+        where = ".".join(str(p) for p in err["loc"]) or "top level"
+        value = err.get("input")
+        shown = repr(value) if len(repr(value)) <= 60 else repr(value)[:57] + "..."
+        raise RunFolderError(path, f"{where}: {err['msg'][0].lower() + err['msg'][1:]}, got {shown}") from None
+
+
+class MetricsFile(RootModel[Metrics]):
+    """metrics.json: metric name -> a finite number or null."""
+
+    model_config = ConfigDict(strict=True)
+
+
 def to_json(obj: Any) -> str:
     return json.dumps(jsonable(obj), indent=2, sort_keys=True) + "\n"
 
@@ -55,10 +123,10 @@ def spec_yaml(spec: ExperimentSpec) -> str:
     return yaml.safe_dump(spec.model_dump(mode="json"), sort_keys=False)
 
 
-def check_writable(out: Path) -> None:
+def check_writable(out: str | os.PathLike) -> None:
     """Make sure run folders can be written under ``out`` (created if need be) before any work
-    is done; raises OSError saying why not."""
-    out.mkdir(parents=True, exist_ok=True)
+    is done; raises OSError (or FileProblem) saying why not."""
+    out = folder_inside(out)
     probe = out / f".nrc-write-test-{uuid.uuid4().hex[:8]}"
     probe.write_bytes(b"")
     probe.unlink()
@@ -81,8 +149,7 @@ def remove_stale(parent: Path, now: float | None = None) -> list[Path]:
 
 def write_run(result: RunResult, out: str | os.PathLike, command: str, *, figures: bool = True) -> Path:
     """Write the run folder for ``result`` under ``out`` and return its path."""
-    parent = Path(out) / str(result.spec.name)
-    parent.mkdir(parents=True, exist_ok=True)
+    parent = folder_inside(out, str(result.spec.name))  # inside out, whatever links were planted there
     result.cleaned = remove_stale(parent)
     stem = f"{time.strftime('%Y%m%d-%H%M%S')}-s{result.spec.seed}"
     tmp = parent / f".tmp-{stem}-{uuid.uuid4().hex[:8]}"
@@ -117,7 +184,9 @@ def _rename_free(result: RunResult, tmp: Path, parent: Path, stem: str) -> Path:
         if final.exists():
             continue
         result.run_dir = str(final)
-        (tmp / "result.json").write_text(to_json(result.summary()))
+        summary = jsonable(result.summary())
+        ResultFile.model_validate(summary)  # what is written is what read_run takes back
+        (tmp / "result.json").write_text(to_json(summary))
         try:
             os.rename(tmp, final)
             return final
@@ -131,7 +200,9 @@ def _write_contents(result: RunResult, folder: Path, command: str, figures: bool
     (folder / "spec.yaml").write_text(spec_yaml(result.spec))
     (folder / "command.txt").write_text(command + "\n")
     (folder / "versions.json").write_text(to_json(result.versions))
-    (folder / "metrics.json").write_text(to_json(result.metrics))
+    metrics = jsonable(result.metrics)
+    MetricsFile.model_validate(metrics)  # what is written is what read_metrics takes back
+    (folder / "metrics.json").write_text(to_json(metrics))
     (folder / "timings.json").write_text(to_json({"wall_s": result.wall_s, **result.timings}))
     write_history(result.history, folder / "history.csv")
     if result.arrays:
@@ -158,6 +229,25 @@ def write_history(history: dict[str, np.ndarray], path: Path) -> None:
             writer.writerow(row)
 
 
+#: The largest file of a run folder nrc reads back (arrays.npz is read by numpy, checked apart).
+MAX_FILE_BYTES = 256 * 2**20
+
+
+def read_summary(folder: str | os.PathLike) -> ResultFile:
+    """A run folder's result.json, validated; RunFolderError naming the file and what is wrong."""
+    path = Path(folder) / "result.json"
+    return _checked(ResultFile, _json(path), path)
+
+
+def read_metrics(folder: str | os.PathLike) -> dict[str, float | None]:
+    """A run folder's metrics.json, validated; RunFolderError naming the file and what is wrong."""
+    path = Path(folder) / "metrics.json"
+    data = _json(path)
+    if not isinstance(data, dict):
+        raise RunFolderError(path, "does not hold a JSON object of metrics")
+    return _checked(MetricsFile, data, path).root
+
+
 def read_run(folder: str | os.PathLike) -> RunResult:
     """Read a finished run folder back into a RunResult (for reports and comparisons). Anything
     missing, unreadable or of the wrong shape raises RunFolderError naming the file."""
@@ -167,48 +257,48 @@ def read_run(folder: str | os.PathLike) -> RunResult:
     for name in REQUIRED:
         if not (folder / name).is_file():
             raise RunFolderError(folder / name, "is missing: not a finished run folder")
-    summary = _json_object(folder / "result.json")
+    summary = read_summary(folder)
     spec_path = folder / "spec.yaml"
-    data = _read(spec_path, lambda p: yaml.safe_load(p.read_text(encoding="utf-8")))
+    data = _read(spec_path, lambda p: yaml.safe_load(_text(p)))
     if not isinstance(data, dict):
         raise RunFolderError(spec_path, "does not hold a spec (a mapping)")
     try:
         spec = ExperimentSpec.model_validate(data)
     except ValidationError as exc:
         raise RunFolderError(spec_path, f"is not a valid spec: {format_errors(exc, ExperimentSpec)[0]}") from None
-    versions = _json_object(folder / "versions.json")
-    result_path = folder / "result.json"
-    metrics = _field(summary, "metrics", dict, result_path)
-    for k, v in metrics.items():
-        if v is not None and (isinstance(v, bool) or not isinstance(v, (int, float))):
-            raise RunFolderError(result_path, f"metric {k!r} is {v!r}, not a number")
-    claims = []
-    for i, c in enumerate(_field(summary, "claims", list, result_path)):
-        try:
-            claims.append(Claim.from_dict(c))
-        except TypeError:
-            raise RunFolderError(result_path, f"claims[{i}] is not a claim") from None
-    status = _field(summary, "status", str, result_path)
-    wall_s = _field(summary, "wall_s", (int, float), result_path)
-    timings = summary.get("timings") or {}
-    if not isinstance(timings, dict):
-        raise RunFolderError(result_path, "timings is not a mapping")
-    warnings = summary.get("warnings") or []
+    versions = _json(folder / "versions.json")
+    if not isinstance(versions, dict):
+        raise RunFolderError(folder / "versions.json", "does not hold a JSON object")
+    arrays = folder / "arrays.npz"
     return RunResult(
         spec=spec,
-        metrics={k: (float("nan") if v is None else float(v)) for k, v in metrics.items()},
-        claims=claims,
+        metrics={k: (float("nan") if v is None else float(v)) for k, v in summary.metrics.items()},
+        claims=[Claim.from_dict(c.model_dump(exclude={"status"})) for c in summary.claims],
         history=_read(folder / "history.csv", _history),
-        arrays=_read(folder / "arrays.npz", _arrays) if (folder / "arrays.npz").exists() else {},
-        timings=timings,
+        arrays=_read(arrays, _arrays) if arrays.exists() or arrays.is_symlink() else {},
+        timings={k: v for k, v in summary.timings.items() if v is not None},
         versions=versions,
-        wall_s=float(wall_s),
-        status=status,
-        error=summary.get("error"),
-        quick=bool(summary.get("quick", False)),
+        wall_s=float(summary.wall_s),
+        status=summary.status,
+        error=summary.error,
+        quick=summary.quick,
         run_dir=str(folder),
-        warnings=list(warnings),
+        warnings=list(summary.warnings),
     )
+
+
+def _bytes(path: Path) -> bytes:
+    try:
+        return read_bytes(path, MAX_FILE_BYTES, "file of a run folder")
+    except FileProblem as exc:
+        raise RunFolderError(path, exc.problem) from None
+
+
+def _text(path: Path) -> str:
+    try:
+        return read_text(path, MAX_FILE_BYTES, "file of a run folder")
+    except FileProblem as exc:
+        raise RunFolderError(path, exc.problem) from None
 
 
 def _read(path: Path, reader):
@@ -223,23 +313,12 @@ def _read(path: Path, reader):
         raise RunFolderError(path, f"is corrupt: {type(exc).__name__}: {exc}") from None
 
 
-def _json_object(path: Path) -> dict:
-    data = _read(path, lambda p: json.loads(p.read_text(encoding="utf-8")))
-    if not isinstance(data, dict):
-        raise RunFolderError(path, "does not hold a JSON object")
-    return data
-
-
-def _field(summary: dict, key: str, kind, path: Path):
-    value = summary.get(key)
-    if not isinstance(value, kind) or isinstance(value, bool):
-        raise RunFolderError(path, f"{key} is missing or not a {getattr(kind, '__name__', 'number')}")
-    return value
+def _json(path: Path) -> Any:
+    return _read(path, lambda p: json.loads(_text(p)))
 
 
 def _history(path: Path) -> dict[str, np.ndarray]:
-    with path.open(newline="", encoding="utf-8") as fh:
-        rows = list(csv.reader(fh))
+    rows = list(csv.reader(io.StringIO(_text(path), newline="")))
     if not rows or not rows[0]:
         return {}
     header = rows[0]
@@ -250,7 +329,7 @@ def _history(path: Path) -> dict[str, np.ndarray]:
 
 
 def _arrays(path: Path) -> dict[str, np.ndarray]:
-    with np.load(path, allow_pickle=False) as npz:
+    with np.load(io.BytesIO(_bytes(path)), allow_pickle=False) as npz:
         if not hasattr(npz, "files"):
             raise RunFolderError(path, "is a single array, not an .npz archive")
         return {k: npz[k] for k in npz.files}

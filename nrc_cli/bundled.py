@@ -5,10 +5,10 @@ copies it to edit."""
 
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 
 from nrc_cli.errors import UsageError
+from nrc_cli.files import folder_inside, write_inside
 
 CHAPTER = Path(__file__).resolve().parent / "chapter"
 
@@ -41,11 +41,7 @@ def init(target: Path) -> list[Path]:
         listed = ", ".join(str(n) for n in there[:3]) + (f" and {len(there) - 3} more" if len(there) > 3 else "")
         raise UsageError(f"nrc init {target}: {listed} already there; choose an empty folder (nothing was written)")
     written = []
-    for name in names:
-        dest = target / name
-        dest.parent.mkdir(parents=True, exist_ok=True)
-        tmp = dest.with_name(dest.name + ".tmp")
-        shutil.copyfile(CHAPTER / name, tmp)
-        tmp.replace(dest)  # whole files only
-        written.append(dest)
+    for name in names:  # whole files only, each inside target whatever links were planted there
+        folder = folder_inside(target, *name.parent.parts)
+        written.append(write_inside(folder, name.name, (CHAPTER / name).read_bytes()))
     return written

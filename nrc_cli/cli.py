@@ -16,7 +16,7 @@ import shlex
 import signal
 import sys
 import time
-from contextlib import contextmanager, redirect_stdout
+from contextlib import ExitStack, contextmanager, redirect_stdout
 from enum import StrEnum
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
@@ -657,7 +657,7 @@ def sweep_cmd(
             help="The Dask scheduler (tcp://HOST:8786); default DASK_SCHEDULER_ADDRESS, else a LocalCluster.",
         ),
     ] = None,
-    out: Annotated[Path | None, typer.Option("--out", help="The sweep folder; default sweeps/<spec name>.")] = None,
+    out: Annotated[str | None, typer.Option("--out", help="The sweep folder; default sweeps/<spec name>.")] = None,
     resume: Annotated[
         Path | None, typer.Option("--resume", help="Go on with the sweep in this folder: rerun nothing finished.")
     ] = None,
@@ -670,12 +670,19 @@ def sweep_cmd(
     recorded as it finishes (exit 0: every run finished; 1: one failed or diverged)."""
     from nrc_cli import sweeps as sw
 
-    with _guard(debug):
+    with _guard(debug), ExitStack() as stack:
         overrides = [(*spec_.parse_set(a), f"--set {a}") for a in set_ or []]
-        sweep = sw.build(path, grid or [], seeds, overrides)
-        if resume is not None and out is not None and out != resume:
+        sweep = sw.build(path, grid or [], seeds, overrides, quick=quick)
+        if out is not None and not out.strip():
+            raise UsageError("--out: give a folder for the sweep (or leave it out: sweeps/<spec name>)")
+        if resume is not None and out is not None and Path(out) != resume:
             raise UsageError("--out and --resume name different folders; a resumed sweep stays in its folder")
-        folder = resume or out or Path("sweeps") / str(sweep.base.name)
+        for name in metric or []:
+            if name not in (known := spec_.reported_metrics(sweep.base)):
+                raise UsageError(
+                    f"--metric {name!r}: {sweep.base.method.kind} reports no such metric{did_you_mean(name, known)}"
+                )
+        folder = stack.enter_context(sw.holding(resume or Path(out or Path("sweeps") / str(sweep.base.name))))
         records = sw.start(folder, sweep, resume is not None)
         runs = sweep.runs()
         todo = [(p, s, spec) for p, s, spec in runs if sw.run_key(p.params, s) not in records]
@@ -774,21 +781,23 @@ def report_cmd(
 ) -> None:
     """One self-contained HTML file of what runs measured (the summary of claims, each
     experiment with its baselines and figures, each sweep), or its summary as Markdown."""
-    from nrc_cli import pages
+    from nrc_cli import files, pages
 
     with _guard(debug):
-        entries, sweeps = pages.collect(paths)
+        notes: list[str] = []
+        entries, sweeps = pages.collect(paths, notes)
+        for note in notes:
+            _say(note, "yellow")
         text = pages.markdown(entries, sweeps) if fmt is ReportFormat.md else pages.html_page(entries, sweeps, title)
         if output is None and fmt is ReportFormat.md:
             _write_out(lambda: sys.stdout.write(text))
             return
         target = output or Path("report.html")
-        tmp = target.with_name(f".{target.name}.tmp")
         try:
-            tmp.write_text(text, encoding="utf-8")
-            os.replace(tmp, target)
+            files.write_file(target, text)  # a new path or a regular file only, written whole
+        except files.FileProblem as exc:
+            raise UsageError(f"-o {exc}") from None
         except OSError as exc:
-            tmp.unlink(missing_ok=True)
             raise UsageError(f"-o {target}: cannot write the report: {_os_problem(exc)}") from None
         _say(f"wrote {target} ({len(entries)} experiments, {len(sweeps)} sweeps, {len(text) / 1e6:.1f} MB)")
 

@@ -1,20 +1,22 @@
 """Two sets of results side by side, metric by metric: the tool for checking that a refactor
 changed nothing (``nrc compare A B``).
 
-A side is a run folder, or a folder of run folders (a suite's or a sweep's ``--out``: one
-folder per experiment, one run folder per seed inside). Runs are matched by experiment name and
-seed; where a folder holds several runs of one experiment and seed, the newest (the last by
-name: run folders start with their time) is taken.
+A side is a run folder, a folder of run folders (a suite's ``--out``: one folder per
+experiment, one run folder per seed inside), or a sweep folder (its ``runs/`` are compared).
+Runs are matched by experiment name and seed; where a folder holds several runs of one
+experiment and seed, the newest (the last by name: run folders start with their time) is
+taken. Every file is read through the model that wrote it (``artifacts``): a damaged one is a
+line naming it.
 """
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
 
+from nrc_cli.artifacts import read_metrics, read_summary
 from nrc_cli.errors import UsageError
 
 #: A folder is a run folder when it holds these.
@@ -25,37 +27,32 @@ def is_run(folder: str | os.PathLike) -> bool:
     return all((Path(folder) / f).is_file() for f in RUN_FILES)
 
 
-def find_runs(root: Path, what: str = "") -> dict[tuple[str, int | None], Path]:
-    """(experiment, seed) -> run folder, for a run folder or a folder of them (two levels
-    down at most). A path that is neither is a UsageError naming it."""
+def find_runs(root: Path, what: str = "", skipped: list[str] | None = None) -> dict[tuple[str, int | None], Path]:
+    """(experiment, seed) -> run folder, for a run folder, a folder of them (a suite's output,
+    two levels down at most) or a sweep folder (its ``runs/``). A path that is neither is a
+    UsageError naming it; a damaged result.json a RunFolderError naming it. A folder that holds
+    some of a run's files but not its result.json is not a finished run: it is left out, and
+    said in ``skipped``."""
     label = f"{what}: {root}" if what else str(root)
     if not root.is_dir():
         what = "is a file, not a run folder" if root.exists() else "no such folder"
         raise UsageError(f"{label}: {what} (nor a suite's output or a sweep folder)")
-    candidates = [root] if is_run(root) else [p for p in sorted(root.glob("*/*")) + sorted(root.glob("*")) if is_run(p)]
+    base = root / "runs" if (root / "sweep.json").is_file() and (root / "runs").is_dir() else root
+    inside = [base] if is_run(base) else sorted(base.glob("*/*")) + sorted(base.glob("*"))
+    candidates = [p for p in inside if is_run(p)]
+    for p in inside:
+        if p.is_dir() and not is_run(p) and any((p / f).is_file() for f in (*RUN_FILES, "spec.yaml")):
+            if skipped is not None:
+                skipped.append(f"{p}: left out: no {' or '.join(f for f in RUN_FILES if not (p / f).is_file())}")
     if not candidates:
         raise UsageError(
             f"{label}: not a run folder, a suite's output or a sweep folder (no metrics.json, result.json)"
         )
     out: dict[tuple[str, int | None], Path] = {}
     for folder in sorted(candidates, key=lambda p: p.name):
-        try:
-            summary = json.loads((folder / "result.json").read_text())
-            key = (str(summary["name"]), summary.get("seed"))
-        except (OSError, ValueError, KeyError, TypeError):
-            raise UsageError(f"{folder}/result.json: not a run's result (read it with nrc's own files)") from None
-        out[key] = folder  # the newest of a name and seed wins
+        summary = read_summary(folder)
+        out[(summary.name, summary.seed)] = folder  # the newest of a name and seed wins
     return out
-
-
-def read_metrics(folder: str | os.PathLike) -> dict[str, float | None]:
-    try:
-        data = json.loads((Path(folder) / "metrics.json").read_text())
-    except (OSError, ValueError):
-        raise UsageError(f"{folder}/metrics.json: cannot be read as JSON") from None
-    if not isinstance(data, dict):
-        raise UsageError(f"{folder}/metrics.json: not a mapping of metrics")
-    return data
 
 
 @dataclass(frozen=True)

@@ -67,6 +67,10 @@ class RunFolderError(NrcError):
         super().__init__(f"{path}: {problem}")
 
 
+class SweepFolderError(RunFolderError):
+    """A sweep folder's sweep.json or sweep.jsonl cannot be read back, or is damaged."""
+
+
 def did_you_mean(name: str, known: Iterable[str], *, list_all: bool = True) -> str:
     """The tail of an error sentence: ``" (did you mean 'arm3'?); valid: a, b"``."""
     known = sorted(known)

@@ -18,7 +18,6 @@ from pathlib import Path
 
 from nrc_cli import artifacts
 from nrc_cli.compare import find_runs
-from nrc_cli.errors import UsageError
 from nrc_cli.report import fmt_number
 from nrc_cli.results import Claim, Experiment, RunResult, check_run_claims, check_seed_claims
 
@@ -60,15 +59,16 @@ class SweepEntry:
     pngs: list[Path] = field(default_factory=list)
 
 
-def collect(paths: list[Path]) -> tuple[list[Entry], list[SweepEntry]]:
-    """The experiments and sweeps under ``paths`` (run folders, suite outputs, sweep folders)."""
+def collect(paths: list[Path], notes: list[str] | None = None) -> tuple[list[Entry], list[SweepEntry]]:
+    """The experiments and sweeps under ``paths`` (run folders, suite outputs, sweep folders);
+    what is left out (a folder that is not a finished run) is said in ``notes``."""
     runs: dict[tuple[str, int | None], Path] = {}
     sweeps = []
     for path in paths:
         if (path / "sweep.json").is_file():
             sweeps.append(_sweep(path))
             continue
-        runs |= find_runs(path)  # says in one line what a path that holds no runs is
+        runs |= find_runs(path, skipped=notes)  # says in one line what a path that holds no runs is
     by_name: dict[str, list[tuple[int | None, Path]]] = {}
     for (name, seed), folder in runs.items():
         by_name.setdefault(name, []).append((seed, folder))
@@ -97,15 +97,12 @@ def collect(paths: list[Path]) -> tuple[list[Entry], list[SweepEntry]]:
 def _sweep(folder: Path) -> SweepEntry:
     from nrc_cli import sweeps as sw
 
-    try:
-        ident = json.loads((folder / "sweep.json").read_text())
-    except (OSError, ValueError):
-        raise UsageError(f"{folder}/sweep.json: cannot be read") from None
+    ident = sw.read_sweep(folder).model_dump()  # validated, as every file nrc reads back
     records = sw.read_records(folder / "sweep.jsonl")
-    seeds = ident.get("seeds", [])
+    seeds = ident["seeds"]
     metrics = (
-        list(ident.get("spec", {}).get("expect", {}))
-        or list(dict.fromkeys(m for r in records.values() for m in r.get("metrics", {})))[:3]
+        list(ident["spec"].get("expect", None) or {})
+        or list(dict.fromkeys(m for r in records.values() for m in r["metrics"]))[:3]
     )
     points = {}
     for rec in records.values():
@@ -159,12 +156,13 @@ def markdown(entries: list[Entry], sweeps: list[SweepEntry]) -> str:
     lines += [f"| `{n}` | {_md(c)} | {_md(m)} | {v} |" for n, c, m, v in rows]
     out = head + "\n".join(lines) + "\n"
     for s in sweeps:
-        out += f"\nSweep `{s.folder}`: {len(s.rows)} points x {len(s.ident.get('seeds', []))} seeds.\n"
+        out += f"\nSweep {_md(s.folder)}: {len(s.rows)} points x {len(s.ident['seeds'])} seeds.\n"
     return out
 
 
 def _md(text: str) -> str:
-    return text.replace("|", "\\|")
+    """Text for a Markdown table cell: every character Markdown would read as markup escaped."""
+    return re.sub(r"([\\`*_{}\[\]<>()#+!|~])", r"\\\1", str(text))
 
 
 # -- HTML -----------------------------------------------------------------------------------------------

@@ -103,7 +103,9 @@ def run(spec: ExperimentSpec, *, quick: bool = False, progress: Progress | None 
             out = method.evaluate(copy.deepcopy(plant), rng.evaluate, spec.evaluate.n_targets)
             metrics = {k: float(v) for k, v in out.metrics.items()}
         bad = sorted(k for k, v in metrics.items() if not math.isfinite(v))
-        if out.collapsed:  # a collapsed learner's metrics may be undefined (no reach succeeded)
+        if out.diverged:  # unstable, but measured: the metrics say how far
+            status, error = "diverged", out.diverged
+        elif out.collapsed:  # a collapsed learner's metrics may be undefined (no reach succeeded)
             status, error = "collapsed", out.collapsed
         elif bad:
             raise Diverged(f"non-finite metrics: {', '.join(bad)}")

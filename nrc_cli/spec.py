@@ -15,16 +15,16 @@ import functools
 import math
 import os
 import re
-import stat
 import types
 from collections.abc import Iterable
 from pathlib import Path
-from typing import Annotated, Any, Literal, Union, get_args, get_origin
+from typing import Annotated, Any, ClassVar, Literal, Union, get_args, get_origin
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Discriminator, Field, ValidationError, field_validator, model_validator
 
 from nrc_cli.errors import SpecError, did_you_mean
+from nrc_cli.files import FileProblem, read_text
 from nrc_cli.methods import METHODS
 from nrc_cli.plants import PLANTS
 from nrc_cli.plants.configs import PerturbConfig
@@ -298,8 +298,16 @@ class Suite(Config):
 
 # -- YAML ------------------------------------------------------------------------------------------
 class _UniqueKeyLoader(yaml.SafeLoader):
-    """yaml.SafeLoader that refuses a mapping with the same key twice (a silent last-wins
-    would hide a user's mistake)."""
+    """yaml.SafeLoader reading YAML 1.2's core schema, which refuses a mapping with the same key
+    twice (a silent last-wins would hide a user's mistake).
+
+    PyYAML reads YAML 1.1, where ``20:30`` is the base-60 number 1230, ``010`` is 8, ``off`` and
+    ``no`` are false and ``2026-01-02`` is a date: a spec would quietly mean something else than
+    it says. Here, as in YAML 1.2 and JSON, plain scalars are booleans (true, false), null (~,
+    null, nothing), integers (decimal, 0o octal, 0x hex) and floats (1.5, 1e8, .inf, .nan),
+    anything else text; digits may be grouped with _ (1_000_000)."""
+
+    yaml_implicit_resolvers: ClassVar[dict] = {}  # only those added below
 
 
 def _construct_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: bool = False) -> dict:
@@ -319,51 +327,90 @@ def _construct_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: b
     return loader.construct_mapping(node, deep=deep)
 
 
+#: The most digits an integer in a spec may have: far beyond 2^63 (19 digits), far below the
+#: 4,300 at which Python refuses to read one.
+MAX_DIGITS = 100
+
+
+def _construct_int(loader: _UniqueKeyLoader, node: yaml.ScalarNode) -> int:
+    text = loader.construct_scalar(node).replace("_", "")
+    digits = text.lstrip("+-")
+    if len(digits) > MAX_DIGITS:
+        raise yaml.constructor.ConstructorError(
+            None,
+            None,
+            f"an integer of {len(digits):,} digits, more than any spec needs ({MAX_DIGITS})",
+            node.start_mark,
+        )
+    sign = -1 if text.startswith("-") else 1
+    base = {"0x": 16, "0o": 8}.get(digits[:2], 10)
+    return sign * int(digits[2:] if base != 10 else digits, base)
+
+
 _UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
-# YAML 1.1 (PyYAML's) reads 1e8 and 1.0e8 as strings: it wants a dot and a signed exponent. A
-# user writing a budget means a number, as YAML 1.2 and JSON have it.
-_UniqueKeyLoader.add_implicit_resolver(
-    "tag:yaml.org,2002:float", re.compile(r"^[-+]?[0-9][0-9_]*(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"), list("-+0123456789")
-)
+_UniqueKeyLoader.add_constructor("tag:yaml.org,2002:int", _construct_int)
+for _tag, _pattern, _first in (
+    ("bool", r"true|True|TRUE|false|False|FALSE", "tTfF"),
+    ("null", r"~|null|Null|NULL|", "~nN"),
+    ("int", r"[-+]?[0-9][0-9_]*|0o[0-7_]+|0x[0-9a-fA-F_]+", "-+0123456789"),
+    # YAML 1.1 wants a dot and a signed exponent (1e8 would be text); a user means a number
+    (
+        "float",
+        r"[-+]?(?:\.[0-9][0-9_]*|[0-9][0-9_]*(?:\.[0-9_]*)?)(?:[eE][-+]?[0-9]+)?|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN)",
+        "-+.0123456789",
+    ),
+    ("merge", r"<<", "<"),
+):
+    _UniqueKeyLoader.add_implicit_resolver(f"tag:yaml.org,2002:{_tag}", re.compile(f"^(?:{_pattern})$"), list(_first))
+_UniqueKeyLoader.add_implicit_resolver("tag:yaml.org,2002:null", re.compile(r"^$"), [""])
 
-#: The largest spec or suite file nrc reads: no experiment needs more, and a device such as
-#: /dev/zero would otherwise be read until memory runs out.
-MAX_SPEC_BYTES = 10 * 2**20
-
-
-def read_yaml(path: str | os.PathLike) -> dict:
-    """Read a YAML mapping from ``path`` with the safe loader, or raise a one-line SpecError.
-    Only a regular file of at most MAX_SPEC_BYTES is read (a pipe would block, a device
-    never end)."""
-    path = Path(path)
-    try:
-        info = path.stat()
-    except FileNotFoundError:
-        raise SpecError([f"{path}: no such file"]) from None
-    except OSError as exc:
-        raise SpecError([f"{path}: cannot be read: {exc.strerror or exc}"]) from None
-    if stat.S_ISDIR(info.st_mode):
-        raise SpecError([f"{path}: is a directory, expected a YAML file"])
-    if not stat.S_ISREG(info.st_mode):
-        raise SpecError([f"{path}: is not a regular file (a device, pipe or socket); give a YAML file"])
-    too_big = f"{path}: is larger than {MAX_SPEC_BYTES // 2**20} MB, which no spec needs; is it the right file?"
-    if info.st_size > MAX_SPEC_BYTES:
-        raise SpecError([too_big])
-    try:
-        with path.open("rb") as fh:
-            raw = fh.read(MAX_SPEC_BYTES + 1)
-        if len(raw) > MAX_SPEC_BYTES:
-            raise SpecError([too_big])
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise SpecError([f"{path}: cannot be read: it is not UTF-8 text ({exc.reason} at byte {exc.start})"]) from None
-    except OSError as exc:
-        raise SpecError([f"{path}: cannot be read: {exc.strerror or exc}"]) from None
-    return parse_yaml(text, str(path))
+#: What a spec, a suite or a --set value may expand to: its values counted with every alias
+#: written out (the suite needs a few thousand), and how deeply they may nest (it needs 6). A
+#: file of nested aliases ("a billion laughs") would otherwise fill the memory.
+MAX_VALUES = 200_000
+MAX_DEPTH = 50
 
 
-def parse_yaml(text: str, source: str) -> dict:
-    """Parse YAML text that must hold a mapping; errors name the line and column."""
+def _expanded(data: Any, source: str) -> None:
+    """Refuse data whose aliases expand it beyond MAX_VALUES values or MAX_DEPTH levels, or
+    that holds itself, without expanding it (each shared node is counted once, times its uses)."""
+    sizes: dict[int, tuple[int, int]] = {}
+    open_: set[int] = set()
+
+    def walk(node: Any, depth: int) -> tuple[int, int]:
+        if depth > MAX_DEPTH:
+            raise SpecError([f"{source}: the values nest more than {MAX_DEPTH} levels deep, which no spec needs"])
+        if not isinstance(node, (dict, list)):
+            return 1, 0
+        key = id(node)
+        if key in sizes:
+            return sizes[key]
+        if key in open_:
+            raise SpecError([f"{source}: the spec refers to itself (a YAML alias inside its own anchor)"])
+        open_.add(key)
+        items = [v for kv in node.items() for v in kv] if isinstance(node, dict) else node
+        count, deepest = 1, 0
+        for item in items:
+            n, d = walk(item, depth + 1)
+            count, deepest = count + n, max(deepest, d + 1)
+            if count > MAX_VALUES:
+                raise SpecError(
+                    [
+                        f"{source}: its aliases expand it to more than {MAX_VALUES:,} values, which no spec needs "
+                        "(an alias of an alias of ...?)"
+                    ]
+                )
+        open_.discard(key)
+        sizes[key] = (count, deepest)
+        return sizes[key]
+
+    walk(data, 0)
+
+
+def yaml_value(text: str, source: str) -> Any:
+    """Parse YAML text (a file's, a ``--set`` or ``--grid`` value's) as YAML 1.2's core schema
+    with the safe loader; errors, aliases that explode and nesting too deep are one-line
+    SpecErrors naming the line and column."""
     try:
         data = yaml.load(text, Loader=_UniqueKeyLoader)
     except yaml.MarkedYAMLError as exc:
@@ -374,7 +421,30 @@ def parse_yaml(text: str, source: str) -> dict:
     except yaml.YAMLError as exc:
         raise SpecError([f"{source}: YAML error: {exc}"]) from None
     except RecursionError:
-        raise SpecError([f"{source}: YAML nests too deeply"]) from None
+        raise SpecError([f"{source}: the values nest more than {MAX_DEPTH} levels deep, which no spec needs"]) from None
+    _expanded(data, source)
+    return data
+
+
+#: The largest spec or suite file nrc reads: no experiment needs more, and a device such as
+#: /dev/zero would otherwise be read until memory runs out.
+MAX_SPEC_BYTES = 10 * 2**20
+
+
+def read_yaml(path: str | os.PathLike) -> dict:
+    """Read a YAML mapping from ``path`` with the safe loader, or raise a one-line SpecError.
+    Only a regular file of at most MAX_SPEC_BYTES is read (a pipe would block, a device
+    never end)."""
+    try:
+        text = read_text(path, MAX_SPEC_BYTES, "YAML file")
+    except FileProblem as exc:
+        raise SpecError([str(exc)]) from None
+    return parse_yaml(text, str(path))
+
+
+def parse_yaml(text: str, source: str) -> dict:
+    """Parse YAML text that must hold a mapping; errors name the line and column."""
+    data = yaml_value(text, source)
     if data is None:
         raise SpecError([f"{source}: the file is empty; expected an experiment spec or a suite"])
     if not isinstance(data, dict):
@@ -395,11 +465,8 @@ def parse_set(assignment: str) -> tuple[str, Any]:
     if not sep:
         raise SpecError([f"--set {assignment!r}: expected KEY.PATH=VALUE, e.g. method.branch=elbow-up"])
     key = _checked_key(key.strip(), f"--set {assignment!r}")
-    try:
-        value = yaml.load(raw, Loader=_UniqueKeyLoader) if raw.strip() else None
-    except yaml.YAMLError:
-        raise SpecError([f"--set {assignment!r}: the value is not valid YAML"]) from None
-    return key, value
+    shown = assignment if len(assignment) <= 80 else assignment[:77] + "..."
+    return key, yaml_value(raw, f"--set {shown!r}") if raw.strip() else None
 
 
 def _checked_key(key: str, where: str) -> str:

@@ -28,7 +28,9 @@ class Evaluation:
     curves (``history``, columns of equal length, the first the x axis); ``arrays`` for the run
     folder and the figures; ``timings`` (not deterministic, so not metrics); ``warnings`` (what
     went wrong without stopping the run); ``collapsed``, why the learner collapsed (its answers
-    nearly constant, its hidden units saturated) or None: the run then ends "collapsed"."""
+    nearly constant, its hidden units saturated) or None: the run then ends "collapsed";
+    ``diverged``, why the controlled system went unstable although every number stayed finite
+    (a loop that oscillates): the run ends "diverged", its metrics kept to show how far."""
 
     metrics: dict[str, float]
     history: dict[str, np.ndarray] = field(default_factory=dict)
@@ -36,6 +38,7 @@ class Evaluation:
     timings: dict[str, float] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
     collapsed: str | None = None
+    diverged: str | None = None
 
 
 class Method:

@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import ClassVar, Literal
+from typing import Annotated, ClassVar, Literal
 
 import numpy as np
 import pymunk
@@ -37,6 +37,15 @@ from nrc_cli.sensors.laser import Laser
 from nrc_cli.sensors.retina import LIGHTING, Camera, Look, Scene, light
 
 TREE, CAR = 2, 1
+#: The slowest set speed: below it the linear tyres of the bicycle model, stepped at 50 Hz, no
+#: longer steer the car where it is told (the slip angle's time constant m v / C falls under
+#: the physics step), and even the oracle leaves the road hundreds of times per km.
+MIN_SPEED = 1.0
+#: The largest retina side: the book's camera is 30 x 32, its laser 8 x 32; a frame costs its
+#: pixels (a 128 x 128 camera about 15 times the book's).
+MAX_RETINA = 128
+#: The widest road, m (a motorway's carriageway is about 15).
+MAX_WIDTH_M = 50.0
 SPLITS = {"train": 1, "test": 2}
 
 
@@ -254,23 +263,38 @@ class RoadVehicleConfig(Config):
     train_roads: int = Field(10, ge=1, le=1000, description="Roads the training views are taken on.")
     test_roads: int = Field(5, ge=1, le=1000, description="Held-out roads driven and tested on.")
     min_radius_m: PositiveFloat = Field(25.0, ge=5, le=1e4, description="Tightest bend's radius, m.")
-    width_m: tuple[PositiveFloat, PositiveFloat] = Field(
-        (4.0, 6.0), description="Each road's width lies in this range, m."
+    width_m: tuple[Annotated[float, Field(gt=0, le=MAX_WIDTH_M)], Annotated[float, Field(gt=0, le=MAX_WIDTH_M)]] = (
+        Field((4.0, 6.0), description=f"Each road's width lies in this range, m (at most {MAX_WIDTH_M:g}).")
     )
     trees_per_km: float = Field(200.0, ge=0, le=2000, description="Trees beside the road (both sides), per km.")
-    speed: PositiveFloat = Field(8.0, le=60, description="The car's set speed, m/s (1.4 = the book's 5 km/h).")
-    control_hz: PositiveFloat = Field(10.0, le=50, description="Control frames per second (physics: 50 Hz).")
+    speed: float = Field(
+        8.0,
+        ge=MIN_SPEED,
+        le=60,
+        description=f"The car's set speed, m/s (1.4 = the book's 5 km/h; at least {MIN_SPEED:g}, the tyres' floor).",
+    )
+    control_hz: float = Field(
+        10.0,
+        ge=1,
+        le=50,
+        description="Control frames per second, 1 to the physics' 50 Hz (a car steered less "
+        "than once a second drives blind for metres).",
+    )
     off_road_m: PositiveFloat = Field(1.0, le=100, description="An intervention beyond this lateral offset, m.")
     lookahead_m: PositiveFloat = Field(7.0, le=100, description="The teacher's pure-pursuit lookahead, m.")
-    camera_rows: int = Field(30, ge=1, le=1000, description="Rows of the camera retina.")
-    camera_cols: int = Field(32, ge=1, le=1000, description="Columns of the camera retina.")
-    laser_rows: int = Field(8, ge=1, le=1000, description="Rows of the laser retina.")
-    laser_cols: int = Field(32, ge=1, le=1000, description="Columns of the laser retina.")
+    camera_rows: int = Field(30, ge=1, le=MAX_RETINA, description=f"Rows of the camera retina (at most {MAX_RETINA}).")
+    camera_cols: int = Field(
+        32, ge=1, le=MAX_RETINA, description=f"Columns of the camera retina (at most {MAX_RETINA})."
+    )
+    laser_rows: int = Field(8, ge=1, le=MAX_RETINA, description=f"Rows of the laser retina (at most {MAX_RETINA}).")
+    laser_cols: int = Field(32, ge=1, le=MAX_RETINA, description=f"Columns of the laser retina (at most {MAX_RETINA}).")
     laser_noise: float = Field(0.02, ge=0, le=1, description="Gaussian noise on the laser's activations.")
     lighting: Literal["fixed", "standard", "hard"] = Field(
         "standard", description="Lighting: fixed (none, no noise), standard, or hard (wider ranges)."
     )
-    light_every_m: PositiveFloat = Field(250.0, le=1e5, description="The lighting is drawn anew every so many m.")
+    light_every_m: float = Field(
+        250.0, ge=10, le=1e5, description="The lighting is drawn anew every so many m (10 at least: stretches of road)."
+    )
     lighter_road_share: float = Field(0.8, ge=0, le=1, description="Share of roads lighter than their verges.")
     shadow_share: float = Field(0.3, ge=0, le=1, description="Share of roads whose trees cast shadows.")
     layout_seed: int | None = Field(None, ge=0, lt=2**63, description="The world's own seed; default the run's.")

@@ -25,6 +25,7 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from nrc_cli.errors import SpecError
+from nrc_cli.files import FileProblem, read_text
 from nrc_cli.plants.base import Command, Perturbation, WearAndTear
 from nrc_cli.registry import Config
 from nrc_cli.sensors.sonar import Sonar, fuse
@@ -119,17 +120,30 @@ def generate_room(layout: Layout, rng: np.random.Generator, tries: int = 200) ->
     raise SpecError(["plant: no room of this size leaves 55% of its cells free and reachable; make the rooms larger"])
 
 
+#: A room's largest side in cells (its Hopfield network has (side^2)^2 weights), and so the
+#: largest room file read: 256 rows of 256 cells, with line ends.
+MAX_SIDE = 256
+MAX_ROOM_BYTES = MAX_SIDE * (MAX_SIDE + 2)
+
+
 def read_room(path: Path) -> np.ndarray:
     """A room from a text file: '#' occupied, '.' free, one line per row (blank lines at the
     end ignored). A ragged row or another character is a one-line error naming the line."""
     try:
-        lines = [line.rstrip("\n") for line in path.read_text().splitlines()]
-    except (OSError, UnicodeDecodeError) as exc:
-        raise SpecError([f"plant.files: {path}: cannot be read: {getattr(exc, 'strerror', None) or exc}"]) from None
+        lines = read_text(path, MAX_ROOM_BYTES, "room file ('#' and '.')").splitlines()
+    except FileProblem as exc:
+        raise SpecError([f"plant.files: {exc}"]) from None
     while lines and not lines[-1].strip():
         lines.pop()
     if len(lines) < 4:
         raise SpecError([f"plant.files: {path}: a room needs at least 4 rows, got {len(lines)}"])
+    if len(lines) > MAX_SIDE or len(lines[0]) > MAX_SIDE:
+        raise SpecError(
+            [
+                f"plant.files: {path}: {len(lines)} rows of {len(lines[0])} cells; "
+                f"a room has at most {MAX_SIDE} rows of {MAX_SIDE}"
+            ]
+        )
     for i, line in enumerate(lines, 1):
         if len(line) != len(lines[0]):
             raise SpecError(
@@ -267,8 +281,8 @@ class RoomsConfig(Config):
 
     kind: Literal["rooms"]
     count: int = Field(5, ge=1, le=1000, description="K, the number of rooms drawn (when no files are given).")
-    height: int = Field(32, ge=12, le=256, description="Rows of cells of a drawn room.")
-    width: int = Field(32, ge=12, le=256, description="Columns of cells of a drawn room.")
+    height: int = Field(32, ge=12, le=MAX_SIDE, description="Rows of cells of a drawn room.")
+    width: int = Field(32, ge=12, le=MAX_SIDE, description="Columns of cells of a drawn room.")
     cell_m: float = Field(0.1, gt=0, le=100, description="Side of a cell, m.")
     files: list[str] | None = Field(
         None, max_length=1000, description="Rooms read from text files ('#' occupied, '.' free) instead of drawn."
@@ -283,6 +297,12 @@ class RoomsConfig(Config):
         if self.files is not None and not self.files:
             raise ValueError("files: give at least one room file, or leave it out to draw count rooms")
         return self
+
+    @property
+    def cells(self) -> int:
+        """Cells of a room: of the files' rooms when given, else of a drawn one."""
+        given = self.read()
+        return int(given[0][0].size) if given else self.height * self.width
 
     def problems(self) -> list[str]:
         try:

@@ -55,7 +55,13 @@ class DrivingConfig(Config):
     units: int = Field(45, ge=5, le=1000, description="Output units over the curvature range (the score's unit).")
     kappa_max: PositiveFloat = Field(0.15, le=10, description="The units span -kappa_max..+kappa_max, 1/m.")
     closed_loop: bool = Field(True, description="Drive the held-out roads closed loop (else open loop only).")
-    drive_km: PositiveFloat = Field(10.0, le=10_000, description="Closed loop: km driven over the held-out roads.")
+    drive_km: float = Field(
+        10.0,
+        ge=0.1,
+        le=10_000,
+        description="Closed loop: km driven over the held-out roads (0.1 at least: less is too little driving to "
+        "measure interventions per km or autonomy).",
+    )
     gif_frames: int = Field(
         60, ge=0, le=2000, description="Frames of the first drive kept for the animation (about 40 ms each to draw)."
     )

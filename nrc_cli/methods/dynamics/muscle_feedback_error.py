@@ -248,7 +248,8 @@ class MuscleFeedbackError(Method):
             }
             arrays["muscle_pd_phi"] = pd["last_phi"]
         warnings = []
-        if self.trials_ > 1 and c.learn and metrics["rms_err_deg"] > run["per_err"][0]:
+        unstable = self.unstable(metrics["rms_err_deg"], run["per_err"], metrics.get("pd_rms_err_deg"))
+        if self.trials_ > 1 and c.learn and not unstable and metrics["rms_err_deg"] > run["per_err"][0]:
             warnings.append(
                 f"learning made the tracking worse: {metrics['rms_err_deg']:.3g} degrees RMS over the last periods "
                 f"against {run['per_err'][0]:.3g} in the first (the learned command excites the joint; raise "
@@ -260,4 +261,28 @@ class MuscleFeedbackError(Method):
             )
         curve = {"period": np.arange(1, len(run["per_err"]) + 1, dtype=float),
                  "rms_err_deg": np.asarray(run["per_err"]), "share": np.asarray(run["per_share"])}  # fmt: skip
-        return Evaluation(metrics, history=curve if self.trials_ else {}, arrays=arrays, warnings=warnings)
+        return Evaluation(
+            metrics, history=curve if self.trials_ else {}, arrays=arrays, warnings=warnings, diverged=unstable
+        )
+
+    def unstable(self, rms_deg: float, per_period: list[float], pd_rms_deg: float | None) -> str | None:
+        """Why the loop counts as unstable (None if it does not): its RMS error over the last
+        periods above that of holding the joint still at the swing's centre, A / sqrt 2 (it
+        oscillates about the swing, not along it); or, learning, grown to more than twice that
+        of its best period (the learned command excites the joint)."""
+        c = self.config
+        still = math.degrees(c.amplitude / math.sqrt(2.0))
+        pd = f"; the PD loop alone: {pd_rms_deg:.3g}" if pd_rms_deg is not None else ""
+        if rms_deg > still:
+            return (
+                f"the loop is unstable: {rms_deg:.3g} degrees RMS tracking error over the last periods, more than "
+                f"the {still:.3g} of holding the joint still at the swing's centre{pd}; lower method.kp or raise "
+                "method.kd"
+            )
+        best = min(per_period, default=math.inf)
+        if c.learn and len(per_period) > 1 and rms_deg > 2.0 * best:
+            return (
+                f"the tracking error grew while learning: {rms_deg:.3g} degrees RMS over the last periods against "
+                f"{best:.3g} in its best period{pd}; lower method.eta or raise method.kd"
+            )
+        return None

@@ -128,7 +128,7 @@ class MapMethod(Method):
 
     @classmethod
     def memory(cls, spec) -> list[tuple[float, str]]:
-        n = spec.plant.height * spec.plant.width
+        n = spec.plant.cells
         return [(4.0 * n * n * 3, f"{n:,} x {n:,} weights and their workspace")]
 
     # -- learning ---------------------------------------------------------------------------------
