@@ -106,8 +106,10 @@ def parse_grid(arg: str) -> Axis:
                 start, stop, n = float(m[1]), float(m[2]), int(m[3])
             except ValueError:
                 raise UsageError(f"{where}: a range is START:STOP:N with numbers and a whole N, got {raw!r}") from None
-            if not (1 <= n <= MAX_RUNS and math.isfinite(start) and math.isfinite(stop)):
-                raise UsageError(f"{where}: the range {raw!r} needs 1..{MAX_RUNS:,} points (N) between finite ends")
+            if n < 1 or not (math.isfinite(start) and math.isfinite(stop)):
+                raise UsageError(f"{where}: the range {raw!r} is empty; give N >= 1 points between finite ends")
+            if n > MAX_RUNS:
+                raise UsageError(f"{where}: {n:,} points; a sweep makes at most {MAX_RUNS:,} runs")
             return axis(key, [float(v) for v in np.linspace(start, stop, n)] if n > 1 else [start], arg)
         return axis(key, [yaml_value(v, where) for v in raw.split(",")], arg)
     except SpecError as exc:
