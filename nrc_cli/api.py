@@ -125,12 +125,16 @@ def run(
     specs, suite = _specs(spec, set, seed, seeds)
     if problems := spec_mod.reference_problems([(s.name, s) for s in specs]):
         raise SpecError(problems)
+    runs = [
+        (e, runner.resolve(seeded, quick=quick))
+        for e, one in enumerate(specs)
+        for seeded in results.per_seed_specs(one)
+    ]
+    _preflight([r for _, r in runs])
     owner, done = [], []
-    for e, one in enumerate(specs):
-        for seeded in results.per_seed_specs(one):
-            result = runner.run(seeded, quick=quick)
-            owner.append(e)
-            done.append(result)
+    for e, resolved in runs:
+        done.append(runner.run(resolved, quick=quick))
+        owner.append(e)
     outcomes = results.group_runs(specs, owner, done)
     results.resolve_references(outcomes)
     if save:  # claims against other runs are checked: now a run may be saved
@@ -144,6 +148,20 @@ def run(
                     warnings.warn(f"{r.spec.name}: {why}", stacklevel=2)
     wrapped = Results([Result(o) for o in outcomes])
     return wrapped if suite else wrapped[0]
+
+
+def _preflight(specs: list[ExperimentSpec]) -> None:
+    """As the command line: refuse runs that need more memory or time than can be given
+    (a UsageError), warn of those that take long (a warning)."""
+    problems = []
+    for spec in specs:
+        why, warning = runner.preflight(spec, runner.available_memory())
+        if why:
+            problems.append(why)
+        elif warning:
+            warnings.warn(warning, stacklevel=3)
+    if problems:
+        raise UsageError("\n".join(problems))
 
 
 def _describe(spec: Any) -> str:
@@ -184,6 +202,7 @@ def sweep(
         if folder is not None:
             records = sw.start(folder, plan, False)
         todo = plan.runs()
+        _preflight([runner.resolve(one, quick=quick) for _, _, one in todo])
         # a run that fails is a row that says so, as on the command line
         for k, result in engines.run_all([one for _, _, one in todo], None, quick, keep_going=True):
             point, s, one = todo[k]

@@ -15,6 +15,7 @@ import re
 import shlex
 import signal
 import sys
+import threading
 import time
 from contextlib import ExitStack, contextmanager, redirect_stdout
 from enum import StrEnum
@@ -352,8 +353,7 @@ def run(
             for one in results_.per_seed_specs(spec):
                 owner.append(e)
                 runs.append(_resolved(one, quick))
-        if problems := [p for spec in runs if (p := runner.memory_problem(spec, limit, max_memory is None))]:
-            raise UsageError("\n".join(problems))
+        _preflight(runs, limit, max_memory is None)
         done: dict[int, object] = {}
         if resume is not None:
             done = _finished_runs(resume, runs)
@@ -434,6 +434,20 @@ def run(
         _say(f"error: {len(unsaved)} run(s) could not be saved: {', '.join(unsaved)} (their results are above)", "red")
         raise typer.Exit(2)
     raise typer.Exit(_exit_code(results, strict))
+
+
+def _preflight(runs: list, limit: float, machine: bool) -> None:
+    """Refuse, before anything runs, the runs that would need more memory or time than can be
+    given (one line each, exit 2); say which are estimated to take long."""
+    problems = []
+    for spec in runs:
+        why, warning = runner.preflight(spec, limit, machine)
+        if why:
+            problems.append(why)
+        elif warning:
+            _say(f"{warning}; it says how far it is every minute", "yellow")
+    if problems:
+        raise UsageError("\n".join(problems))
 
 
 def _unless_lost(outcomes, so_far):
@@ -593,7 +607,22 @@ def _run_with_progress(spec: ExperimentSpec, quick: bool):
                 share = f" ({100 * done / total:.0f}%)" if total else ""
                 _say(f"{spec.name}: {done:,} of {total:,} {unit}{share} after {now - start:.0f} s")
 
-        return runner.run(spec, quick=quick, progress=progress)
+        def beat() -> None:  # a line a minute whatever the run is doing (measuring reports no progress)
+            nonlocal last
+            while not stop.wait(HEARTBEAT_S / 4):
+                now = time.monotonic()
+                if not err.is_terminal and now - last >= HEARTBEAT_S:
+                    last = now
+                    _say(f"{spec.name}: still running after {now - start:.0f} s")
+
+        stop = threading.Event()
+        ticker = threading.Thread(target=beat, daemon=True)
+        ticker.start()
+        try:
+            return runner.run(spec, quick=quick, progress=progress)
+        finally:
+            stop.set()
+            ticker.join()
 
 
 @app.command()
@@ -695,6 +724,7 @@ def sweep_cmd(
         )
         lines = folder / "sweep.jsonl"
         specs = [spec for _, _, spec in todo]
+        _preflight([runner.resolve(spec, quick=quick) for spec in specs], runner.available_memory(), True)
         workers = min(jobs or engines.cores(), len(specs)) or 1
         recorded, lost = [0], []
 
@@ -721,7 +751,8 @@ def sweep_cmd(
             _stdout_is_stderr(),
             engines.executor(engine.value, workers if specs else 1, address) as pool,
         ):
-            for done, (k, result) in enumerate(engines.run_all(specs, pool, quick, keep_going=True), 1):
+            one = functools.partial(_run_with_progress, quick=quick)
+            for done, (k, result) in enumerate(engines.run_all(specs, pool, quick, one=one, keep_going=True), 1):
                 point, seed, spec = todo[k]
                 params = ", ".join(f"{k}={v}" for k, v in point.params.items())
                 if engines.lost(result):  # its worker went away: not a result, so nothing is recorded

@@ -13,8 +13,9 @@ the environment's own settings (steps, tolerances) are named apart below. ``wear
 spec's ``perturb:`` list: the events are met during each episode on the plant's own clock
 (plant calls, frames, simulated seconds), as in an experiment. ``reset(seed=...)`` seeds
 everything random in an episode (the target, the start, the sensors' noise); a random rollout
-is the same for the same seed. Actions are scaled to [-1, 1] (Gymnasium's convention); the
-unscaled command is in ``info["command"]``.
+is the same for the same seed. Actions are scaled to [-1, 1] (Gymnasium's convention; a finite
+action beyond is clipped); an action of the wrong shape, not finite, or (``Rooms``) not a
+whole number in range is a ValueError; the unscaled command is in ``info["command"]``.
 
 - ``nrc/PlanarReach-v0`` and ``nrc/Arm3Reach-v0``: reach a target. Observation: the sensor's view
   of the target and of the hand (for arm3's two cameras, 4 image coordinates each, and whether
@@ -58,9 +59,38 @@ LIMIT = 1000.0
 
 
 def positive(**settings: float) -> None:
-    """Refuse an environment setting that must be above 0, in a spec error's words."""
-    if bad := [f"{k}: must be above 0, got {v!r}" for k, v in settings.items() if not v > 0]:
+    """Refuse an environment setting that must be a finite number above 0, in a spec error's words."""
+    bad = []
+    for k, v in settings.items():
+        number = isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
+        if not (number and math.isfinite(v) and v > 0):
+            bad.append(f"{k}: must be a finite number above 0, got {v!r}")
+    if bad:
         raise SpecError(bad)
+
+
+def box_action(space: spaces.Box, action: Any) -> np.ndarray:
+    """An action for a Box space: of the space's shape and finite, else a ValueError saying
+    which (a NaN would poison the episode, a wrong shape be broadcast silently); a finite
+    action beyond the bounds is clipped to them, as the scaled [-1, 1] convention intends."""
+    try:
+        a = np.asarray(action, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"action {action!r}: not numbers; give an array of shape {space.shape}") from None
+    if a.shape != space.shape:
+        raise ValueError(f"action of shape {a.shape}: this environment takes shape {space.shape}")
+    if not np.isfinite(a).all():
+        raise ValueError(f"action {a.tolist()}: not finite (NaN or infinite); give numbers in [-1, 1]")
+    return np.clip(a, space.low, space.high)
+
+
+def discrete_action(space: spaces.Discrete, action: Any) -> int:
+    """An action for a Discrete space: a whole number in range (a Python or numpy integer, or a
+    0-d array of one), else a ValueError, as Gymnasium's own discrete environments refuse it."""
+    a = np.asarray(action)
+    if a.shape != () or a.dtype.kind not in "iu" or not space.contains(a.astype(np.int64)):
+        raise ValueError(f"action {action!r}: give a whole number from 0 to {int(space.n) - 1}")
+    return int(a)
 
 
 def plant_config(kind: str, settings: dict[str, Any], defaults: dict[str, Any] | None = None):
@@ -165,7 +195,7 @@ class ReachEnv(_NrcEnv):
         return float(np.linalg.norm(self.hand - self.target))
 
     def step(self, action):
-        a = np.clip(np.asarray(action, float), -1.0, 1.0)
+        a = box_action(self.action_space, action)
         self.command = np.clip(self.command + self.step_size * a, self.lower, self.upper)
         self.hand = np.asarray(self.plant.move(self.command), float)
         self.steps += 1
@@ -221,7 +251,7 @@ class TrackEnv(_NrcEnv):
         return self._observation(), {}
 
     def step(self, action):
-        tau = self.max_torque * np.clip(np.asarray(action, float), -1.0, 1.0)
+        tau = self.max_torque * box_action(self.action_space, action)
         x = tuple(float(v) for v in self.x)
         for _ in range(self.substeps):
             x = self.step_fn(*x, *map(float, tau))
@@ -274,7 +304,7 @@ class RoadEnv(_NrcEnv):
         return self._observation(), {}
 
     def step(self, action):
-        kappa = self.kappa_max * float(np.clip(np.asarray(action, float).reshape(-1)[0], -1.0, 1.0))
+        kappa = self.kappa_max * float(box_action(self.action_space, action)[0])
         intervened = self.world.drive(kappa)
         self.steps += 1
         off = float(self.world.last_offset)
@@ -292,8 +322,10 @@ class RoomsEnv(_NrcEnv):
     def __init__(self, *, max_steps: int = 300, collision_penalty: float = 10.0, wear: Sequence[dict] | None = None,
                  **plant: Any) -> None:  # fmt: skip
         positive(max_steps=max_steps)
-        if not collision_penalty >= 0:
-            raise SpecError([f"collision_penalty: must be at least 0, got {collision_penalty!r}"])
+        if not (
+            isinstance(collision_penalty, (int, float)) and math.isfinite(collision_penalty) and collision_penalty >= 0
+        ):
+            raise SpecError([f"collision_penalty: must be a finite number of at least 0, got {collision_penalty!r}"])
         self.config = plant_config("rooms", plant)
         self.wear = wear_events(wear, self.config)
         self.rooms = self.config.build(self.wear, np.random.default_rng(self.config.layout_seed or 0))
@@ -322,7 +354,7 @@ class RoomsEnv(_NrcEnv):
         return self._observation(-math.pi / 2), {"room": self.room, "goal": self.goal}
 
     def step(self, action):
-        dr, dc = self.MOVES[int(action)]
+        dr, dc = self.MOVES[discrete_action(self.action_space, action)]
         path = [self.cell, (self.cell[0] + dr, self.cell[1] + dc)]
         h, w = self.plant.layout.height, self.plant.layout.width
         inside = 0 <= path[1][0] < h and 0 <= path[1][1] < w

@@ -53,6 +53,50 @@ def memory_needed(spec: ExperimentSpec) -> tuple[float, str]:
     return BASE_BYTES + sum(b for b, _ in terms), biggest[1]
 
 
+#: A run estimated to take longer than this is said so before it starts (with a line a minute
+#: while it runs); one estimated beyond MAX_WORK_S is refused: no experiment needs a month.
+LONG_RUN_S = 600.0
+MAX_WORK_S = 30 * 86400.0
+
+
+def work_needed(spec: ExperimentSpec) -> tuple[float, str]:
+    """An estimate of the time a run of the (resolved) spec takes, seconds, and the term that
+    dominates it, in words."""
+    terms = METHODS.get(spec.method.kind).work(spec)
+    biggest = max(terms, key=lambda t: t[0], default=(0.0, ""))
+    return sum(s for s, _ in terms), biggest[1]
+
+
+def duration(seconds: float) -> str:
+    """A time as a person says it: 40 s, 12 min, 3.5 h, 9 days."""
+    if seconds < 90:
+        return f"{seconds:.0f} s"
+    if seconds < 5400:
+        return f"{seconds / 60:.0f} min"
+    if seconds < 2 * 86400:
+        return f"{seconds / 3600:.1f} h"
+    return f"{seconds / 86400:,.0f} days"
+
+
+def preflight(spec: ExperimentSpec, limit: float, machine: bool = True) -> tuple[str | None, str | None]:
+    """What stops a (resolved) run before it starts, and what is said about it: (a sentence
+    refusing it, or None; a warning, or None). It is refused when it would need more memory than
+    ``limit`` bytes or more time than MAX_WORK_S, and warned about when it takes more than
+    LONG_RUN_S."""
+    if why := memory_problem(spec, limit, machine):
+        return why, None
+    seconds, what = work_needed(spec)
+    if seconds > MAX_WORK_S:
+        return (
+            f"{spec.name}: this run would take about {duration(seconds)} ({what}), more than the "
+            f"{duration(MAX_WORK_S)} nrc runs at most; lower it",
+            None,
+        )
+    if seconds > LONG_RUN_S:
+        return None, f"{spec.name}: this run is estimated to take about {duration(seconds)} ({what})"
+    return None, None
+
+
 def available_memory() -> float:
     """Memory the machine can give a run now (MemAvailable), bytes; its physical memory where
     that is not known."""

@@ -417,7 +417,8 @@ def yaml_value(text: str, source: str) -> Any:
         mark = exc.problem_mark or exc.context_mark
         where = f"{source}:{mark.line + 1}:{mark.column + 1}" if mark else source
         problem = exc.problem or exc.context or "invalid YAML"
-        raise SpecError([f"{where}: YAML syntax error: {problem}"]) from None
+        kind = "" if isinstance(exc, yaml.constructor.ConstructorError) else "YAML syntax error: "
+        raise SpecError([f"{where}: {kind}{problem}"]) from None
     except yaml.YAMLError as exc:
         raise SpecError([f"{source}: YAML error: {exc}"]) from None
     except RecursionError:
@@ -802,6 +803,11 @@ def _sentence(err: dict, node: Any, root: type[BaseModel], loc: tuple) -> str:
         return f"{value!r} is not allowed: use letters, digits, '.', '_' and '-' only, starting with a letter or digit"
     if kind in ("int_parsing", "float_parsing", "int_type", "float_type") and value in ("true", "false"):
         return f"must be a number, got {value}"  # a YAML boolean (the Config base hands it on as text)
+    if kind in ("int_parsing", "float_parsing") and isinstance(value, str) and SEXAGESIMAL.match(value):
+        return (
+            f"must be a number, got {value!r} (nrc reads YAML 1.2, where {value} is text; YAML 1.1 would have "
+            "read it as a base-60 number)"
+        )
     if kind == "finite_number":
         return f"must be a finite number, got {value!r}"
     message = err["msg"]
@@ -811,6 +817,10 @@ def _sentence(err: dict, node: Any, root: type[BaseModel], loc: tuple) -> str:
     if kind.endswith(("_type", "_parsing")) and not isinstance(value, (dict, list)):
         message += f", got {value!r}"
     return message
+
+
+#: What YAML 1.1 reads as a base-60 number (20:30 is 1230 there).
+SEXAGESIMAL = re.compile(r"^[-+]?[0-9][0-9_]*(?::[0-5]?[0-9])+(?:\.[0-9_]*)?$")
 
 
 def _strip(tp: Any) -> Any:

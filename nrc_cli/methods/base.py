@@ -61,6 +61,9 @@ class Method:
       configuration would not depend on it at all);
     - ``check(plant_config, config)``: a sentence refusing a pair it cannot work with, or None;
     - ``memory(spec)``: the memory a run of a resolved spec needs, as (bytes, what for) terms;
+    - ``work(spec)``: the time it takes, as (seconds, what for) terms: by default
+      ``trial_s`` a trial and ``target_s`` a held-out target (measured on this machine class,
+      one core), a family whose cost is set by its plant's rates and sizes says so itself;
     - ``figures``: the figures of its run folder (names of :mod:`nrc_cli.plots` figures).
     """
 
@@ -82,6 +85,10 @@ class Method:
     quick_caps: ClassVar[dict[str, int]] = {}
     seeded: ClassVar[str] = ""
     figures: ClassVar[tuple[str, ...]] = ()
+    #: Seconds a trial and a held-out target take (on one core of this machine class, measured
+    #: from the suite's runs): what ``work`` estimates a run's time from.
+    trial_s: ClassVar[float] = 0.0
+    target_s: ClassVar[float] = 0.0
 
     @classmethod
     def check(cls, plant_config: Any, config: Any) -> str | None:
@@ -100,6 +107,15 @@ class Method:
     @classmethod
     def memory(cls, spec: Any) -> list[tuple[float, str]]:
         return []
+
+    @classmethod
+    def work(cls, spec: Any) -> list[tuple[float, str]]:
+        """The time a run of the resolved spec takes, as (seconds, what for) terms."""
+        trials, n = spec.budget.trials or 0, spec.evaluate.n_targets
+        return [
+            (trials * cls.trial_s, f"budget.trials = {trials:,} {cls.budget_unit}"),
+            (n * cls.target_s, f"evaluate.n_targets = {n:,} held-out targets"),
+        ]
 
     def __init__(self, config: Any) -> None:
         self.config = config

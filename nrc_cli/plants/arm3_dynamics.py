@@ -574,7 +574,9 @@ class Arm3DynamicsConfig(Config):
     )
     payload: float = Field(0.0, ge=0, le=1e4, description="Mass held at the hand (a point at frame 3's origin), kg.")
     gravity: float = Field(GRAVITY, ge=0, le=1000, description="Gravitational acceleration along -z, m/s^2.")
-    dt: float = Field(1e-3, gt=0, le=0.02, description="Simulation step, s.")
+    dt: float = Field(
+        1e-3, ge=1e-4, le=0.02, description="Simulation step, s (0.1 ms at least: 10,000 steps a simulated second)."
+    )
     integrator: Literal["semi-implicit", "rk4"] = Field(
         "semi-implicit",
         description="semi-implicit (symplectic) Euler: one evaluation a step; rk4: four, more accurate.",

@@ -45,7 +45,7 @@ import copy
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
-from typing import ClassVar, Literal
+from typing import Annotated, ClassVar, Literal
 
 import numpy as np
 from pydantic import Field, field_validator, model_validator
@@ -89,6 +89,12 @@ class Muscles:
     @property
     def b(self) -> float:
         return 1.0 / math.sin(math.radians(self.alpha0_deg)) ** 2
+
+    @property
+    def eps_max(self) -> float:
+        """The contraction at which the muscle's force falls to zero, 1 - 1 / (sqrt 3 cos alpha_0):
+        a (1 - eps)^2 = b (Chou & Hannaford's static model, eq. 8 of their paper)."""
+        return 1.0 - 1.0 / (math.sqrt(3.0) * math.cos(math.radians(self.alpha0_deg)))
 
     @property
     def band(self) -> float:
@@ -443,6 +449,9 @@ SOFT_CAMERAS = {
 SOFT_TARGETS = {"kind": "box", "lo": [0.45, -0.3, 0.25], "hi": [0.80, 0.3, 0.65]}
 
 
+Kilograms = Annotated[float, Field(gt=0, le=1000)]
+
+
 class NominalConfig(Config):
     """The model a controller is given: the muscles as the datasheet says (frictionless, at the
     nominal temperature), ``exact`` or off by these errors."""
@@ -468,7 +477,12 @@ class DynamicsConfig(Config):
     joint: Literal[2, 3] = Field(3, description="The joint that moves (2 the shoulder, 3 the elbow); the others held.")
     damping_ratio: float = Field(0.1, ge=0, le=10, description="zeta: c = 2 zeta sqrt(k I), k the stiffness at rest.")
     lag_s: float = Field(0.05, ge=0, le=10, description="The pressures' first-order lag behind the command, s.")
-    step_s: float = Field(1e-3, gt=0, le=0.01, description="The integration step, s.")
+    step_s: float = Field(
+        1e-3,
+        ge=1e-4,
+        le=0.01,
+        description="The integration step, s (0.1 ms at least: 10,000 steps a simulated second).",
+    )
 
 
 class SoftArmConfig(Config):
@@ -496,7 +510,7 @@ class SoftArmConfig(Config):
     k_el: float = Field(3.0, ge=0, le=1e4, description="The rubber's elastic stiffness, N m / rad.")
     mean_bar: float = Field(2.0, gt=0, le=100, description="Mean pressure P_m of each pair, bar (sets stiffness).")
     max_bar: float = Field(4.0, gt=0, le=100, description="Highest pressure P_max, bar.")
-    masses: tuple[float, float, float] = Field((1.0, 0.6, 0.4), description="Link masses, kg.")
+    masses: tuple[Kilograms, Kilograms, Kilograms] = Field((1.0, 0.6, 0.4), description="Link masses, kg (each > 0).")
     hand_kg: float = Field(0.1, ge=0, le=100, description="Mass at the hand, kg.")
     friction: float = Field(
         0.0, ge=0, le=10, description="mu_f: the friction band in units of r A_0 P_m (0.075: a loop of about 1 degree)."
@@ -523,6 +537,15 @@ class SoftArmConfig(Config):
     def _pressures(self) -> SoftArmConfig:
         if self.mean_bar >= self.max_bar:
             raise ValueError(f"mean_bar: {self.mean_bar:g} bar leaves no room below max_bar ({self.max_bar:g} bar)")
+        m = self.muscles()
+        at_stop = m.eps0 + m.r * self.phi_max / m.L0
+        if at_stop >= m.eps_max:
+            raise ValueError(
+                f"rest_length_m: at a stop the pulling muscle would contract by {at_stop:.3g} (eps0 + pulley_m "
+                f"phi_max / rest_length_m), beyond the {m.eps_max:.3g} at which a muscle of braid angle "
+                f"{self.braid_deg:g} degrees pulls nothing (Chou & Hannaford); lengthen rest_length_m, or lower "
+                "pulley_m, phi_max or eps0"
+            )
         return self
 
     def muscles(self) -> Muscles:

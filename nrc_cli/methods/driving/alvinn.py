@@ -37,8 +37,10 @@ from nrc_cli.methods.driving.base import (
     HEADING_DEG,
     OFFSET_M,
     OPEN_METRICS,
+    ROAD_KM_BYTES,
     DrivingConfig,
     DrivingMethod,
+    frames_work,
 )
 from nrc_cli.nets.mlp import MLP
 from nrc_cli.nets.optim import SGD, Adam
@@ -114,7 +116,24 @@ class Alvinn(DrivingMethod):
             spec.plant.camera_rows * spec.plant.camera_cols + spec.plant.laser_rows * spec.plant.laser_cols
         )
         views = spec.budget.trials * (2 if spec.method.mirror else 1)
-        return [(3 * per_view * views, f"{views:,} training views and their inputs")]
+        roads = spec.plant.train_roads * spec.plant.road_km * ROAD_KM_BYTES  # built at once to take views on
+        return [
+            (3 * per_view * views, f"{views:,} training views and their inputs"),
+            (roads, f"{spec.plant.train_roads:,} training roads of {spec.plant.road_km:g} km"),
+            *super().memory(spec),
+        ]
+
+    #: A training view presented once to the network of 29 hidden units (forward, backward, update).
+    present_s: ClassVar[float] = 30e-6
+
+    @classmethod
+    def work(cls, spec) -> list[tuple[float, str]]:
+        c = spec.method
+        views = spec.budget.trials * (2 if c.mirror else 1)
+        learning = views * c.epochs * cls.present_s * c.hidden / 29
+        baselines = 2 * frames_work(spec, True)[-1][0] if c.baselines and c.closed_loop else 0.0
+        return [*frames_work(spec, True, spec.budget.trials), (learning, f"{views:,} views x {c.epochs} epochs"),
+                (baselines, "the follower's and the oracle's drives")]  # fmt: skip
 
     # -- the network's inputs ------------------------------------------------------------------------------
     def inputs(self, camera: np.ndarray, laser: np.ndarray, feedback: np.ndarray) -> np.ndarray:

@@ -90,6 +90,34 @@ def perturbed_views(plant: RoadVehicle, split: str, roads: int, n: int, rng: np.
     return views
 
 
+#: What a frame costs (measured here with the suite running beside, so a generous figure): a
+#: camera pixel rendered and lit, a laser beam cast, a 50 Hz physics step of the car, a road
+#: of the world built (per km).
+PIXEL_S, BEAM_S, PHYSICS_S, WORLD_KM_S = 5e-6, 6e-6, 90e-6, 0.015
+#: The memory a built road takes per km (centre line, trees, lighting, its pymunk space;
+#: measured with tracemalloc, with a margin).
+ROAD_KM_BYTES = 4e6
+
+
+def frames_work(spec, looks: bool, training_views: int = 0) -> list[tuple[float, str]]:
+    """The frames a run renders and drives: its training views, the open-loop test views (if it
+    looks), the closed-loop drive (drive_km at the set speed and control rate), and the roads
+    its world builds."""
+    p, c = spec.plant, spec.method
+    render = PIXEL_S * p.camera_rows * p.camera_cols + BEAM_S * p.laser_rows * p.laser_cols
+    physics = PHYSICS_S * max(1, round(50 / p.control_hz))
+    terms = [((p.train_roads * bool(training_views) + p.test_roads) * p.road_km * WORLD_KM_S, "building the roads")]
+    if training_views:
+        terms.append((training_views * render, f"{training_views:,} training views"))
+    if looks:
+        terms.append((spec.evaluate.n_targets * render, f"evaluate.n_targets = {spec.evaluate.n_targets:,} test views"))
+    if c.closed_loop:
+        frames = c.drive_km * 1000 / p.speed * p.control_hz
+        what = f"{frames:,.0f} control frames ({c.drive_km:g} km at {p.speed:g} m/s, {p.control_hz:g} Hz)"
+        terms.append((frames * (physics + render * looks), what))
+    return terms
+
+
 class DrivingMethod(Method):
     """A controller of the road-vehicle plant; subclasses make the controller (``controller``)
     and, if they read retinas, predict open loop (``predict``)."""
@@ -108,6 +136,21 @@ class DrivingMethod(Method):
     @classmethod
     def config_metrics(cls, config) -> tuple[str, ...]:
         return CLOSED_METRICS if config.closed_loop else ()
+
+    @classmethod
+    def work(cls, spec) -> list[tuple[float, str]]:
+        return frames_work(spec, cls.looks)
+
+    @classmethod
+    def memory(cls, spec) -> list[tuple[float, str]]:
+        """The held-out roads are built at once (their centre lines, trees and pymunk spaces),
+        and the open-loop test views are all kept (both retinas, as floats)."""
+        p, n = spec.plant, spec.evaluate.n_targets
+        view = 8.0 * (p.camera_rows * p.camera_cols + p.laser_rows * p.laser_cols) + 500
+        return [
+            (p.test_roads * p.road_km * ROAD_KM_BYTES, f"{p.test_roads:,} held-out roads"),
+            (n * view * cls.looks, f"evaluate.n_targets = {n:,} test views"),
+        ]
 
     def hill(self) -> Hill:
         return Hill(self.config.units, self.config.kappa_max)

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import copy
 import math
-from typing import Literal
+from typing import ClassVar, Literal
 
 import numpy as np
 from pydantic import Field, PositiveFloat
@@ -106,6 +106,21 @@ class MuscleFeedbackError(Method):
     @classmethod
     def config_metrics(cls, config) -> tuple[str, ...]:
         return BASELINE_METRICS if config.baseline else ()
+
+    #: Seconds an integration step of the joint takes with the controller around it (measured
+    #: from the suite's quick runs: about 50 us).
+    joint_step_s: ClassVar[float] = 50e-6
+
+    @classmethod
+    def work(cls, spec) -> list[tuple[float, str]]:
+        """Learning's periods (with no budget, window_periods of the PD loop), as many again for
+        the PD loop alone with ``baseline``, each period_s / step_s integration steps."""
+        c = spec.method
+        periods = (spec.budget.trials or c.window_periods) * (2 if c.baseline and spec.budget.trials else 1)
+        steps = periods * c.period_s / spec.plant.dynamics.step_s
+        return [
+            (steps * cls.joint_step_s, f"{periods:,} periods of {c.period_s:g} s at {steps / periods:,.0f} steps each")
+        ]
 
     @classmethod
     def check(cls, plant_config, config) -> str | None:

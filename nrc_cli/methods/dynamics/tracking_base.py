@@ -235,6 +235,19 @@ def tracking_memory(spec, basis_size: int = 40) -> list[tuple[float, str]]:
     ]
 
 
+#: Seconds a simulation step of arm3-dynamics and its controller take in the tracking loop
+#: (measured from the suite: computed-torque's 241 simulated seconds at 1 ms in about 28 s).
+STEP_S = 115e-6
+
+
+def tracking_work(spec) -> list[tuple[float, str]]:
+    """The loop runs max(budget.trials, window_s + 1) simulated seconds, then the three frozen
+    tests test_s seconds each, every second 1 / dt steps."""
+    cfg, dt = spec.method, spec.plant.dt
+    seconds = max(spec.budget.trials or 0, cfg.window_s + 1) + 3 * cfg.test_s
+    return [(seconds / dt * STEP_S, f"{seconds:,} simulated seconds at {1 / dt:,.0f} steps a second")]
+
+
 class TrackingMethod(Method):
     """What the dynamic controllers share: arm3 with dynamics, trials counted in simulated
     seconds, the tracking report."""
@@ -250,6 +263,10 @@ class TrackingMethod(Method):
     @classmethod
     def memory(cls, spec) -> list[tuple[float, str]]:
         return tracking_memory(spec)
+
+    @classmethod
+    def work(cls, spec) -> list[tuple[float, str]]:
+        return tracking_work(spec)
 
     @classmethod
     def seed_independent(cls, config) -> str | None:

@@ -104,6 +104,21 @@ def trial_goal(plant: Rooms, room: int, config, rng: np.random.Generator) -> tup
     return tuple(int(v) for v in plant.goals(room, 1, rng, config.min_goal_cells)[0])
 
 
+#: What the room maps' runs cost (measured here with the suite running beside, so generous): a
+#: sonar ray traced (twice: for its echo and for the cells it frees), a weight of the network
+#: read in a recall step, a cell of the grid in a planner's pass.
+RAY_S, WEIGHT_S, CELL_S = 180e-6, 1e-9, 1.5e-7
+#: A trial of annealing's path relaxation (two segments traced, a Metropolis step).
+ANNEALING_S = 30e-6
+
+
+def scans_work(spec, scans: int) -> tuple[float, str]:
+    """``scans`` sonar scans of the plant's sonar."""
+    sonar = spec.plant.sensor
+    rays = sonar.beams * sonar.sub_rays
+    return scans * rays * RAY_S, f"{scans:,} sonar scans of {rays:,} rays"
+
+
 class MapMethod(Method):
     """A memory of room maps on the rooms plant; subclasses say how a scan becomes a map
     (``recall``) and what they store (``store``)."""
@@ -130,6 +145,23 @@ class MapMethod(Method):
     def memory(cls, spec) -> list[tuple[float, str]]:
         n = spec.plant.cells
         return [(4.0 * n * n * 3, f"{n:,} x {n:,} weights and their workspace")]
+
+    @classmethod
+    def work(cls, spec) -> list[tuple[float, str]]:
+        """The stored maps' scans, a door scan a trial (more on the way, anticipatory), a recall
+        a trial (a network's: up to max_iterations steps over its N^2 weights), and the plans
+        (four a trial with the baselines; annealing's cost as path-planning's)."""
+        c, n, trials = spec.method, spec.plant.cells, spec.evaluate.n_targets
+        rooms = len(spec.plant.files) if spec.plant.files else spec.plant.count
+        scans = rooms * max(1, spec.budget.trials or 0) + trials * (1 + 10 * c.anticipatory)
+        steps = getattr(c, "max_iterations", 1) if cls.name == "hopfield-map" else 0
+        plans = trials * (4 if getattr(c, "baselines", False) else 1) * (1 + 10 * c.anticipatory)
+        plan_s = ANNEALING_S * 5000 if c.planner == "annealing" else 100 * n * CELL_S
+        return [
+            scans_work(spec, scans),
+            (trials * steps * n * n * WEIGHT_S, f"{trials:,} recalls of {n * n:,} weights"),
+            (plans * plan_s, f"{plans:,} plans with {c.planner}"),
+        ]
 
     # -- learning ---------------------------------------------------------------------------------
     def fit(self, plant: Rooms, rng: np.random.Generator, trials: int, progress=None) -> MapMethod:

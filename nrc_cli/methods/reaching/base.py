@@ -141,6 +141,8 @@ def reach_floor_mm(arm, x: np.ndarray, starts: int = 8, iterations: int = 60) ->
 class IKMethod(Method):
     """What the inverse-kinematics baselines share: the arms, every target solved at once."""
 
+    target_s = 40e-6  # measured from the suite: dls-ik on 10,000 targets in 0.4 s
+
     plants = ("planar-arm", "arm3")
     figures = ("reach", "learning_curve")
     metrics = POSITIONING_METRICS

@@ -87,6 +87,10 @@ EYE_IN_HAND_PLANT = {
 class EyeInHandMethod(Method):
     """Runs the trials; subclasses implement ``reach``."""
 
+    #: measured from the suite: the network learning from 200 reaches in about 70 s
+    trial_s = 0.35
+    target_s = 1e-3
+
     plants = ("arm3",)
     sensors = ("hand-camera",)
     example_plant = EYE_IN_HAND_PLANT

@@ -108,6 +108,10 @@ class FFNMethod(Method):
     """The training loop and the measurements; subclasses define ``learn(plant, rng, n, lr)``:
     one weight update from ``n`` samples, returning the plant calls it made."""
 
+    #: measured from the suite: 2,000,000 plant calls in about 500 s
+    trial_s = 250e-6
+    target_s = 50e-6
+
     plants = ("planar-arm", "arm3")
     metrics = FFN_METRICS
     perturb_metrics = PERTURB_METRICS

@@ -50,6 +50,7 @@ class NominalModel(Method):
     sensors = ("stereo",)
     metrics = NOMINAL_METRICS
     quick_targets = 200
+    target_s = 4e-3  # measured from the suite: a target's inverse and its reach (settled), twice with the correction
     figures = ("reach", "hysteresis")
     seeded = "the targets and the cameras' pixel noise"
 

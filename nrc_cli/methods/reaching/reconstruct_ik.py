@@ -26,6 +26,7 @@ class ReconstructIKConfig(TrialConfig):
 
 
 class ReconstructIK(EyeInHandMethod):
+    trial_s = 0.01  # measured from the suite: 200 reaches in about 1 s
     name = "reconstruct-ik"
     config_model = ReconstructIKConfig
     summary = "reconstruct the object from the nominal hand-camera model, then closed-form IK"

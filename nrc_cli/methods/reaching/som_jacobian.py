@@ -37,7 +37,7 @@ neuron been used with its own fine move. ``explore: [0, 0]`` is the book's rule.
 from __future__ import annotations
 
 import copy
-from typing import Annotated, Literal
+from typing import Annotated, ClassVar, Literal
 
 import numpy as np
 from pydantic import Field, model_validator
@@ -170,6 +170,21 @@ class SOMJacobian(Method):
     @classmethod
     def config_metrics(cls, config) -> tuple[str, ...]:
         return ("nominal_err_mean_mm", "nominal_corrected_err_mean_mm", "loop_width_deg") if config.baselines else ()
+
+    #: measured from the suite: 30,000 trials on arm3 in about 45 s; a reach of the soft arm
+    #: settles its muscles (about 15 ms), and a trial makes two
+    trial_s = 1.5e-3
+    target_s = 0.5e-3
+    soft_reach_s: ClassVar[float] = 15e-3
+
+    @classmethod
+    def work(cls, spec) -> list[tuple[float, str]]:
+        trials, n = spec.budget.trials or 0, spec.evaluate.n_targets
+        reach = cls.soft_reach_s if spec.plant.kind == "soft-arm" else 0.0
+        return [
+            (trials * (cls.trial_s + 2 * reach), f"budget.trials = {trials:,} {cls.budget_unit} on {spec.plant.kind}"),
+            (n * (cls.target_s + 2 * reach), f"evaluate.n_targets = {n:,} held-out reaches"),
+        ]
 
     @classmethod
     def memory(cls, spec) -> list[tuple[float, str]]:

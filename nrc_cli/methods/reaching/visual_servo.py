@@ -37,6 +37,7 @@ class VisualServoConfig(TrialConfig):
 
 
 class VisualServo(EyeInHandMethod):
+    trial_s = 0.01  # measured from the suite: 200 reaches in about 2 s
     name = "visual-servo"
     config_model = VisualServoConfig
     summary = "image-based visual servoing with the analytic interaction matrix (nominal models)"
