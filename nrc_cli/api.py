@@ -325,7 +325,7 @@ class Result:
 
     def save(self, folder: PathLike = "runs") -> list[Path]:
         """Write the run folders (one per seed) under ``folder``, as ``nrc run`` does."""
-        return [artifacts.write_run(r._first, Path(folder), f"python: Result.save({str(folder)!r})") for r in self.runs]
+        return [artifacts.write_run(r._first, folder, f"python: Result.save({str(folder)!r})") for r in self.runs]
 
     def to_pandas(self):
         """The metrics as a pandas DataFrame, one row per seed (pandas is not a dependency of

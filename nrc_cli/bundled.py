@@ -40,8 +40,6 @@ def init(target: Path) -> list[Path]:
     if there:
         listed = ", ".join(str(n) for n in there[:3]) + (f" and {len(there) - 3} more" if len(there) > 3 else "")
         raise UsageError(f"nrc init {target}: {listed} already there; choose an empty folder (nothing was written)")
-    written = []
-    for name in names:  # whole files only, each inside target whatever links were planted there
-        folder = folder_inside(target, *name.parent.parts)
-        written.append(write_inside(folder, name.name, (CHAPTER / name).read_bytes()))
-    return written
+    # every folder first, each inside target whatever links were planted there: a refusal writes nothing
+    folders = {name.parent: folder_inside(target, *name.parent.parts) for name in names}
+    return [write_inside(folders[name.parent], name.name, (CHAPTER / name).read_bytes()) for name in names]

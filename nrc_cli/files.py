@@ -109,7 +109,7 @@ def check_target(path: str | os.PathLike) -> Path:
         raise FileProblem(path, "is a directory; give a file name")
     if not stat.S_ISREG(info.st_mode):
         raise FileProblem(
-            "is not a regular file (a device, pipe or socket); nrc writes only a regular file or a new path"
+            path, "is not a regular file (a device, pipe or socket); nrc writes a regular file or a new path"
         )
     return path
 

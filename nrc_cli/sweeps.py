@@ -300,6 +300,7 @@ def holding(folder: Path):
     a file naming this process; one left by a process that no longer runs is taken over."""
     try:
         folder = folder_inside(folder)
+        folder_inside(folder, "runs")  # where its run folders go: inside it, whatever link was planted
     except FileProblem as exc:
         raise UsageError(f"--out {exc}") from None
     lock = folder / ".sweep.lock"

@@ -19,7 +19,7 @@ import time
 from typing import ClassVar, Literal
 
 import numpy as np
-from pydantic import Field, PositiveFloat
+from pydantic import Field, PositiveFloat, model_validator
 
 from nrc_cli.errors import Stalled
 from nrc_cli.methods.base import Evaluation, Method
@@ -64,12 +64,18 @@ class PathPlanningConfig(Config):
     pf_eta: PositiveFloat = Field(25.0, le=1e6, description="Potential field: the repulsion's gain eta.")
     pf_rho0: PositiveFloat = Field(2.0, le=1e3, description="Potential field: the repulsion's reach rho_0, cells.")
     sa_trials: int = Field(5000, ge=1, le=10**7, description="Annealing: the schedule's length in trials.")
-    sa_t0: PositiveFloat = Field(5.0, description="Annealing: the starting temperature T0.")
-    sa_t1: PositiveFloat = Field(0.02, description="Annealing: the final temperature.")
+    sa_t0: PositiveFloat = Field(5.0, le=1e3, description="Annealing: the starting temperature T0 (energy in cells).")
+    sa_t1: PositiveFloat = Field(0.02, le=1e3, description="Annealing: the final temperature, below T0.")
     sa_via: int = Field(8, ge=1, le=1000, description="Annealing: movable via-points of the polyline.")
     sa_penalty: PositiveFloat = Field(20.0, le=1e6, description="Annealing: energy per cell of path in collision.")
     sa_problems: int = Field(30, ge=0, le=100_000, description="Annealing: at most this many problems without sight.")
     goal: tuple[int, int] | None = Field(None, description="A fixed goal cell (row, column) instead of drawn ones.")
+
+    @model_validator(mode="after")
+    def _cools(self) -> PathPlanningConfig:
+        if self.sa_t1 >= self.sa_t0:
+            raise ValueError(f"sa_t1: {self.sa_t1:g} is not below sa_t0 ({self.sa_t0:g}): the schedule must cool")
+        return self
 
 
 class PathPlanning(Method):
