@@ -28,6 +28,7 @@ from nrc_cli.plants.configs import (
     HandCameraConfig,
     Metres,
     PerturbConfig,
+    Radians,
     StereoConfig,
     WorkspaceConfig,
     _check_limits,
@@ -226,8 +227,8 @@ class Arm3Config(Config):
     l1: float = Field(0.5, ge=0, le=MAX_METRES, description="Shoulder height above the base, m.")
     l2: Metres = Field(0.5, description="Upper-arm length, m.")
     l3: Metres = Field(0.5, description="Forearm length, m.")
-    lower: list[float] | None = Field(None, description="Lower joint limits (theta_1..3), rad; default -pi each.")
-    upper: list[float] | None = Field(None, description="Upper joint limits (theta_1..3), rad; default +pi each.")
+    lower: list[Radians] | None = Field(None, description="Lower joint limits (theta_1..3), rad; default -pi each.")
+    upper: list[Radians] | None = Field(None, description="Upper joint limits (theta_1..3), rad; default +pi each.")
     sensor: Annotated[DirectSensorConfig | StereoConfig | HandCameraConfig, Field(discriminator="kind")] = Field(
         DirectSensorConfig(kind="direct"),
         description="How the target is observed: direct, the fixed stereo pair, or a camera in the hand.",

@@ -36,7 +36,7 @@ from pydantic import Field, model_validator
 from nrc_cli.arrays import as_batch, unbatch
 from nrc_cli.plants.arm3 import Arm3
 from nrc_cli.plants.base import Command
-from nrc_cli.plants.configs import JOINT_BOX, MAX_METRES, DirectSensorConfig, Metres, PerturbConfig, Vec3
+from nrc_cli.plants.configs import JOINT_BOX, MAX_METRES, DirectSensorConfig, Metres, PerturbConfig, Setting, Vec3
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import Config
 
@@ -441,11 +441,11 @@ class LinkConfig(Config):
 
     m: float = Field(gt=0, le=1e4, description="Mass, kg.")
     r: Vec3 = Field(description="Centre of mass in link frame i, m.")
-    I: tuple[float, float, float] | tuple[float, float, float, float, float, float] = Field(
+    I: tuple[Setting, Setting, Setting] | tuple[Setting, Setting, Setting, Setting, Setting, Setting] = Field(
         description="Inertia about the centre of mass in frame i, kg m^2: (Ixx, Iyy, Izz) or "
         "(Ixx, Iyy, Izz, Ixy, Iyz, Ixz) as the Toolbox orders them."
     )
-    B: float = Field(0.0, ge=0, description="Viscous friction of the joint that moves this link, N m s/rad.")
+    B: float = Field(0.0, ge=0, le=1e4, description="Viscous friction of the joint that moves this link, N m s/rad.")
 
     def tensor(self) -> np.ndarray:
         xx, yy, zz, xy, yz, xz = (*self.I, 0.0, 0.0, 0.0)[:6]

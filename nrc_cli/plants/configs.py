@@ -22,7 +22,16 @@ from nrc_cli.sensors.hand_camera import HandCamera
 MAX_METRES = 1000.0
 Metres = Annotated[float, Field(gt=0, le=MAX_METRES)]
 Position = Annotated[float, Field(ge=-MAX_METRES, le=MAX_METRES)]
-Vec3 = tuple[float, float, float]
+#: Angles of joints and postures, rad: within 10 (about a turn and a half either way; no arm
+#: of the chapter turns further).
+MAX_RADIANS = 10.0
+Radians = Annotated[float, Field(ge=-MAX_RADIANS, le=MAX_RADIANS)]
+#: Any other setting: finite and at most a million in size (a gain, a direction, a rotation).
+MAX_SETTING = 1e6
+Setting = Annotated[float, Field(ge=-MAX_SETTING, le=MAX_SETTING)]
+#: A standard deviation of sensor noise, in the sensor's unit: at most a thousand.
+Noise = Annotated[float, Field(ge=0, le=1e3)]
+Vec3 = tuple[Setting, Setting, Setting]
 Point3 = tuple[Position, Position, Position]
 #: Targets drawn from a workspace when a spec is validated, to see that some are reachable and seen.
 PROBE_TARGETS = 512
@@ -33,7 +42,7 @@ class DirectSensorConfig(Config):
     """The controller is told the target's world coordinates (Psaltis et al.'s set-up)."""
 
     kind: Literal["direct"]
-    noise_m: float = Field(0.0, ge=0, description="Standard deviation of Gaussian noise on each coordinate, m.")
+    noise_m: Noise = Field(0.0, description="Standard deviation of Gaussian noise on each coordinate, m.")
 
     def build(self, dim: int) -> DirectSensor:
         return DirectSensor(dim, self.noise_m)
@@ -75,7 +84,7 @@ class StereoConfig(Config):
     right: CameraConfig = Field(
         default_factory=lambda: CameraConfig(position=(2.2, 1.0, 1.4)), description="The second camera."
     )
-    noise_px: float = Field(0.0, ge=0, description="Standard deviation of Gaussian pixel noise, both cameras.")
+    noise_px: Noise = Field(0.0, description="Standard deviation of Gaussian pixel noise, both cameras.")
 
     def build(self, dim: int) -> StereoPair:
         return StereoPair(self.left.build(self.noise_px), self.right.build(self.noise_px))
@@ -90,7 +99,7 @@ class HandCameraConfig(Config):
     focal_px: float = Field(500.0, gt=0, le=1e6, description="Focal length in pixels.")
     width_px: int = Field(640, gt=0, le=100_000, description="Image width in pixels.")
     height_px: int = Field(480, gt=0, le=100_000, description="Image height in pixels.")
-    noise_px: float = Field(0.0, ge=0, description="Standard deviation of Gaussian noise on u, v and r, pixels.")
+    noise_px: Noise = Field(0.0, description="Standard deviation of Gaussian noise on u, v and r, pixels.")
     object_radius: Metres = Field(0.02, description="Radius of the sphere, m.")
     goal_depth: Metres = Field(0.2, description="Distance from camera to sphere at the goal, m.")
 
@@ -106,8 +115,8 @@ class JointBoxConfig(Config):
     target is reachable. Restricting the box (say theta_3 <= 0) restricts the region."""
 
     kind: Literal["joint-box"]
-    lower: list[float] | None = Field(None, description="Lower joint angles, rad; default the joint limits.")
-    upper: list[float] | None = Field(None, description="Upper joint angles, rad; default the joint limits.")
+    lower: list[Radians] | None = Field(None, description="Lower joint angles, rad; default the joint limits.")
+    upper: list[Radians] | None = Field(None, description="Upper joint angles, rad; default the joint limits.")
 
     def build(self, arm: Arm) -> JointBox:
         lower = arm.lower if self.lower is None else np.asarray(self.lower, float)
@@ -136,7 +145,7 @@ class RingConfig(Config):
 
     kind: Literal["ring"]
     r: tuple[Position, Position] = Field((0.3, 0.9), description="Inner and outer radius, m.")
-    angle: tuple[float, float] = Field((0.0, math.pi / 2), description="First and last direction, rad.")
+    angle: tuple[Radians, Radians] = Field((0.0, math.pi / 2), description="First and last direction, rad.")
 
     @model_validator(mode="after")
     def _ordered(self) -> RingConfig:
@@ -234,7 +243,9 @@ class LinkLengthChange(Config):
 
     kind: Literal["link-length"]
     at: int = Field(0, ge=0, le=10**12, description=AT_PLANT_CALLS)
-    link: int = Field(2, ge=1, description="Which link, 1-based (arm3: 1 shoulder height, 2 upper arm, 3 forearm).")
+    link: int = Field(
+        2, ge=1, le=3, description="Which link, 1-based (arm3: 1 shoulder height, 2 upper arm, 3 forearm)."
+    )
     scale: float = Field(1.05, gt=0, le=10, description="New length / old length.")
 
     def apply(self, cell: Workcell) -> None:
@@ -249,7 +260,7 @@ class JointOffset(Config):
 
     kind: Literal["joint-offset"]
     at: int = Field(0, ge=0, le=10**12, description=AT_PLANT_CALLS)
-    joint: int = Field(1, ge=1, description="Which joint, 1-based.")
+    joint: int = Field(1, ge=1, le=100, description="Which joint, 1-based.")
     offset: float = Field(0.05, ge=-math.pi, le=math.pi, description="Offset added to the joint's real angle, rad.")
 
     def apply(self, cell: Workcell) -> None:

@@ -25,6 +25,7 @@ from nrc_cli.plants.configs import (
     Metres,
     PerturbConfig,
     PlanarWorkspaceConfig,
+    Radians,
     _check_limits,
     _check_workspace,
     workspace_problems,
@@ -195,8 +196,8 @@ class PlanarArmConfig(Config):
 
     kind: Literal["planar-arm"]
     lengths: list[Metres] = Field([0.5, 0.5], min_length=1, max_length=20, description="Link lengths l_i, m.")
-    lower: list[float] | None = Field(None, description="Lower joint limits, rad; default -pi each.")
-    upper: list[float] | None = Field(None, description="Upper joint limits, rad; default +pi each.")
+    lower: list[Radians] | None = Field(None, description="Lower joint limits, rad; default -pi each.")
+    upper: list[Radians] | None = Field(None, description="Upper joint limits, rad; default +pi each.")
     sensor: DirectSensorConfig = Field(DirectSensorConfig(kind="direct"), description="How the target is observed.")
     workspace: PlanarWorkspaceConfig = Field(JOINT_BOX, description="Where targets come from.")
 

@@ -19,7 +19,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import ClassVar, Literal
+from typing import Annotated, ClassVar, Literal
 
 import numpy as np
 from pydantic import Field, model_validator
@@ -32,6 +32,8 @@ from nrc_cli.sensors.sonar import Sonar, fuse
 
 #: The most rays a sonar scan may trace (beams x sub_rays): a scan of 4,096 rays takes about 0.2 s.
 MAX_RAYS = 4096
+#: A cell's row or column.
+GridIndex = Annotated[int, Field(ge=0, le=256)]
 #: The 8 moves of a path, (d_row, d_col).
 MOVES = [(-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (-1, 1), (1, -1), (1, 1)]
 

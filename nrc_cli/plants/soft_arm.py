@@ -53,7 +53,7 @@ from pydantic import Field, field_validator, model_validator
 from nrc_cli.errors import Diverged
 from nrc_cli.plants.arm3 import Arm3
 from nrc_cli.plants.base import Command, Perturbation, WearAndTear
-from nrc_cli.plants.configs import MAX_METRES, BoxConfig, Metres, StereoConfig
+from nrc_cli.plants.configs import MAX_METRES, BoxConfig, Metres, Radians, StereoConfig
 from nrc_cli.plants.workcell import Sensor, Workspace
 from nrc_cli.registry import Config
 
@@ -498,7 +498,7 @@ class SoftArmConfig(Config):
     l1: float = Field(0.5, ge=0, le=MAX_METRES, description="Shoulder height above the base, m.")
     l2: Metres = Field(0.5, description="Upper-arm length, m.")
     l3: Metres = Field(0.5, description="Forearm length, m.")
-    theta_n: tuple[float, float, float] = Field(
+    theta_n: tuple[Radians, Radians, Radians] = Field(
         (0.0, 0.85, -1.55), description="The posture with both muscles of every pair equally long, rad."
     )
     phi_max: float = Field(1.2, gt=0, le=3.0, description="The joints' stops about theta_n, rad.")

@@ -48,6 +48,7 @@ from nrc_cli.methods.dynamics.tracking_base import (
     tracking_memory,
 )
 from nrc_cli.plants.arm3_dynamics import DynamicBatch, DynamicWorkcell, Lumped
+from nrc_cli.plants.configs import MAX_SETTING
 
 
 class Motion:
@@ -233,6 +234,7 @@ class FeedbackErrorConfig(TrackingConfig):
     )
     lr: PositiveFloat = Field(
         0.3,
+        le=MAX_SETTING,
         description="1/gamma of eq. 8.11, per second, for subsystems scaled to RMS 1 (the step grows with their "
         "number: with L random features, about 0.3 x 13 / L).",
     )
@@ -242,7 +244,9 @@ class FeedbackErrorConfig(TrackingConfig):
         "trajectory; 'whiten' also decorrelates them there; 'none' leaves the raw table.",
     )
     features: int = Field(300, ge=1, le=10_000, description="random-features: the number of features.")
-    length: PositiveFloat = Field(2.0, description="random-features: the length scale in standardised units.")
+    length: PositiveFloat = Field(
+        2.0, le=MAX_SETTING, description="random-features: the length scale in standardised units."
+    )
 
 
 #: Contribution (|w*| times the subsystem's RMS over the training trajectory, against the joint's

@@ -29,10 +29,10 @@ from pydantic import Field, PositiveFloat, model_validator
 from nrc_cli.errors import Diverged
 from nrc_cli.methods.base import Method
 from nrc_cli.plants.arm3_dynamics import DynamicWorkcell
+from nrc_cli.plants.configs import MAX_SETTING, Setting, Vec3
 from nrc_cli.registry import Config
 from nrc_cli.trajectories import Sinusoids, Trapezoid, ViaPoints, kawato_pattern, random_moves
 
-Vec3 = tuple[float, float, float]
 JOINTS = (1, 2, 3)
 #: The fresh, frozen runs every controller is measured on after learning.
 TESTS = ("train", "fast", "moves")
@@ -60,7 +60,7 @@ class KawatoPatternConfig(Config):
     offset: Vec3 = Field((0.0, 0.6, -1.2), description="Centre of each joint's swing, rad.")
     amplitude: Vec3 = Field((0.8, 0.4, 0.5), description="Amplitude of each joint's swing, rad.")
     omega1: PositiveFloat = Field(
-        2.0, description="omega_1, rad/s (omega_2 = sqrt 2 omega_1, omega_3 = sqrt 3 omega_1)."
+        2.0, le=MAX_SETTING, description="omega_1, rad/s (omega_2 = sqrt 2 omega_1, omega_3 = sqrt 3 omega_1)."
     )
 
     def build(self, seconds: float, rng: np.random.Generator):
@@ -73,9 +73,9 @@ class SinusoidsConfig(Config):
 
     kind: Literal["sinusoids"]
     offset: Vec3 = Field((0.0, 0.6, -1.2), description="Centre of each joint's motion, rad.")
-    amplitude: list[list[float]] = Field(description="Per joint, one amplitude per sinusoid, rad.")
-    omega: list[list[float]] = Field(description="Per joint, one angular frequency per sinusoid, rad/s.")
-    phase: list[list[float]] | None = Field(None, description="Per joint, one phase per sinusoid, rad; default 0.")
+    amplitude: list[list[Setting]] = Field(description="Per joint, one amplitude per sinusoid, rad.")
+    omega: list[list[Setting]] = Field(description="Per joint, one angular frequency per sinusoid, rad/s.")
+    phase: list[list[Setting]] | None = Field(None, description="Per joint, one phase per sinusoid, rad; default 0.")
 
     @model_validator(mode="after")
     def _shapes(self) -> SinusoidsConfig:
@@ -99,7 +99,7 @@ class MovesConfig(Config):
     kind: Literal["moves"]
     lower: Vec3 = Field((-1.0, 0.2, -1.8), description="Lower corner of the joint box, rad.")
     upper: Vec3 = Field((1.0, 1.0, -0.6), description="Upper corner of the joint box, rad.")
-    duration: PositiveFloat = Field(1.0, description="Duration of each move, s.")
+    duration: PositiveFloat = Field(1.0, le=MAX_SETTING, description="Duration of each move, s.")
     seed: int | None = Field(
         None,
         ge=0,
@@ -131,7 +131,9 @@ class ViaPointsConfig(Config):
 
     kind: Literal["via-points"]
     points: list[Vec3] = Field(min_length=2, description="Postures to pass through, rad, the first the start.")
-    durations: list[PositiveFloat] = Field(description="Duration of each move, s (one fewer than points).")
+    durations: list[Annotated[float, Field(gt=0, le=MAX_SETTING)]] = Field(
+        description="Duration of each move, s (one fewer than points)."
+    )
 
     @model_validator(mode="after")
     def _one_per_move(self) -> ViaPointsConfig:
@@ -150,8 +152,10 @@ class TrapezoidConfig(Config):
     kind: Literal["trapezoid"]
     start: Vec3 = Field((0.0, 0.6, -1.2), description="Starting posture, rad.")
     end: Vec3 = Field((1.0, 0.9, -0.8), description="Final posture, rad.")
-    speed: PositiveFloat = Field(1.0, description="Glide speed of the joint that moves farthest, rad/s.")
-    accel: PositiveFloat = Field(2.0, description="Acceleration and deceleration, rad/s^2.")
+    speed: PositiveFloat = Field(
+        1.0, le=MAX_SETTING, description="Glide speed of the joint that moves farthest, rad/s."
+    )
+    accel: PositiveFloat = Field(2.0, le=MAX_SETTING, description="Acceleration and deceleration, rad/s^2.")
 
     def build(self, seconds: float, rng: np.random.Generator) -> Trapezoid:
         return Trapezoid(np.array(self.start), np.array(self.end), self.speed, self.accel)
@@ -190,7 +194,9 @@ class TrackingConfig(Config):
         description="The book's rule: K_v acts only within kv_epsilon of the objective point (the end of the "
         "current move; needs a 'moves' trajectory).",
     )
-    kv_epsilon: PositiveFloat = Field(0.05, description="The rule's distance to the objective point, rad.")
+    kv_epsilon: PositiveFloat = Field(
+        0.05, le=MAX_SETTING, description="The rule's distance to the objective point, rad."
+    )
     window_s: int = Field(
         60, ge=1, le=10**6, description="Online metrics are over the last window_s simulated seconds."
     )
@@ -198,7 +204,9 @@ class TrackingConfig(Config):
         60, ge=2, le=10**5, description="Length of each frozen test run, simulated s (its first second unscored)."
     )
     diverge_rad: PositiveFloat = Field(
-        1.0, description="A tracking error this large (or a non-finite state) stops the run as diverged, rad."
+        1.0,
+        le=MAX_SETTING,
+        description="A tracking error this large (or a non-finite state) stops the run as diverged, rad.",
     )
 
 

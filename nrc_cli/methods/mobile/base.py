@@ -24,7 +24,7 @@ from pydantic import Field
 from nrc_cli.methods.base import Evaluation, Method
 from nrc_cli.planning import PLANNERS
 from nrc_cli.planning.grid import grid_optimum, path_length
-from nrc_cli.plants.rooms import Rooms
+from nrc_cli.plants.rooms import GridIndex, Rooms
 from nrc_cli.registry import Config
 from nrc_cli.sensors.sonar import fuse
 
@@ -62,7 +62,9 @@ class MapMethodConfig(Config):
     anticipatory: bool = Field(False, description="Also follow the path, rescan, recall and re-plan on the way.")
     every: int = Field(5, ge=1, le=1000, description="Anticipatory: cells between scans on the way.")
     min_goal_cells: int = Field(8, ge=1, le=1000, description="Goals at least this far from the door (chessboard).")
-    goal: tuple[int, int] | None = Field(None, description="A fixed goal cell (row, column) instead of drawn ones.")
+    goal: tuple[GridIndex, GridIndex] | None = Field(
+        None, description="A fixed goal cell (row, column) instead of drawn ones."
+    )
 
 
 def check_goal(plant_config, config) -> str | None:

@@ -26,7 +26,7 @@ from nrc_cli.methods.base import Evaluation, Method
 from nrc_cli.methods.mobile.base import ANNEALING_S, CELL_S, check_goal, trial_goal
 from nrc_cli.planning import PLANNERS
 from nrc_cli.planning.grid import euclidean_optimum, grid_optimum, line_of_sight, path_length
-from nrc_cli.plants.rooms import Rooms
+from nrc_cli.plants.rooms import GridIndex, Rooms
 from nrc_cli.registry import Config
 
 PLANNING_METRICS = (
@@ -63,13 +63,19 @@ class PathPlanningConfig(Config):
     min_goal_cells: int = Field(8, ge=1, le=1000, description="Goals at least this far from the door (chessboard).")
     pf_eta: PositiveFloat = Field(25.0, le=1e6, description="Potential field: the repulsion's gain eta.")
     pf_rho0: PositiveFloat = Field(2.0, le=1e3, description="Potential field: the repulsion's reach rho_0, cells.")
-    sa_trials: int = Field(5000, ge=1, le=10**7, description="Annealing: the schedule's length in trials.")
+    sa_trials: int = Field(
+        5000, ge=100, le=10**7, description="Annealing: the schedule's length in trials (100 at least)."
+    )
     sa_t0: PositiveFloat = Field(5.0, le=1e3, description="Annealing: the starting temperature T0 (energy in cells).")
     sa_t1: PositiveFloat = Field(0.02, le=1e3, description="Annealing: the final temperature, below T0.")
-    sa_via: int = Field(8, ge=1, le=1000, description="Annealing: movable via-points of the polyline.")
-    sa_penalty: PositiveFloat = Field(20.0, le=1e6, description="Annealing: energy per cell of path in collision.")
+    sa_via: int = Field(8, ge=1, le=100, description="Annealing: movable via-points of the polyline.")
+    sa_penalty: float = Field(
+        20.0, ge=1, le=1e6, description="Annealing: energy per cell of path in collision (1 at least: a cell's length)."
+    )
     sa_problems: int = Field(30, ge=0, le=100_000, description="Annealing: at most this many problems without sight.")
-    goal: tuple[int, int] | None = Field(None, description="A fixed goal cell (row, column) instead of drawn ones.")
+    goal: tuple[GridIndex, GridIndex] | None = Field(
+        None, description="A fixed goal cell (row, column) instead of drawn ones."
+    )
 
     @model_validator(mode="after")
     def _cools(self) -> PathPlanningConfig:
@@ -211,4 +217,9 @@ class PathPlanning(Method):
                 "sa_settled_fraction": float(np.mean(np.array(rec["s10"]) >= 0)) if rec["s10"] else math.nan,
             }
         timings = {f"{name}_ms_median": float(np.median(v)) for name, v in ms.items() if v}
-        return Evaluation(metrics, timings=timings)
+        # a planner that reached none of its goals has no path ratio: say so, not "diverged"
+        planners = {"the distance transform": "dt_ratio", "A*": "as_ratio", "the potential field": "pf_ratio"}
+        planners |= {"annealing": "sa_ratio"} if cfg.sa_problems > 0 else {}
+        none = [name for name, key in planners.items() if not rec[key]]
+        collapsed = f"{' and '.join(none)} reached no goal of its problems: no path ratio to report" if none else None
+        return Evaluation(metrics, timings=timings, collapsed=collapsed)

@@ -26,6 +26,7 @@ from nrc_cli.methods.reaching.base import (
     needs_closed_form,
     positioning_metrics,
 )
+from nrc_cli.plants.configs import MAX_SETTING
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import Config
 
@@ -39,7 +40,9 @@ class AnalyticIKConfig(Config):
         description="Which solution to move to: the first valid one in the plant's order "
         "(elbow up before elbow down, front before back), or only the given elbow branch.",
     )
-    tolerance_mm: PositiveFloat = Field(1.0, description="A target counts as reached within this distance, mm.")
+    tolerance_mm: PositiveFloat = Field(
+        1.0, le=MAX_SETTING, description="A target counts as reached within this distance, mm."
+    )
 
 
 def choose_solution(solutions: np.ndarray, valid: np.ndarray, allowed: tuple[int, ...] | None) -> np.ndarray:

@@ -29,6 +29,7 @@ from pydantic import Field, PositiveFloat
 from nrc_cli.arrays import project_into_limits
 from nrc_cli.methods.base import Evaluation, Progress
 from nrc_cli.methods.reaching.base import POSITIONING_METRICS, IKMethod, drawn_arms, positioning_metrics
+from nrc_cli.plants.configs import MAX_SETTING
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import Config
 
@@ -39,15 +40,19 @@ class DLSIKConfig(Config):
     """Levenberg-Marquardt iterative IK on the nominal model, vectorised over targets."""
 
     kind: Literal["dls-ik"]
-    damping: PositiveFloat = Field(0.01, description="Initial damping lambda, m (adapted per target).")
-    tol_mm: PositiveFloat = Field(1e-3, description="Converged when the model's residual |e| is below this, mm.")
+    damping: PositiveFloat = Field(0.01, le=MAX_SETTING, description="Initial damping lambda, m (adapted per target).")
+    tol_mm: PositiveFloat = Field(
+        1e-3, le=MAX_SETTING, description="Converged when the model's residual |e| is below this, mm."
+    )
     max_iter: int = Field(100, ge=1, le=100_000, description="Iterations per attempt.")
     restarts: int = Field(5, ge=0, le=1000, description="Random restarts for targets not converged.")
     start: Literal["home", "random"] = Field(
         "home", description="First start posture: the arm's bent home posture, or random within limits."
     )
-    max_step: PositiveFloat = Field(0.5, description="Largest joint step per iteration (2-norm), rad.")
-    tolerance_mm: PositiveFloat = Field(1.0, description="A target counts as reached within this distance, mm.")
+    max_step: PositiveFloat = Field(0.5, le=MAX_SETTING, description="Largest joint step per iteration (2-norm), rad.")
+    tolerance_mm: PositiveFloat = Field(
+        1.0, le=MAX_SETTING, description="A target counts as reached within this distance, mm."
+    )
 
 
 class DLSIK(IKMethod):

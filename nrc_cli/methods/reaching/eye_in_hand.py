@@ -44,6 +44,7 @@ from nrc_cli.methods.base import Evaluation, collapse_reason
 from nrc_cli.methods.reaching.eye_in_hand_base import EyeInHandMethod, Outcome, TrialConfig
 from nrc_cli.methods.reaching.ffn_base import Width
 from nrc_cli.nets import MLP, Adam
+from nrc_cli.plants.configs import MAX_SETTING
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.sensors.hand_camera import axis_rotation
 
@@ -57,14 +58,24 @@ class EyeInHandConfig(TrialConfig):
     )
     hidden: list[Width] = Field([32], min_length=1, max_length=10, description="Hidden layer widths.")
     odd: bool = Field(True, description="Make the output odd in x (zero at the goal).")
-    lr: PositiveFloat = Field(0.01, description="Adam learning rate (constant: it never stops learning).")
+    lr: PositiveFloat = Field(
+        0.01, le=MAX_SETTING, description="Adam learning rate (constant: it never stops learning)."
+    )
     buffer: int = Field(200, ge=1, le=1_000_000, description="Replay buffer size in pairs (forgetting: oldest out).")
     updates: int = Field(64, ge=1, le=10_000, description="Minibatch updates after each new pair.")
     batch: int = Field(32, ge=1, le=100_000, description="Minibatch size.")
-    explore: float = Field(0.01, ge=0, description="Initial exploration noise on each joint's move, rad.")
-    explore_trials: PositiveFloat = Field(5.0, description="Time constant of the exploration's decay, trials.")
-    max_move: PositiveFloat = Field(0.3, description="Largest joint move per step, rad (the net's output range).")
-    freeze_at: int | None = Field(None, ge=0, description="Stop learning after this many trials (a frozen copy).")
+    explore: float = Field(
+        0.01, ge=0, le=MAX_SETTING, description="Initial exploration noise on each joint's move, rad."
+    )
+    explore_trials: PositiveFloat = Field(
+        5.0, le=MAX_SETTING, description="Time constant of the exploration's decay, trials."
+    )
+    max_move: PositiveFloat = Field(
+        0.3, le=MAX_SETTING, description="Largest joint move per step, rad (the net's output range)."
+    )
+    freeze_at: int | None = Field(
+        None, ge=0, le=10**9, description="Stop learning after this many trials (a frozen copy)."
+    )
 
 
 class EyeInHand(EyeInHandMethod):

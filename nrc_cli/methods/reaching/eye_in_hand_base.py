@@ -25,6 +25,7 @@ from pydantic import Field, PositiveFloat
 
 from nrc_cli.errors import Stalled
 from nrc_cli.methods.base import Evaluation, Method, Progress
+from nrc_cli.plants.configs import MAX_SETTING, Position
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import Config
 from nrc_cli.sensors.hand_camera import HandCamera
@@ -54,9 +55,13 @@ class TrialConfig(Config):
     """The reaching protocol shared by the eye-in-hand controllers."""
 
     max_steps: int = Field(20, ge=1, le=10_000, description="Step cap of one reach.")
-    tol_px: PositiveFloat = Field(1.0, description="Success: the sphere's centre within this of the image centre, px.")
-    size_tol_px: PositiveFloat = Field(0.5, description="Success: its apparent radius within this of the goal's, px.")
-    start_depth: tuple[float, float] = Field(
+    tol_px: PositiveFloat = Field(
+        1.0, le=MAX_SETTING, description="Success: the sphere's centre within this of the image centre, px."
+    )
+    size_tol_px: PositiveFloat = Field(
+        0.5, le=MAX_SETTING, description="Success: its apparent radius within this of the goal's, px."
+    )
+    start_depth: tuple[Position, Position] = Field(
         (0.05, 0.25), description="A reach starts this much higher than the goal depth (range), m."
     )
     start_offset: float = Field(

@@ -30,6 +30,7 @@ from nrc_cli.methods.reaching.base import (
     recovery_metrics,
 )
 from nrc_cli.nets import MLP, make_optimizer
+from nrc_cli.plants.configs import MAX_SETTING, Radians
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import Config
 
@@ -64,18 +65,20 @@ class FFNConfig(Config):
         "elbow-up",
         description="Elbow branch the joint box holds: its elbow range is cut to that half (free: the whole range).",
     )
-    joint_lower: list[float] | None = Field(None, description="Joint box the outputs span, rad; default the limits.")
-    joint_upper: list[float] | None = Field(None, description="Joint box the outputs span, rad; default the limits.")
+    joint_lower: list[Radians] | None = Field(None, description="Joint box the outputs span, rad; default the limits.")
+    joint_upper: list[Radians] | None = Field(None, description="Joint box the outputs span, rad; default the limits.")
     init_gain: PositiveFloat = Field(
-        1.0, description="Scale of the output layer's initial weights (small: near-constant)."
+        1.0, le=MAX_SETTING, description="Scale of the output layer's initial weights (small: near-constant)."
     )
     optimizer: Literal["adam", "sgd"] = Field("adam", description="Adam, or SGD with momentum.")
-    lr: PositiveFloat = Field(5e-3, description="Initial learning rate.")
-    lr_final: PositiveFloat = Field(5e-5, description="Learning rate at the end of the budget.")
+    lr: PositiveFloat = Field(5e-3, le=MAX_SETTING, description="Initial learning rate.")
+    lr_final: PositiveFloat = Field(5e-5, le=MAX_SETTING, description="Learning rate at the end of the budget.")
     decay: Literal["exponential", "cosine"] = Field(
         "exponential", description="How the rate falls from lr to lr_final over the budget."
     )
-    warmup: int = Field(5000, ge=0, description="Plant calls over which the rate ramps up from 0 at the start.")
+    warmup: int = Field(
+        5000, ge=0, le=10**9, description="Plant calls over which the rate ramps up from 0 at the start."
+    )
     momentum: float = Field(0.9, ge=0, lt=1, description="SGD momentum.")
     batch: int = Field(
         8, ge=1, le=100_000, description="Samples (plant moves) per weight update; 1 is online learning."
@@ -88,10 +91,12 @@ class FFNConfig(Config):
         "weights with this decay (0: the raw weights). Training moves always use the raw weights.",
     )
     eval_every: PositiveInt | None = Field(
-        None, description="Plant calls between learning-curve points; default 1/200 of the budget."
+        None, le=10**9, description="Plant calls between learning-curve points; default 1/200 of the budget."
     )
     curve_targets: int = Field(500, ge=1, le=100_000, description="Held-out targets the learning curve is measured on.")
-    tolerance_mm: PositiveFloat = Field(1.0, description="A target counts as reached within this distance, mm.")
+    tolerance_mm: PositiveFloat = Field(
+        1.0, le=MAX_SETTING, description="A target counts as reached within this distance, mm."
+    )
 
     @model_validator(mode="after")
     def _box(self) -> FFNConfig:

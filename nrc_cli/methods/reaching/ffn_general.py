@@ -25,6 +25,7 @@ from pydantic import Field, model_validator
 from nrc_cli.errors import SpecError
 from nrc_cli.methods.base import Evaluation
 from nrc_cli.methods.reaching.ffn_base import FFNConfig, FFNMethod
+from nrc_cli.plants.configs import Radians
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import Config
 
@@ -32,10 +33,10 @@ from nrc_cli.registry import Config
 class Sampling(Config):
     """Where general learning draws its postures."""
 
-    sample_lower: list[float] | None = Field(
+    sample_lower: list[Radians] | None = Field(
         None, description="Lower corner of the posture box sampled, rad; default the controller's joint box."
     )
-    sample_upper: list[float] | None = Field(
+    sample_upper: list[Radians] | None = Field(
         None, description="Upper corner of the posture box sampled, rad; default the controller's joint box."
     )
 

@@ -21,6 +21,7 @@ from nrc_cli.methods.base import Progress
 from nrc_cli.methods.reaching.ffn_general import Sampling, general_step, sample_box
 from nrc_cli.methods.reaching.ffn_specialised import FFNSpecialised, FFNSpecialisedConfig
 from nrc_cli.nets import make_optimizer
+from nrc_cli.plants.configs import MAX_SETTING
 from nrc_cli.plants.workcell import Workcell
 
 
@@ -29,7 +30,9 @@ class FFNHybridConfig(FFNSpecialisedConfig, Sampling):
 
     kind: Literal["ffn-hybrid"]
     general_share: float = Field(0.1, gt=0, lt=1, description="Share of the plant calls spent on general learning.")
-    switch_lr: PositiveFloat = Field(5e-3, description="Learning rate specialised learning starts from.")
+    switch_lr: PositiveFloat = Field(
+        5e-3, le=MAX_SETTING, description="Learning rate specialised learning starts from."
+    )
 
 
 class FFNHybrid(FFNSpecialised):

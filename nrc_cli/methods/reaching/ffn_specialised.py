@@ -23,6 +23,7 @@ import numpy as np
 from pydantic import Field, PositiveFloat
 
 from nrc_cli.methods.reaching.ffn_base import FFNConfig, FFNMethod
+from nrc_cli.plants.configs import MAX_SETTING
 from nrc_cli.plants.workcell import Workcell
 
 
@@ -33,15 +34,16 @@ class FFNSpecialisedConfig(FFNConfig):
     jacobian: Literal["analytic", "finite-difference"] = Field(
         "analytic", description="The plant Jacobian: the factory model's, or measured by moving the arm (eq. 8.6)."
     )
-    h: PositiveFloat = Field(1e-4, description="Finite-difference step, rad.")
+    h: PositiveFloat = Field(1e-4, le=MAX_SETTING, description="Finite-difference step, rad.")
     through: Literal["transpose", "damped-inverse"] = Field(
         "transpose",
         description="How eps crosses the plant layer: J^T eps (the gradient, as the book), or the damped "
         "least-squares joint correction J^T (J J^T + damping^2 I)^-1 eps.",
     )
-    damping: PositiveFloat = Field(0.01, description="Damping of the damped inverse, m.")
+    damping: PositiveFloat = Field(0.01, le=MAX_SETTING, description="Damping of the damped inverse, m.")
     max_step: PositiveFloat = Field(
         0.05,
+        le=MAX_SETTING,
         description="damped-inverse: the largest joint correction sent back per sample (2-norm), rad; it bounds "
         "what an unreachable target (for which no correction removes eps) can ask of the network.",
     )

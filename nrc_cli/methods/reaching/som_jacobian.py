@@ -47,6 +47,7 @@ from nrc_cli.methods.base import Evaluation, Method, Progress, collapse_reason, 
 from nrc_cli.methods.reaching.base import PERTURB_METRICS, recovery_metrics
 from nrc_cli.methods.reaching.ffn_base import collapse_spread_ratio, true_inverse
 from nrc_cli.nets.som import JacobianLattice, exponential, learn_input, learn_output
+from nrc_cli.plants.configs import Radians, Setting
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import Config
 
@@ -82,16 +83,16 @@ class SOMJacobianConfig(Config):
     sigma: Range = Field((3.0, 0.1), description="Width of g (lattice units), initial and final.")
     gamma_out: Range = Field((0.9, 0.5), description="Learning rate of theta and A, initial and final.")
     sigma_out: Range = Field((2.0, 0.1), description="Width of g', initial and final.")
-    explore: tuple[float, float] = Field(
+    explore: tuple[Setting, Setting] = Field(
         (0.1, 0.0005),
         description="Exploration on the training fine move, initial and final, in the plant's command unit (rad "
         "for arm3, bar for soft-arm); [0, 0] is the book's rule.",
     )
-    theta_lower: list[float] = Field(
+    theta_lower: list[Radians] = Field(
         [-1.5708, -1.5708, -3.1416],
         description="Initial commands are drawn in this box, in the plant's command unit (rad for arm3's postures).",
     )
-    theta_upper: list[float] = Field(
+    theta_upper: list[Radians] = Field(
         [1.5708, 1.5708, 0.0], description="Initial commands are drawn in this box (the upper corner)."
     )
     wh_eps_px: float = Field(
@@ -121,7 +122,7 @@ class SOMJacobianConfig(Config):
     a_init: float = Field(0.0, ge=0, le=1e3, description="Scale of random initial Jacobians, rad per pixel (0: zero).")
     extra_moves: int = Field(1, ge=0, le=10, description="Extra corrective fine moves measured at evaluation.")
     eval_every: int | None = Field(
-        None, ge=1, description="Trials between learning-curve points; default 1/100 of the budget."
+        None, ge=1, le=10**9, description="Trials between learning-curve points; default 1/100 of the budget."
     )
     curve_targets: int = Field(
         500, ge=10, le=100_000, description="Held-out targets the learning curve is measured on."

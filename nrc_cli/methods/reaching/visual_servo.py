@@ -24,6 +24,7 @@ import numpy as np
 from pydantic import Field, PositiveFloat
 
 from nrc_cli.methods.reaching.eye_in_hand_base import EyeInHandMethod, Outcome, TrialConfig
+from nrc_cli.plants.configs import MAX_SETTING
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.sensors.hand_camera import base_rotation
 
@@ -32,8 +33,10 @@ class VisualServoConfig(TrialConfig):
     """Image-based visual servoing on the nominal camera and arm models."""
 
     kind: Literal["visual-servo"]
-    gain: PositiveFloat = Field(1.0, description="Servo gain: the fraction of the error removed per step.")
-    max_move: PositiveFloat = Field(0.3, description="Largest joint move per step, rad.")
+    gain: PositiveFloat = Field(
+        1.0, le=MAX_SETTING, description="Servo gain: the fraction of the error removed per step."
+    )
+    max_move: PositiveFloat = Field(0.3, le=MAX_SETTING, description="Largest joint move per step, rad.")
 
 
 class VisualServo(EyeInHandMethod):
