@@ -517,3 +517,86 @@ def test_the_rooms_environment_refuses_an_action_that_is_not_one_of_its_moves(ba
     with pytest.raises(ValueError, match="whole number"):
         env.step(bad)
     env.step(np.int64(0))  # a numpy integer is a move
+
+
+# -- every number a spec can set is bounded: a new key without a bound fails here ------------------------------
+def _numbers(tp, meta=()):
+    """(type, constraints) of every int or float a field's type holds (in tuples, lists, unions)."""
+    import types as pytypes
+    import typing
+
+    from pydantic.fields import FieldInfo
+
+    def flat(items):
+        out = []
+        for m in items:
+            out += flat(m.metadata) if isinstance(m, FieldInfo) else [m]
+        return out
+
+    origin = typing.get_origin(tp)
+    if origin is typing.Annotated:
+        inner, *more = typing.get_args(tp)
+        yield from _numbers(inner, (*meta, *more))
+    elif origin in (typing.Union, pytypes.UnionType):
+        for arg in typing.get_args(tp):
+            yield from _numbers(arg, meta)
+    elif origin in (tuple, list):
+        for arg in typing.get_args(tp):
+            if arg is not Ellipsis:
+                yield from _numbers(arg)
+    elif tp in (int, float):
+        yield tp, flat(meta)
+
+
+def _models():
+    """Every config model a spec reaches: the plants', the methods' (with their sensors,
+    workspaces, trajectories), the wear events', the budget and the evaluation."""
+    import typing
+
+    from pydantic import BaseModel
+
+    from nrc_cli.methods import METHODS
+    from nrc_cli.plants import PLANTS
+    from nrc_cli.plants.configs import PerturbConfig
+    from nrc_cli.spec import Budget, Evaluate
+
+    seen: dict[type, None] = {}
+
+    def visit(model):
+        if model in seen:
+            return
+        seen[model] = None
+        for f in model.model_fields.values():
+            stack = [f.annotation]
+            while stack:
+                tp = stack.pop()
+                if isinstance(tp, type) and issubclass(tp, BaseModel):
+                    visit(tp)
+                stack.extend(typing.get_args(tp))
+
+    for root in (
+        *PLANTS,
+        *(m.config_model for m in METHODS),
+        Budget,
+        Evaluate,
+        *typing.get_args(typing.get_args(PerturbConfig)[0]),
+    ):
+        visit(root)
+    return list(seen)
+
+
+def test_every_number_a_spec_can_set_has_a_lower_and_an_upper_bound():
+    """(A claim's bounds are not settings: any finite number may be compared with.)"""
+    from annotated_types import Ge, Gt, Le, Lt
+
+    missing = []
+    models = _models()
+    assert len(models) > 40
+    for model in models:
+        for name, f in model.model_fields.items():
+            for tp, meta in _numbers(f.annotation, f.metadata):
+                low = any(isinstance(m, (Ge, Gt)) for m in meta)
+                high = any(isinstance(m, (Le, Lt)) for m in meta)
+                if not (low and high):
+                    missing.append(f"{model.__module__}.{model.__name__}.{name} ({tp.__name__})")
+    assert not missing, "settings without a bound (give each a ge/gt and a le/lt that say why):\n" + "\n".join(missing)
