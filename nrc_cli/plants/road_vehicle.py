@@ -281,7 +281,13 @@ class RoadVehicleConfig(Config):
         "than once a second drives blind for metres).",
     )
     off_road_m: PositiveFloat = Field(1.0, le=100, description="An intervention beyond this lateral offset, m.")
-    lookahead_m: PositiveFloat = Field(7.0, le=100, description="The teacher's pure-pursuit lookahead, m.")
+    lookahead_m: float = Field(
+        7.0,
+        ge=1,
+        le=100,
+        description="The teacher's pure-pursuit lookahead, m (1 at least: under a metre it chases "
+        "a point beneath the car).",
+    )
     camera_rows: int = Field(30, ge=1, le=MAX_RETINA, description=f"Rows of the camera retina (at most {MAX_RETINA}).")
     camera_cols: int = Field(
         32, ge=1, le=MAX_RETINA, description=f"Columns of the camera retina (at most {MAX_RETINA})."
