@@ -766,8 +766,26 @@ def format_errors(exc: ValidationError, root: type[BaseModel]) -> list[str]:
             continue  # a number-or-reference bound given a mapping: only the reference's errors matter
         display, node = _walk(root, loc)
         where = ".".join(display) or "top level"
-        lines.append(f"{where}: {_sentence(err, node, root, loc)}")
+        lines.append(f"{where}: {_sentence(err, node, root, loc)}{_why(err, root, loc)}")
     return list(dict.fromkeys(lines))
+
+
+BOUND_ERRORS = ("greater_than", "greater_than_equal", "less_than", "less_than_equal")
+
+
+def _why(err: dict, root: type[BaseModel], loc: tuple) -> str:
+    """For a value past a bound, the setting's description (what it is, and why it is bounded
+    where it is): `` (the car's set speed, m/s ...)``; else nothing."""
+    if err["type"] not in BOUND_ERRORS:
+        return ""
+    named = [i for i, part in enumerate(loc) if isinstance(part, str)]
+    for i in reversed(named):  # the innermost named field (a tuple's items share their field's description)
+        parent = _walk(root, loc[:i])[1]
+        parent = _strip(parent)
+        if _is_model(parent) and loc[i] in parent.model_fields:
+            text = (parent.model_fields[loc[i]].description or "").split(". ")[0].rstrip(".")
+            return f" ({text[0].lower() + text[1:]})" if text else ""
+    return ""
 
 
 def _sentence(err: dict, node: Any, root: type[BaseModel], loc: tuple) -> str:

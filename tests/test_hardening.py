@@ -491,7 +491,7 @@ def test_problems_are_blamed_where_they_were_made(write, tmp_path, monkeypatch):
     assert lines[0].endswith(
         "suite.yaml: experiments[0]: config: " + str(tmp_path / "configs/nothere.yaml") + ": no such file"
     )
-    assert lines[1].endswith("suite.yaml: experiments[1].set: method.tol_mm: must be > 0, got -1")
+    assert "suite.yaml: experiments[1].set: method.tol_mm: must be > 0, got -1 (" in lines[1]
     big = str(2**64)
     one_line_exit_2(nrc("validate", CONFIGS / "dls-ik-arm3.yaml", "--seed", big), f"--seed {big}: seed: must be <")
     r = nrc("validate", CONFIGS / "dls-ik-arm3.yaml", "--set", "evaluate.n_targets=1e8")

@@ -83,9 +83,9 @@ def test_missing_kind_lists_the_kinds(write):
 
 def test_value_out_of_range_names_bound_and_value(write):
     [line] = problems(write("plant: {kind: arm3, l2: -1}\n"))
-    assert line.endswith("plant.l2: must be > 0, got -1")
+    assert "plant.l2: must be > 0, got -1 (upper-arm length, m)" in line  # the bound, and what the setting is
     [line] = problems(write("method: {kind: dls-ik, max_iter: 0}\n"))
-    assert line.endswith("method.max_iter: must be >= 1, got 0")
+    assert "method.max_iter: must be >= 1, got 0 (" in line
 
 
 def test_bad_literal_suggests(write):
