@@ -120,7 +120,7 @@ def test_several_problems_are_all_reported(write):
 
 def test_duplicate_key_is_an_error(write):
     [line] = problems(write("name: a\nname: b\n"))
-    assert ":2:1: YAML syntax error: duplicate key 'name'" in line
+    assert line.endswith(":2:1: duplicate key 'name'")  # where, and what (it is valid YAML syntax)
 
 
 def test_workspace_and_limits_are_cross_checked(write):
