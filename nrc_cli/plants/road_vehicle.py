@@ -38,8 +38,10 @@ from nrc_cli.sensors.retina import LIGHTING, Camera, Look, Scene, light
 
 TREE, CAR = 2, 1
 #: The slowest set speed: below it the linear tyres of the bicycle model, stepped at 50 Hz, no
-#: longer steer the car where it is told (the slip angle's time constant m v / C falls under
-#: the physics step), and even the oracle leaves the road hundreds of times per km.
+#: longer steer the car where it is told (the lateral dynamics' time constant m v / 2C falls
+#: under the physics step, and under 0.5 m/s the slip angles are taken at 0.5 m/s), so even the
+#: oracle wanders: measured over 1 km, its mean offset is 0.03 m at 1.4 and 1 m/s, 0.14 m at
+#: 0.8 m/s, and at 0.5 m/s it leaves the road 7 times per km (hundreds at 0.1 m/s).
 MIN_SPEED = 1.0
 #: The largest retina side: the book's camera is 30 x 32, its laser 8 x 32; a frame costs its
 #: pixels (a 128 x 128 camera about 15 times the book's).
