@@ -24,7 +24,7 @@ from typing import Annotated, Any, Literal
 
 import numpy as np
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, RootModel, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, RootModel, Strict, StrictBool, StrictInt, StrictStr, ValidationError
 
 from nrc_cli.errors import RunFolderError
 from nrc_cli.files import FileProblem, folder_inside, read_bytes, read_text
@@ -50,49 +50,32 @@ REQUIRED = ("result.json", "spec.yaml", "versions.json", "history.csv")
 
 # -- the files of a run folder, as one model each: what writes a file checks it, what reads it back
 #    validates it, so a damaged file is one sentence naming it ------------------------------------
-Number = Annotated[float, Field(allow_inf_nan=False)]
+Number = Annotated[float, Strict(), Field(allow_inf_nan=False)]
 #: A metric as metrics.json and result.json hold it: a finite number, or null (not measured).
 Metrics = dict[str, Number | None]
 
 
-class ClaimRecord(BaseModel):
-    """A claim as result.json holds it (``results.Claim.as_dict``)."""
-
-    model_config = ConfigDict(extra="forbid", strict=True)
-
-    metric: str
-    op: Literal["lt", "le", "gt", "ge"]
-    value: Number | None
-    measured: Number | None
-    passed: bool | None
-    against: str | None = None
-    known: str | None = None
-    judged: bool = True
-    over: str | None = None
-    seeds: int = 1
-    status: str | None = None
-
-
 class ResultFile(BaseModel):
-    """result.json: a run's summary (``RunResult.summary``), the stable shape of ``--format json``."""
+    """result.json: a run's summary (``RunResult.summary``), the stable shape of ``--format json``.
+    Each value strictly of its type (a metric is a number, not text that reads as one)."""
 
-    model_config = ConfigDict(extra="forbid", strict=True)
+    model_config = ConfigDict(extra="forbid")
 
-    schema_version: int
-    name: str
-    method: str
-    plant: str
-    seed: int | None
-    seeds: list[int]
+    schema_version: StrictInt
+    name: StrictStr
+    method: StrictStr
+    plant: StrictStr
+    seed: StrictInt | None
+    seeds: list[StrictInt]
     status: Literal["ok", "diverged", "collapsed", "stalled"]
-    error: str | None
-    passed: bool | None
-    quick: bool = False
+    error: StrictStr | None
+    passed: StrictBool | None
+    quick: StrictBool = False
     metrics: Metrics
-    claims: list[ClaimRecord]
-    warnings: list[str] = Field(default_factory=list)
+    claims: list[Claim]
+    warnings: list[StrictStr] = Field(default_factory=list)
     timings: dict[str, Number | None] = Field(default_factory=dict)
-    run_dir: str | None
+    run_dir: StrictStr | None
     wall_s: Number
 
 
@@ -273,7 +256,7 @@ def read_run(folder: str | os.PathLike) -> RunResult:
     return RunResult(
         spec=spec,
         metrics={k: (float("nan") if v is None else float(v)) for k, v in summary.metrics.items()},
-        claims=[Claim.from_dict(c.model_dump(exclude={"status"})) for c in summary.claims],
+        claims=list(summary.claims),
         history=_read(folder / "history.csv", _history),
         arrays=_read(arrays, _arrays) if arrays.exists() or arrays.is_symlink() else {},
         timings={k: v for k, v in summary.timings.items() if v is not None},

@@ -7,9 +7,10 @@ import math
 import operator
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
+from pydantic import ConfigDict, StrictBool, StrictFloat, StrictInt, StrictStr
 
 from nrc_cli.jsonable import jsonable
 from nrc_cli.spec import ExperimentSpec, Ref
@@ -34,17 +35,21 @@ class Claim:
     ``known`` is the spec's sentence for a documented deviation; ``judged`` is False under
     ``--quick`` (a smoke run's budget cannot meet a full-budget claim: shown, not judged)."""
 
-    metric: str
-    op: str
-    value: float | None
-    measured: float | None
-    passed: bool | None
-    against: str | None = None
-    known: str | None = None
-    judged: bool = True
+    #: How result.json is read back into it (``artifacts.ResultFile``): types as written, the
+    #: derived ``status`` ignored.
+    __pydantic_config__ = ConfigDict(extra="ignore")
+
+    metric: StrictStr
+    op: Literal["lt", "le", "gt", "ge"]
+    value: StrictFloat | None
+    measured: StrictFloat | None
+    passed: StrictBool | None
+    against: StrictStr | None = None
+    known: StrictStr | None = None
+    judged: StrictBool = True
     #: For a multi-seed experiment: the statistic over the seeds, and how many seeds.
-    over: str | None = None
-    seeds: int = 1
+    over: StrictStr | None = None
+    seeds: StrictInt = 1
 
     @property
     def pending(self) -> bool:
