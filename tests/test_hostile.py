@@ -166,6 +166,11 @@ def test_a_room_file_too_large_for_a_room_is_refused(tmp_path):
         ("feedback-error", "plant.dt=1e-9", "plant.dt"),
         ("path-planning", "method.sa_t0=1e308", "method.sa_t0"),
         ("path-planning", "method.sa_t1=10", "sa_t1"),
+        ("path-planning", "method.sa_trials=1", "method.sa_trials"),
+        ("path-planning", "method.sa_penalty=1e-300", "method.sa_penalty"),
+        ("path-planning", "method.goal=[30, 15]", "nothing to plan"),
+        ("hopfield-map", "method.goal=[30, 15]", "nothing to plan"),
+        ("alvinn", "plant.lookahead_m=1e-300", "plant.lookahead_m"),
     ],
 )
 def test_rates_sizes_and_steps_no_experiment_needs_are_refused(config, assignment, needle):
@@ -390,6 +395,12 @@ def test_two_sweeps_into_one_folder_at_once_are_refused(tmp_path):
 
 
 # -- 9. an unstable loop, too little driving ---------------------------------------------------------------------
+def test_a_planner_that_reaches_no_goal_ends_collapsed_saying_which_not_diverged():
+    [(_, spec)] = load(CONFIGS / "path-planning.yaml", ["evaluate.n_targets=1"])
+    result = runner.run(spec, quick=True)
+    assert result.status == "collapsed" and "reached no goal" in result.error, (result.status, result.error)
+
+
 def test_a_muscle_loop_that_oscillates_ends_diverged_with_its_metrics():
     [(_, spec)] = load(CONFIGS / "soft-arm-fel.yaml", ["method.kp=30"])
     result = runner.run(spec, quick=True)

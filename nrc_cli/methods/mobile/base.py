@@ -24,7 +24,7 @@ from pydantic import Field
 from nrc_cli.methods.base import Evaluation, Method
 from nrc_cli.planning import PLANNERS
 from nrc_cli.planning.grid import grid_optimum, path_length
-from nrc_cli.plants.rooms import GridIndex, Rooms
+from nrc_cli.plants.rooms import GridIndex, Layout, Rooms, door_of
 from nrc_cli.registry import Config
 from nrc_cli.sensors.sonar import fuse
 
@@ -80,6 +80,9 @@ def check_goal(plant_config, config) -> str | None:
         return (
             f"method.goal: {list(goal)} is outside the room or in its outer wall (rows 1..{h - 2}, columns 1..{w - 2})"
         )
+    entry = given[1].entry if given else Layout(h, w, door_of(w)).entry
+    if tuple(goal) == tuple(entry):
+        return f"method.goal: {list(goal)} is the cell inside the door, where the robot starts: nothing to plan"
     if given is not None:
         for name, room in zip(plant_config.files, given[0], strict=True):
             if room[r, c]:
