@@ -206,6 +206,7 @@ class MapMethod(Method):
         baselines = getattr(cfg, "baselines", False)
         base: dict[str, list] = {k: [] for k in BASELINE_METRICS}
         base_rng = rng.spawn(1)[0] if baselines else None  # their planners' own draws; the trials' stream is untouched
+        plan_rng = rng.spawn(1)[0]  # the planner's own (annealing draws): every planner meets the same trials
         first = None
         for _ in range(n):
             room = int(rng.integers(k))
@@ -229,7 +230,7 @@ class MapMethod(Method):
             goal = trial_goal(plant, room, cfg, rng)
             free = (m == -1).reshape(shape).copy()
             free[start] = free[goal] = True
-            plan = planner(free, start, goal, rng=rng)
+            plan = planner(free, start, goal, rng=plan_rng)
             outcome = plant.execute(room, plan.path, goal)
             rec["outcome"].append(outcome)
             if outcome == "reached":
@@ -250,7 +251,7 @@ class MapMethod(Method):
                     p = planner(grid, start, goal, rng=base_rng)
                     base[key].append(plant.execute(room, p.path, goal) == "reached")
             if cfg.anticipatory:
-                ok, used = self._anticipate(plant, room, x, start, goal, rng)
+                ok, used = self._anticipate(plant, room, x, start, goal, rng, plan_rng)
                 anticip.append(ok)
                 scans_used.append(used)
         out = rec["outcome"]
@@ -298,7 +299,7 @@ class MapMethod(Method):
     def extra_metrics(self, rec: dict) -> dict[str, float]:
         return {}
 
-    def _anticipate(self, plant: Rooms, room: int, x: np.ndarray, start, goal, rng) -> tuple[bool, int]:
+    def _anticipate(self, plant: Rooms, room: int, x: np.ndarray, start, goal, rng, plan_rng) -> tuple[bool, int]:
         """Follow the plan, scanning every ``every`` cells from where the robot is (facing the
         next cell), all scans fused and clamped; re-plan after each. Success: the goal reached
         with no collision on the true room."""
@@ -314,7 +315,7 @@ class MapMethod(Method):
             m, _ = self.recall(obs, obs != 0, rng, room)
             free = (m == -1).reshape(shape).copy()
             free[here] = free[goal] = True
-            plan = planner(free, here, goal, rng=rng)
+            plan = planner(free, here, goal, rng=plan_rng)
             if plan.path is None:
                 return False, scans
             leg = plan.path[: cfg.every + 1]

@@ -125,6 +125,7 @@ class PathPlanning(Method):
                                                   "pf_ratio", "pf_hit", "sa_hit", "sa_ratio")}  # fmt: skip
         ms: dict[str, list] = {k: [] for k in PLANNERS}
         sa_done = 0
+        plan_rng = rng.spawn(1)[0]  # annealing's own draws: the problems do not depend on its settings
         for _ in range(n):
             room = int(rng.integers(len(plant.rooms)))
             goal = trial_goal(plant, room, cfg, rng)
@@ -135,7 +136,7 @@ class PathPlanning(Method):
 
             def timed(name, free=free, goal=goal, **opts):
                 t0 = time.perf_counter()
-                p = PLANNERS[name](free, start, goal, rng=rng, **opts)
+                p = PLANNERS[name](free, start, goal, rng=plan_rng, **opts)
                 ms[name].append(1e3 * (time.perf_counter() - t0))
                 return p
 
