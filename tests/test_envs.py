@@ -65,7 +65,7 @@ def test_the_plants_settings_are_the_spec_models_and_bad_ones_are_refused_in_its
         gymnasium.make("nrc/Arm3Reach-v0", l2=-1)
     with pytest.raises(SpecError, match=r"plant.*extra|not a setting|unknown|plant.wings"):
         gymnasium.make("nrc/Arm3Reach-v0", wings=2)
-    with pytest.raises(SpecError, match=r"max_torque: must be above 0"):
+    with pytest.raises(SpecError, match=r"max_torque: must be a finite number above 0"):
         gymnasium.make("nrc/Arm3Track-v0", max_torque=-5)
     with pytest.raises(SpecError, match=r"wear\[0\]: .*not modelled on soft-arm"):
         gymnasium.make("nrc/SoftArmReach-v0", wear=[{"kind": "link-length", "at": 3, "link": 2}])

@@ -239,12 +239,13 @@ def test_with_no_budget_the_untrained_controller_is_measured():
     assert m["share"] == pytest.approx(1.0) and m["weight_norm_bar"] == 0.0 and m["pd_ratio"] == pytest.approx(1.0)
 
 
-def test_feedback_error_learning_that_makes_tracking_worse_says_so():
+def test_feedback_error_learning_that_makes_tracking_worse_ends_diverged_saying_so():
     """Without friction and without rate feedback the learned command excites the joint's lightly
-    damped mode: the run says the learning made tracking worse."""
+    damped mode: the error grows past twice its best period's (or past holding still), and the
+    run ends diverged, saying so, its metrics kept (it ended ok before)."""
     ev = _fel(30, kd=0.0, eta=2.0, baseline=False, plant={"friction": 0.0})
     assert ev.metrics["rms_err_deg"] > ev.metrics["first_rms_err_deg"]
-    assert any("learning made the tracking worse" in w for w in ev.warnings)
+    assert ev.diverged and ("grew while learning" in ev.diverged or "unstable" in ev.diverged), ev.diverged
 
 
 @pytest.mark.parametrize(
