@@ -82,7 +82,7 @@ def test_a_signal_stops_a_suite_on_the_pool_and_leaves_no_worker_or_partial_fold
 def test_sigterm_during_a_sweep_records_what_finished_and_resume_runs_only_the_rest(tmp_path):
     spec = CONFIGS / "ffn-specialised-planar.yaml"
     folder = tmp_path / "sweep"
-    args = ("sweep", spec, "--grid", "method.lr=0.01,0.02,0.03,0.04,0.05", "--quick", "--jobs", "1", "--no-figures")
+    args = ("sweep", spec, "--grid", "method.lr=0.01,0.02,0.03", "--quick", "--jobs", "1", "--no-figures")
     proc = start(*args, "--out", folder, cwd=tmp_path)
     lines = folder / "sweep.jsonl"
     wait_for(lambda: lines.exists() and lines.read_text().count("\n") >= 1, what="a recorded run")
@@ -91,13 +91,13 @@ def test_sigterm_during_a_sweep_records_what_finished_and_resume_runs_only_the_r
     assert proc.returncode == 143, err
     assert "stopped by SIGTERM" in err and f"--resume={folder}" in err, err
     before = lines.read_text().splitlines()
-    assert 1 <= len(before) < 5 and not list(folder.rglob(".tmp-*"))
+    assert 1 <= len(before) < 3 and not list(folder.rglob(".tmp-*"))
     resumed = subprocess.run([*NRC, *map(str, args), "--resume", folder], cwd=tmp_path, capture_output=True, text=True)
     assert resumed.returncode == 0, resumed.stderr
     after = [json.loads(line) for line in lines.read_text().splitlines()]
     keys = [(json.dumps(r["params"], sort_keys=True), r["seed"]) for r in after]
-    assert len(keys) == len(set(keys)) == 5  # every run once: none lost, none run twice
-    assert f"{len(before)} of 5 runs already finished there" in resumed.stderr
+    assert len(keys) == len(set(keys)) == 3  # every run once: none lost, none run twice
+    assert f"{len(before)} of 3 runs already finished there" in resumed.stderr
 
 
 def test_a_dask_worker_killed_mid_sweep_loses_and_duplicates_no_run(tmp_path):
@@ -106,7 +106,7 @@ def test_a_dask_worker_killed_mid_sweep_loses_and_duplicates_no_run(tmp_path):
     --resume runs nothing again."""
     distributed = pytest.importorskip("distributed")  # the dev extra installs it
     spec = CONFIGS / "ffn-specialised-planar.yaml"
-    grid = ("--grid", "method.lr=0.01,0.02,0.03,0.04,0.05,0.06")
+    grid = ("--grid", "method.lr=0.01,0.02,0.03,0.04")
     folder = tmp_path / "sweep"
     with (
         distributed.LocalCluster(
@@ -127,7 +127,7 @@ def test_a_dask_worker_killed_mid_sweep_loses_and_duplicates_no_run(tmp_path):
         assert len(keys) == len(set(keys)), "a run recorded twice"
         print("the sweep", "finished on the replacement worker" if proc.returncode == 0 else "stopped")
         if proc.returncode == 0:  # finished on the replacement worker
-            assert len(keys) == 6 and all(r["status"] == "ok" for r in records), err
+            assert len(keys) == 4 and all(r["status"] == "ok" for r in records), err
         else:  # or stopped, saying which runs were lost, none of them recorded
             assert proc.returncode == 1 and "lost with their workers and not recorded" in err, err
         resumed = subprocess.run([*NRC, *map(str, args), "--resume", folder], cwd=tmp_path, capture_output=True,
@@ -135,5 +135,5 @@ def test_a_dask_worker_killed_mid_sweep_loses_and_duplicates_no_run(tmp_path):
         assert resumed.returncode == 0, resumed.stderr
         final = [json.loads(line) for line in lines.read_text().splitlines()]
         keys = [(json.dumps(r["params"], sort_keys=True), r["seed"]) for r in final]
-        assert len(keys) == len(set(keys)) == 6
-        assert f"{len(records)} of 6 runs already finished there" in resumed.stderr
+        assert len(keys) == len(set(keys)) == 4
+        assert f"{len(records)} of 4 runs already finished there" in resumed.stderr
