@@ -711,13 +711,14 @@ def _suite(
         problems.append(f"{source}: experiments: expected a non-empty list of experiments")
         raise SpecError(problems)
     out: list[tuple[str, ExperimentSpec]] = []
+    configs: dict[Path, dict] = {}  # each config file read once, however many entries name it
     for i, entry in enumerate(entries):
         where = f"{source}: experiments[{i}]"
         try:
             if not isinstance(entry, dict):
                 raise SpecError([f"{where}: expected a mapping (an experiment, or config: PATH), got a {_kind(entry)}"])
             if "config" in entry:
-                out.append(_suite_ref(entry, path, overrides, where, picked))
+                out.append(_suite_ref(entry, path, overrides, where, picked, configs))
             else:
                 out.append((where, _one(entry, f"{default_name(path)}-{i}", overrides, where, picked)))
         except SpecError as exc:
@@ -731,10 +732,16 @@ def _suite(
 
 
 def _suite_ref(
-    entry: dict, suite_path: Path, overrides: list[Override], where: str, picked: set[str] | None = None
+    entry: dict,
+    suite_path: Path,
+    overrides: list[Override],
+    where: str,
+    picked: set[str] | None,
+    configs: dict[Path, dict],
 ) -> tuple[str, ExperimentSpec]:
     """A suite entry naming a file: problems of the file are the file's, problems of what the
-    entry's ``set:`` (or ``name:``) put there are the entry's."""
+    entry's ``set:`` (or ``name:``) put there are the entry's. ``configs`` holds the files the
+    suite has read so far."""
     try:
         ref = SuiteRef.model_validate(entry)
     except ValidationError as exc:
@@ -745,9 +752,11 @@ def _suite_ref(
     except ValueError:
         shown = path
     try:
-        data = read_yaml(Path(shown))
+        if path not in configs:
+            configs[path] = read_yaml(Path(shown))
     except SpecError as exc:
         raise SpecError([f"{where}: config: {p}" for p in exc.problems]) from None
+    data = copy.deepcopy(configs[path])
     if "experiments" in data:
         raise SpecError([f"{where}: {shown} is a suite; an entry must name a single experiment"])
     entry_sets: list[Override] = [(_checked_key(k, f"{where}.set"), v, f"{where}.set") for k, v in ref.set.items()]

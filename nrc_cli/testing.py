@@ -9,6 +9,7 @@ are usable from a user's own test suite too.
 from __future__ import annotations
 
 import copy
+import functools
 import math
 from collections.abc import Callable, Sequence
 from contextlib import contextmanager
@@ -21,6 +22,7 @@ from nrc_cli.methods import METHODS
 from nrc_cli.methods.base import Evaluation, Method
 from nrc_cli.plants import PLANTS, Arm3Dynamics
 from nrc_cli.registry import Config
+from nrc_cli.results import RunResult
 from nrc_cli.seeding import streams
 from nrc_cli.spec import ExperimentSpec, parse_yaml, rebuild, reported_metrics, validate_spec
 
@@ -303,20 +305,25 @@ def check_spec_roundtrip(method: type[Method], plant: str) -> None:
     assert again == spec, f"{method.name}: spec changed on a YAML round trip:\n{spec}\n{again}"
 
 
+@functools.cache
+def smoke_run(method: type[Method], plant: str) -> RunResult:
+    """The smoke run of ``method`` on ``plant``, made once per process: the checks that only
+    read its result share it."""
+    return runner.run(smoke_spec(method, plant), quick=True)
+
+
 def check_determinism(method: type[Method], plant: str) -> None:
     """The same spec and seed give identical metrics (compared as the JSON that is saved)."""
-    spec = smoke_spec(method, plant)
-    a, b = runner.run(spec, quick=True), runner.run(spec, quick=True)
+    a, b = smoke_run(method, plant), runner.run(smoke_spec(method, plant), quick=True)
     assert a.status == "ok", f"{method.name}: the smoke run did not finish: {a.error}"
     assert artifacts.to_json(a.metrics) == artifacts.to_json(b.metrics), f"{method.name}: metrics differ between runs"
 
 
 def check_metrics(method: type[Method], plant: str) -> None:
     """A smoke run reports exactly the metrics the registry declares, all finite."""
-    spec = smoke_spec(method, plant)
-    result = runner.run(spec, quick=True)
+    result = smoke_run(method, plant)
     assert result.status == "ok", f"{method.name}: the smoke run did not finish: {result.error}"
-    declared = reported_metrics(spec)
+    declared = reported_metrics(smoke_spec(method, plant))
     assert set(result.metrics) == set(declared), (
         f"{method.name}: reported {sorted(result.metrics)} but declares {sorted(declared)}"
     )

@@ -207,10 +207,13 @@ def test_run_with_no_path_runs_the_bundled_suite(tmp_path, monkeypatch):
     assert run["name"] == "analytic-ik-planar" and run["status"] == "ok"
 
 
-def test_the_wheel_carries_the_chapter_and_its_quick_suite_runs_outside_the_repository(tmp_path):
+def test_the_wheel_carries_the_chapter_and_its_suite_runs_outside_the_repository(tmp_path):
     """Build the wheel, install it into a fresh virtualenv (its dependencies from this one), and
-    there, far from the repository, run ``nrc run --quick``: the bundled suite's smoke run of
-    every entry (each ends as its spec says), then ``nrc init``."""
+    there, far from the repository: ``nrc validate`` the bundled suite (every entry finds its
+    config); ``nrc run --quick`` the entries that must end collapsed or diverged (each ends as
+    its spec says) and one of several seeds (a folder per seed); then ``nrc init`` and a smoke
+    run of a copied config that reads room files. (Every config runs quick in test_cli; the
+    whole suite is the README's main job.)"""
     wheels = tmp_path / "wheels"
     subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(wheels), str(ROOT)],
                    check=True, capture_output=True)  # fmt: skip
@@ -230,22 +233,32 @@ def test_the_wheel_carries_the_chapter_and_its_quick_suite_runs_outside_the_repo
                            capture_output=True, text=True, check=True).stdout  # fmt: skip
     assert str(site) in where, where  # the installed copy, not the repository's
     nrc_bin = str(venv / "bin" / "nrc")
-    r = subprocess.run([nrc_bin, "run", "--quick", "--out", "runs", "--format", "json"], cwd=away,
-                       capture_output=True, text=True)  # fmt: skip
-    runs = json.loads(r.stdout)
-    assert r.returncode == 0 and all(x["passed"] for x in runs), r.stderr  # a smoke run judges no claim
+    bundled = site / "nrc_cli" / "chapter" / "experiments.yaml"
     expected = {spec.name: spec.expect_status for spec in nrc.load(ROOT / "experiments.yaml")}
+    valid = subprocess.run([nrc_bin, "validate", str(bundled), "--format", "json"], cwd=away,
+                           capture_output=True, text=True)  # fmt: skip
+    assert valid.returncode == 0, valid.stderr
+    assert len(json.loads(valid.stdout)) == len(expected)
     # a collapse takes learning to happen (the book's SOM rule needs more than the quick 500
     # trials to pull its postures together): at a smoke budget such an entry may still be ok
     allowed = {name: {"ok", "collapsed"} if want == "collapsed" else {want} for name, want in expected.items()}
-    assert len(runs) == len(expected)
+    caught = [name for name, want in expected.items() if want != "ok"]
+    assert {"diverged", "collapsed"} <= {expected[name] for name in caught}  # the suite shows both being caught
+    only = [arg for name in (*caught, "dls-ik-arm3") for arg in ("--only", name)]  # and one of 5 seeds
+    r = subprocess.run([nrc_bin, "run", "--quick", *only, "--out", "runs", "--format", "json"], cwd=away,
+                       capture_output=True, text=True)  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    runs = json.loads(r.stdout)
+    assert {x["name"] for x in runs} >= set(caught) and all(x["passed"] for x in runs), r.stderr
     assert [(x["name"], x["status"]) for x in runs if x["status"] not in allowed[x["name"]]] == []
-    assert {"diverged", "collapsed"} <= set(expected.values())  # the suite shows both being caught
     assert any(x["status"] == "collapsed" for x in runs)  # and indirect learning collapses even here
     folders = [away / s["run_dir"] for x in runs for s in x.get("per_seed", [x])]
     assert all(f.is_dir() for f in folders) and len(folders) > len(runs)  # a folder per seed
     init = subprocess.run([nrc_bin, "init", "mine"], cwd=away, capture_output=True, text=True)
     assert init.returncode == 0 and (away / "mine" / "configs" / "soft-arm-som.yaml").is_file(), init.stderr
+    drawn = subprocess.run([nrc_bin, "run", "configs/hopfield-map-drawn.yaml", "--quick", "--no-save"],
+                           cwd=away / "mine", capture_output=True, text=True)  # fmt: skip
+    assert drawn.returncode == 0, drawn.stderr  # its room files came with the wheel and with init
 
 
 def test_the_stored_listing_is_what_the_registries_say():

@@ -209,7 +209,7 @@ def test_a_long_run_off_a_terminal_still_says_how_far_it_is(monkeypatch):
     """No progress bar when stderr is not a terminal, but a line every HEARTBEAT_S seconds."""
     from nrc_cli import cli as nrc_cli_module
 
-    monkeypatch.setattr(nrc_cli_module, "HEARTBEAT_S", 0.0)
+    monkeypatch.setattr(nrc_cli_module, "HEARTBEAT_S", 0.1)  # a line a tenth of a second
     r = nrc("run", CONFIGS / "ffn-specialised-planar.yaml", "--quick", "--no-save")
     assert "ffn-specialised-planar: " in r.stderr and "of 4,000 plant calls" in r.stderr
 
@@ -581,7 +581,7 @@ def _fuzz_case(draw_config: int, draw_path: int, draw_value: int) -> tuple[Path,
 def test_mutated_specs_run_quick_without_crash_or_hang():
     """Hypothesis picks a config, a key of its resolved spec and a hostile value; `nrc run
     --quick` must exit 0, 1 or 2, never with an internal error or a traceback, and never take
-    more than a minute (the whole test is bounded to about a minute by its example count)."""
+    more than a minute (60 examples: about half a minute)."""
     import signal
 
     from hypothesis import HealthCheck, given, settings
@@ -590,7 +590,7 @@ def test_mutated_specs_run_quick_without_crash_or_hang():
     def alarm(signum, frame):
         raise TimeoutError("a mutated spec ran for more than 60 s")
 
-    @settings(max_examples=150, deadline=None, suppress_health_check=list(HealthCheck), derandomize=True)
+    @settings(max_examples=60, deadline=None, suppress_health_check=list(HealthCheck), derandomize=True)
     @given(st.integers(0, 10**6), st.integers(0, 10**6), st.integers(0, 10**6))
     def check(a, b, c):
         path, assignment = _fuzz_case(a, b, c)

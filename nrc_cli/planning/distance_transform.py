@@ -23,17 +23,19 @@ def distance_field(free: np.ndarray, goal: Cell) -> tuple[np.ndarray, int]:
     f = np.zeros((h + 2, w + 2), dtype=bool)
     f[1:-1, 1:-1] = free
     d[goal[0] + 1, goal[1] + 1] = 0.0
+    allowed = []  # per step, the free cells (r, c) whose step to the neighbour (r + dr, c + dc) is allowed
+    for dr, dc, length in STEPS:
+        ok = np.roll(np.roll(f, -dr, axis=0), -dc, axis=1)
+        if dr and dc:
+            ok = ok & np.roll(f, -dr, axis=0) & np.roll(f, -dc, axis=1)
+        allowed.append((dr, dc, length, f & ok))
     passes = 0
     while True:
         passes += 1
         new = d.copy()
-        for dr, dc, length in STEPS:
-            # the neighbour at (r + dr, c + dc), reached from (r, c) by this step
-            nb = np.roll(np.roll(d, -dr, axis=0), -dc, axis=1)
-            ok = np.roll(np.roll(f, -dr, axis=0), -dc, axis=1)
-            if dr and dc:
-                ok = ok & np.roll(f, -dr, axis=0) & np.roll(f, -dc, axis=1)
-            new = np.where(f & ok, np.minimum(new, nb + length), new)
+        for dr, dc, length, ok in allowed:
+            nb = np.roll(np.roll(d, -dr, axis=0), -dc, axis=1)  # the neighbour's distance
+            new = np.where(ok, np.minimum(new, nb + length), new)
         if np.array_equal(new, d):
             return d[1:-1, 1:-1], passes
         d = new

@@ -127,6 +127,13 @@ class SOMJacobianConfig(Config):
     curve_targets: int = Field(
         500, ge=10, le=100_000, description="Held-out targets the learning curve is measured on."
     )
+    limit_per_cell: int = Field(
+        60,
+        ge=10,
+        le=1000,
+        description="Targets per neuron the lattice limit (lattice_limit_pct_L) is fitted on (a quarter as many "
+        "measure it); 10 at least: a neuron's affine fit needs six of its own.",
+    )
 
     @model_validator(mode="after")
     def _annealed(self) -> SOMJacobianConfig:
@@ -158,6 +165,9 @@ class SOMJacobian(Method):
     learns = True
     default_trials = 30_000
     quick_trials = 500
+    #: a smoke run measures its learning curve and fits the lattice limit on fewer targets (the
+    #: curve's points and the limit's fit do not shrink with the budget)
+    quick_caps: ClassVar[dict[str, int]] = {"curve_targets": 50, "limit_per_cell": 15}
     budget_unit = "trials (a gross and a fine move each)"
     seeded = "targets, initial lattice, exploration, pixel noise"
     figures = ("reach", "learning_curve", "lattice", "hysteresis")
@@ -173,18 +183,20 @@ class SOMJacobian(Method):
         return ("nominal_err_mean_mm", "nominal_corrected_err_mean_mm", "loop_width_deg") if config.baselines else ()
 
     #: measured from the suite: 30,000 trials on arm3 in about 45 s; a reach of the soft arm
-    #: settles its muscles (about 15 ms), and a trial makes two
+    #: settles its muscles (about 0.5 ms measured, 17,000 reaches in 8.4 s), and a trial makes two
     trial_s = 1.5e-3
     target_s = 0.5e-3
-    soft_reach_s: ClassVar[float] = 15e-3
+    soft_reach_s: ClassVar[float] = 0.5e-3
 
     @classmethod
     def work(cls, spec) -> list[tuple[float, str]]:
         trials, n = spec.budget.trials or 0, spec.evaluate.n_targets
         reach = cls.soft_reach_s if spec.plant.kind == "soft-arm" else 0.0
+        fit = int(np.prod(spec.method.shape)) * spec.method.limit_per_cell  # the lattice limit's targets
         return [
             (trials * (cls.trial_s + 2 * reach), f"budget.trials = {trials:,} {cls.budget_unit} on {spec.plant.kind}"),
             (n * (cls.target_s + 2 * reach), f"evaluate.n_targets = {n:,} held-out reaches"),
+            (fit * (cls.target_s + reach) + fit / 4 * 2 * reach, f"the lattice limit's {fit:,} targets"),
         ]
 
     @classmethod
@@ -198,7 +210,10 @@ class SOMJacobian(Method):
         return [
             (trials * 7 * 8.0 * 3, f"budget.trials = {trials:,} targets drawn at once"),
             *targets_memory(spec, size * 8.0 * 2.2 + 200),
-            (60.0 * size * size * 8 * 2.2, f"the lattice limit's fit over a {'x'.join(map(str, cfg.shape))} lattice"),
+            (
+                cfg.limit_per_cell * size * size * 8 * 2.2,
+                f"the lattice limit's fit over a {'x'.join(map(str, cfg.shape))} lattice",
+            ),
             (points * (cfg.curve_targets * size * 8 * 2.2 + 4 * 40.0), f"a learning curve of {points:,} points"),
         ]
 
@@ -333,7 +348,7 @@ class SOMJacobian(Method):
         err = 1000.0 * np.linalg.norm(first - targets, axis=1)[reachable]
         err_extra = 1000.0 * np.linalg.norm(last - targets, axis=1)[reachable]
         k = lat.winners(U)
-        limit = self.lattice_limit(plant, rng)
+        limit = self.lattice_limit(plant, rng, cfg.limit_per_cell)
         mean_pct = float(err.mean() / (10.0 * self.L_))
         sv = np.linalg.svd(lat.A, compute_uv=False)
         metrics = {
@@ -375,7 +390,7 @@ class SOMJacobian(Method):
             collapsed=collapse_reason(metrics["collapse_spread_ratio"]),
         )
 
-    def lattice_limit(self, plant: Workcell, rng: np.random.Generator, per_cell: int = 60) -> float:
+    def lattice_limit(self, plant: Workcell, rng: np.random.Generator, per_cell: int) -> float:
         """The best any map with these w can do: per neuron, theta and A fitted by least squares
         to the exact inverse kinematics (front, elbow up) over the targets of its cell (the
         targets it wins), then measured on other targets. Mean error in % of L."""
