@@ -76,7 +76,7 @@ def test_a_killed_sweep_resumes_losing_nothing_and_rerunning_nothing(tmp_path):
     """A real crash: the sweep is killed (SIGKILL) once some runs are recorded; the resumed sweep
     runs only the rest, and ends with the table of an uninterrupted sweep."""
     spec = ROOT / "configs" / "ffn-specialised-planar.yaml"
-    grid = ["--grid", "method.lr=0.001,0.003", "--grid", "budget.trials=1000,1500,2000", "--seeds", "2",
+    grid = ["--grid", "method.lr=0.001,0.003", "--grid", "budget.trials=300,400,500", "--seeds", "2",
             "--set", "evaluate.n_targets=100"]  # fmt: skip
     out = tmp_path / "killed"
     cmd = [sys.executable, "-c", "from nrc_cli.cli import main; main()", "sweep", spec, *grid, "--jobs", "1",
