@@ -206,6 +206,10 @@ def test_every_family_estimates_its_runs_time_from_its_plants_rates_and_sizes():
     assert seconds("soft-arm-som") > 1.5 * seconds("som-jacobian")
     [(_, spec)] = load(CONFIGS / "ffn-specialised-planar.yaml", ["budget.trials=10000000"])
     assert runner.work_needed(runner.resolve(spec))[0] > 600
+    # a third of the box's targets are out of reach, and each is searched for its nearest reach
+    # (measured: 10,000,000 targets take about 17 min)
+    [(_, spec)] = load(CONFIGS / "analytic-ik-planar.yaml", ["evaluate.n_targets=10000000"])
+    assert runner.work_needed(runner.resolve(spec))[0] > 600
     [(_, spec)] = load(CONFIGS / "soft-arm-fel.yaml", ["method.period_s=1e3"])
     why, warning = runner.preflight(runner.resolve(spec, quick=True), 2**40)
     assert why is None and "estimated to take about" in warning and "periods of 1000 s" in warning

@@ -138,6 +138,22 @@ def reach_floor_mm(arm, x: np.ndarray, starts: int = 8, iterations: int = 60) ->
     return 1000.0 * best
 
 
+#: reach_floor_mm's descents, per target out of reach (measured: analytic-ik-planar's box, 100,000
+#: targets of which 34,600 out of reach, in 10.4 s).
+FLOOR_S = 300e-6
+
+
+def floor_work(spec: Any) -> list[tuple[float, str]]:
+    """The time positioning_metrics spends on the reach floor (reach_floor_mm) of the targets out
+    of reach, their share counted on 1,000 targets of the spec's workspace."""
+    plant = spec.plant.build(spec.perturb, np.random.default_rng(0))
+    out = 1.0 - float(np.mean(plant.arm.reachable(plant.targets(1000, np.random.default_rng(0)))))
+    n = round(out * spec.evaluate.n_targets)
+    return (
+        [(n * FLOOR_S, f"about {n:,} of evaluate.n_targets out of reach, searched for the nearest reach")] if n else []
+    )
+
+
 class IKMethod(Method):
     """What the inverse-kinematics baselines share: the arms, every target solved at once."""
 
@@ -147,6 +163,10 @@ class IKMethod(Method):
     figures = ("reach", "learning_curve")
     metrics = POSITIONING_METRICS
     seeded = "targets, sensor noise"
+
+    @classmethod
+    def work(cls, spec: Any) -> list[tuple[float, str]]:
+        return super().work(spec) + floor_work(spec)
 
     @classmethod
     def memory(cls, spec: Any) -> list[tuple[float, str]]:

@@ -25,6 +25,7 @@ from nrc_cli.methods.reaching.base import (
     PERTURB_METRICS,
     POSITIONING_METRICS,
     drawn_arms,
+    floor_work,
     needs_closed_form,
     positioning_metrics,
     recovery_metrics,
@@ -126,6 +127,10 @@ class FFNMethod(Method):
     quick_trials = 4_000
     seeded = "targets, initial weights, training samples, sensor noise"
     figures = ("reach", "learning_curve")
+
+    @classmethod
+    def work(cls, spec) -> list[tuple[float, str]]:
+        return super().work(spec) + floor_work(spec)
 
     @classmethod
     def check(cls, plant_config, config) -> str | None:
