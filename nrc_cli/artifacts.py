@@ -12,6 +12,7 @@ the file and what is wrong with it, for anything it cannot trust.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import json
@@ -140,9 +141,11 @@ def write_run(result: RunResult, out: str | os.PathLike, command: str, *, figure
     try:
         _write_contents(result, tmp, command, figures)
         return _rename_free(result, tmp, parent, stem)
-    except BaseException:
+    except BaseException:  # a failed or interrupted save leaves nothing of itself behind
         result.run_dir = None
         shutil.rmtree(tmp, ignore_errors=True)
+        with contextlib.suppress(OSError):  # the experiment's folder, if this was to be its first run
+            parent.rmdir()
         raise
 
 
