@@ -30,9 +30,9 @@ from contextlib import ExitStack
 from pathlib import Path
 from typing import Any
 
-from nrc_cli import artifacts, engines, results, runner
+from nrc_cli import artifacts, pipeline
 from nrc_cli import spec as spec_mod
-from nrc_cli.errors import NrcError, SpecError, UsageError
+from nrc_cli.errors import SpecError, UsageError
 from nrc_cli.results import Experiment, RunResult
 from nrc_cli.spec import ExperimentSpec
 
@@ -115,53 +115,46 @@ def run(
     quick: bool = False,
     save: bool = False,
     out: PathLike = "runs",
+    jobs: int = 1,
+    resume: PathLike | None = None,
 ) -> Result | Results:
     """Run an experiment (or a suite) and check its claims, as ``nrc run`` does; returns a
     :class:`Result` (a :class:`Results` list for a suite). ``seeds`` runs the experiment over
     several seeds (a count, from ``seed`` on, or a list); ``quick`` uses each method's smoke
-    budget (claims shown, not judged); ``save`` writes run folders under ``out``."""
+    budget (claims shown, not judged); ``save`` writes run folders under ``out``; ``jobs``
+    runs that many at once, each in its own process (``nrc run --jobs``); ``resume`` takes the
+    runs a suite output already holds finished instead of running them again (and saves the
+    rest there unless ``out`` says otherwise). A run that would need more memory or time than
+    the machine can give is refused (a UsageError) before anything runs; one estimated to take
+    long is warned about."""
     if seeds is not None and not isinstance(seeds, int) and seed is None:
         seed = next(iter(seeds))  # a list of seeds starts the experiment's own seed there
     specs, suite = _specs(spec, set, seed, seeds)
-    if problems := spec_mod.reference_problems([(s.name, s) for s in specs]):
-        raise SpecError(problems)
-    runs = [
-        (e, runner.resolve(seeded, quick=quick))
-        for e, one in enumerate(specs)
-        for seeded in results.per_seed_specs(one)
-    ]
-    _preflight([r for _, r in runs])
-    owner, done = [], []
-    for e, resolved in runs:
-        done.append(runner.run(resolved, quick=quick))
-        owner.append(e)
-    outcomes = results.group_runs(specs, owner, done)
-    results.resolve_references(outcomes)
-    if save:  # claims against other runs are checked: now a run may be saved
-        for item in outcomes:
-            for r in item.runs if isinstance(item, Experiment) else [item]:
-                try:
-                    artifacts.write_run(r, out, f"python: nrc_cli.run({_describe(spec)})")
-                except (OSError, NrcError) as exc:  # the results are kept and returned, as the command line keeps them
-                    why = f"could not save the run folder under {out}: {getattr(exc, 'strerror', None) or exc}"
-                    r.warnings.append(why)
-                    warnings.warn(f"{r.spec.name}: {why}", stacklevel=2)
+    p = pipeline.plan([(s.name, s) for s in specs], quick=quick, resume=None if resume is None else Path(resume))
+    for warning in p.warnings:
+        warnings.warn(warning, stacklevel=2)
+    if resume is not None and str(out) == "runs":
+        out = resume
+    problems: list[str] = []
+
+    def unsaved(
+        r: RunResult, exc: Exception
+    ) -> None:  # the results are kept and returned, as the command line keeps them
+        why = f"could not save the run folder under {out}: {getattr(exc, 'strerror', None) or exc}"
+        r.warnings.append(why)
+        problems.append(f"{r.spec.name}: {why}")
+
+    outcomes = pipeline.execute(
+        p,
+        out=Path(out) if save else None,
+        command=f"python: nrc_cli.run({_describe(spec)})",
+        jobs=jobs,
+        hooks=pipeline.Hooks(unsaved=unsaved),
+    )
+    for problem in problems:
+        warnings.warn(problem, stacklevel=2)
     wrapped = Results([Result(o) for o in outcomes])
     return wrapped if suite else wrapped[0]
-
-
-def _preflight(specs: list[ExperimentSpec]) -> None:
-    """As the command line: refuse runs that need more memory or time than can be given
-    (a UsageError), warn of those that take long (a warning)."""
-    problems = []
-    for spec in specs:
-        why, warning = runner.preflight(spec, runner.available_memory())
-        if why:
-            problems.append(why)
-        elif warning:
-            warnings.warn(warning, stacklevel=3)
-    if problems:
-        raise UsageError("\n".join(problems))
 
 
 def _describe(spec: Any) -> str:
@@ -177,11 +170,13 @@ def sweep(
     quick: bool = False,
     metrics: Sequence[str] | None = None,
     out: PathLike | None = None,
+    jobs: int = 1,
 ) -> SweepResult:
-    """Run a spec over the product of ``grid``'s values, as ``nrc sweep`` does (one process,
-    in order); ``grid`` maps a dotted key to its values (or is the command line's
+    """Run a spec over the product of ``grid``'s values, as ``nrc sweep`` does (in this
+    process, in order, unless ``jobs``); ``grid`` maps a dotted key to its values (or is the command line's
     ``"key=v1,v2"`` strings). Returns a :class:`SweepResult`: one row per point, each metric's
-    mean, spread and range over the seeds. With ``out`` the sweep folder is written there too."""
+    mean, spread and range over the seeds. With ``out`` the sweep folder is written there too;
+    ``jobs`` makes that many runs at once, each in its own process."""
     from nrc_cli import sweeps as sw
 
     if isinstance(grid, Mapping):  # Python values as they are: lists, mappings, text with commas
@@ -196,27 +191,31 @@ def sweep(
         axes = list(grid)
     overrides = [(*spec_mod.parse_set(s), f"--set {s}") for s in _set_strings(set)]
     plan = sw.build(Path(spec), axes, seeds, overrides, quick=quick)
-    records: dict[str, dict] = {}
+    problems: list[str] = []
+
+    def unsaved(r: RunResult, exc: Exception) -> None:
+        problems.append(f"{r.spec.name}: could not save the run folder: {exc}")
+
+    def lost(point: Any, s: int, exc: BaseException) -> None:
+        problems.append(f"{plan.base.name}, point {point.index}, seed {s}: lost with its worker ({exc}); not recorded")
+
     with ExitStack() as stack:
         folder = None if out is None else stack.enter_context(sw.holding(Path(out)))
-        if folder is not None:
-            records = sw.start(folder, plan, False)
-        todo = plan.runs()
-        _preflight([runner.resolve(one, quick=quick) for _, _, one in todo])
+        sp = pipeline.plan_sweep(plan, folder)
+        for warning in sp.warnings:
+            warnings.warn(warning, stacklevel=2)
         # a run that fails is a row that says so, as on the command line
-        for k, result in engines.run_all([one for _, _, one in todo], None, quick, keep_going=True):
-            point, s, one = todo[k]
-            if folder is not None and not isinstance(result, BaseException):
-                try:
-                    artifacts.write_run(result, folder / "runs", f"python: nrc_cli.sweep({str(spec)!r})")
-                except (OSError, NrcError) as exc:
-                    warnings.warn(f"{one.name}: could not save the run folder: {exc}", stacklevel=2)
-            rec = sw.record(point, s, result)
-            if folder is not None:
-                sw.append(folder / "sweep.jsonl", rec)
-            records[sw.run_key(point.params, s)] = rec
-    names = list(metrics or sw.default_metrics(plan, records))
-    return SweepResult(sw.aggregate(plan, records, names), names, list(records.values()))
+        pipeline.execute_sweep(
+            sp,
+            folder,
+            command=f"python: nrc_cli.sweep({str(spec)!r})",
+            jobs=jobs,
+            hooks=pipeline.Hooks(unsaved=unsaved, lost=lost),
+        )
+    for problem in problems:
+        warnings.warn(problem, stacklevel=2)
+    names = list(metrics or sw.default_metrics(plan, sp.records))
+    return SweepResult(sw.aggregate(plan, sp.records, names), names, list(sp.records.values()))
 
 
 def _shown(values: Any) -> str:

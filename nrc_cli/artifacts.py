@@ -27,7 +27,7 @@ import numpy as np
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, RootModel, Strict, StrictBool, StrictInt, StrictStr, ValidationError
 
-from nrc_cli.errors import RunFolderError
+from nrc_cli.errors import RunFolderError, UsageError
 from nrc_cli.files import FileProblem, folder_inside, read_bytes, read_text
 from nrc_cli.results import Claim, RunResult, jsonable
 from nrc_cli.spec import ExperimentSpec, format_errors
@@ -45,8 +45,42 @@ FILES = (
     "history.csv",
     "arrays.npz",
 )
-#: What a finished run folder must hold (``arrays.npz`` only when the run produced arrays).
-REQUIRED = ("result.json", "spec.yaml", "versions.json", "history.csv")
+#: What a finished run folder holds (``arrays.npz`` too when the run produced arrays): the one
+#: definition of a run folder, for reading one back, comparing, reporting and resuming.
+RUN_FILES = ("result.json", "metrics.json", "spec.yaml", "versions.json", "history.csv")
+
+
+def is_run(folder: str | os.PathLike) -> bool:
+    """Whether ``folder`` is a finished run folder (it holds every file of RUN_FILES)."""
+    return all((Path(folder) / f).is_file() for f in RUN_FILES)
+
+
+def find_runs(root: Path, what: str = "", skipped: list[str] | None = None) -> dict[tuple[str, int | None], Path]:
+    """(experiment, seed) -> run folder, for a run folder, a folder of them (a suite's output,
+    two levels down at most) or a sweep folder (its ``runs/``). A path that is neither is a
+    UsageError naming it; a damaged result.json a RunFolderError naming it. A folder that holds
+    some of a run's files but not all is not a finished run: it is left out, and said in
+    ``skipped``."""
+    label = f"{what}: {root}" if what else str(root)
+    if not root.is_dir():
+        what = "is a file, not a run folder" if root.exists() else "no such folder"
+        raise UsageError(f"{label}: {what} (nor a suite's output or a sweep folder)")
+    base = root / "runs" if (root / "sweep.json").is_file() and (root / "runs").is_dir() else root
+    inside = [base] if is_run(base) else sorted(base.glob("*/*")) + sorted(base.glob("*"))
+    candidates = [p for p in inside if is_run(p)]
+    for p in inside:
+        if p.is_dir() and not is_run(p) and any((p / f).is_file() for f in RUN_FILES):
+            if skipped is not None:
+                skipped.append(f"{p}: left out: no {' or '.join(f for f in RUN_FILES if not (p / f).is_file())}")
+    if not candidates:
+        raise UsageError(
+            f"{label}: not a run folder, a suite's output or a sweep folder (no metrics.json, result.json)"
+        )
+    out: dict[tuple[str, int | None], Path] = {}
+    for folder in sorted(candidates, key=lambda p: p.name):
+        summary = read_summary(folder)
+        out[(summary.name, summary.seed)] = folder  # the newest of a name and seed wins
+    return out
 
 
 # -- the files of a run folder, as one model each: what writes a file checks it, what reads it back
@@ -149,19 +183,6 @@ def write_run(result: RunResult, out: str | os.PathLike, command: str, *, figure
         raise
 
 
-def update_result(result: RunResult) -> None:
-    """Rewrite a saved run's ``result.json`` (its claims resolved against the rest of its
-    suite) atomically: a reader sees the old file or the new one, never half of either."""
-    folder = Path(result.run_dir)
-    tmp = folder / f".result.json.{uuid.uuid4().hex[:8]}"
-    try:
-        tmp.write_text(to_json(result.summary()))
-        os.replace(tmp, folder / "result.json")
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-
-
 def _rename_free(result: RunResult, tmp: Path, parent: Path, stem: str) -> Path:
     """Rename the finished temporary folder to the first free name; ``result.json`` (which
     records the folder's own path) is written just before, so it is always right."""
@@ -240,7 +261,7 @@ def read_run(folder: str | os.PathLike) -> RunResult:
     folder = Path(folder)
     if not folder.is_dir():
         raise RunFolderError(folder, "is not a folder")
-    for name in REQUIRED:
+    for name in RUN_FILES:
         if not (folder / name).is_file():
             raise RunFolderError(folder / name, "is missing: not a finished run folder")
     summary = read_summary(folder)

@@ -38,6 +38,7 @@ if TYPE_CHECKING:
 artifacts = LazyModule("nrc_cli.artifacts")
 compare = LazyModule("nrc_cli.compare")
 engines = LazyModule("nrc_cli.engines")
+pipeline = LazyModule("nrc_cli.pipeline")
 report = LazyModule("nrc_cli.report")
 runner = LazyModule("nrc_cli.runner")
 results_ = LazyModule("nrc_cli.results")
@@ -62,6 +63,21 @@ class Format(StrEnum):
 
 
 FormatOpt = Annotated[Format, typer.Option("--format", "-f", help="Output format on stdout.")]
+
+
+class Engine(StrEnum):
+    local = "local"
+    dask = "dask"
+
+
+EngineOpt = Annotated[Engine, typer.Option("--engine", help="Where runs execute.")]
+AddressOpt = Annotated[
+    str | None,
+    typer.Option(
+        "--address",
+        help="The Dask scheduler (tcp://HOST:8786); default DASK_SCHEDULER_ADDRESS, else a LocalCluster.",
+    ),
+]
 DebugOpt = Annotated[bool, typer.Option("--debug", help="Show tracebacks instead of one-line errors.")]
 
 
@@ -328,6 +344,8 @@ def run(
             "--jobs", "-j", min=1, max=1024, help="Runs at once, each in its own process; default the machine's cores."
         ),
     ] = None,
+    engine: EngineOpt = Engine.local,
+    address: AddressOpt = None,
     fmt: FormatOpt = Format.table,
     debug: DebugOpt = False,
 ) -> None:
@@ -343,79 +361,76 @@ def run(
             paths = [bundled.suite_path()]
         if not out.strip():
             raise UsageError("--out: give a folder for the run folders (or --no-save)")
-        limit = _parse_bytes(max_memory) if max_memory is not None else runner.available_memory()
+        limit = _parse_bytes(max_memory) if max_memory is not None else None
         specs = _select(_load_all(paths, set_ or [], seed, only), only or [])
-        if problems := spec_.reference_problems(specs):
-            raise SpecError(problems)
-        experiments = [spec for _, spec in specs]
-        owner, runs = [], []  # every run of every experiment (one per seed), and whose it is
-        for e, spec in enumerate(experiments):
-            for one in results_.per_seed_specs(spec):
-                owner.append(e)
-                runs.append(_resolved(one, quick))
-        _preflight(runs, limit, max_memory is None)
-        done: dict[int, object] = {}
+        p = pipeline.plan(specs, quick=quick, limit=limit, resume=resume)
+        for name, drawn in p.drawn:
+            _say(f"{name}: no seed given; drew seed {drawn} (recorded in the run folder)")
+        for warning in p.warnings:
+            _say(f"{warning}; it says how far it is every minute", "yellow")
         if resume is not None:
-            done = _finished_runs(resume, runs)
-            for r in done.values():  # judged as this command judges (a --quick run shows its claims only)
-                r.quick = quick
-                r.claims = results_.check_claims(r.spec, r.metrics, judged=not quick)
             out = str(resume) if out == "runs" else out
-            _say(f"--resume {resume}: {len(done)} of {len(runs)} runs already finished there; running the rest")
+            _say(f"--resume {resume}: {len(p.resumed)} of {len(p.runs)} runs already finished there; running the rest")
         if not no_save:
             try:
                 artifacts.check_writable(Path(out))
             except OSError as exc:
                 raise UsageError(f"--out {out}: cannot write run folders there: {_os_problem(exc)}") from None
-        command = shlex.join(
-            [
-                "nrc",
-                "run",
-                *map(str, paths),
-                *_flags(only, set_, seed, quick, out, no_save, max_memory, fmt, strict, verbose, jobs, resume),
-            ]
-        )
-        todo = [i for i in range(len(runs)) if i not in done]
-        workers = min(jobs or engines.cores(), len(todo)) or 1
-        finished: dict[int, object] = dict(done)
+        flags = _flags(only, set_, seed, quick, out, no_save, max_memory, fmt, strict, verbose, jobs, resume)
+        command = shlex.join(["nrc", "run", *map(str, paths), *flags, *_engine_flags(engine, address)])
+        todo = p.todo
 
         def so_far() -> str:
-            saved = len(finished) - len(done) - len(unsaved)
+            ran = len(p.finished) - len(p.resumed)
             if no_save:
-                return f"{len(finished) - len(done)} of {len(todo)} runs had finished; nothing was saved (--no-save)"
-            if saved + len(done):  # go on from what the folder holds
+                return f"{ran} of {len(todo)} runs had finished; nothing was saved (--no-save)"
+            saved = len(p.saved) - len(unsaved)
+            if saved + len(p.resumed):  # go on from what the folder holds
                 flags = _flags(only, set_, seed, quick, "runs", False, max_memory, fmt, strict, verbose, jobs, out)
             else:  # nothing there yet: the same command again
                 flags = _flags(only, set_, seed, quick, out, False, max_memory, fmt, strict, verbose, jobs)
-            again = shlex.join(["nrc", "run", *map(str, paths), *flags])
+            again = shlex.join(["nrc", "run", *map(str, paths), *flags, *_engine_flags(engine, address)])
             return f"{saved} of {len(todo)} runs finished and saved in {out}; go on with: {again}"
 
+        def finished(spec, result, count, total, pooled) -> None:
+            if pooled:
+                _say(f"{spec.name}: finished in {result.wall_s:.1f} s ({count} of {total})")
+            if result.status != "ok":
+                expected = result.status == spec.expect_status
+                _say(f"{spec.name}: {result.status}: {result.error}" + (" (expected)" * expected), "red")
+            for warning in result.warnings:
+                _say(f"{spec.name}: warning: {warning}", "yellow")
+            tick()
+
+        def unsaved_run(result, exc) -> None:
+            if not isinstance(exc, OSError):
+                raise exc
+            _say(f"{result.spec.name}: could not save the run folder: {_os_problem(exc)}", "red")
+            unsaved.append(result.spec.name)
+
+        hooks = pipeline.Hooks(
+            one=functools.partial(_run_with_progress, quick=quick),
+            heartbeat=functools.partial(_heartbeat, total=len(p.runs), finished=p.finished),
+            finished=finished,
+            saved=_saved,
+            unsaved=unsaved_run,
+        )
+        pooled = engine is Engine.dask or pipeline.workers(jobs, len(todo)) > 1
         with (
             _stops_cleanly(so_far),
             _stdout_is_stderr(),
-            engines.executor("local", workers) as pool,
-            _overall(len(todo), pool is not None) as tick,
+            _overall(len(todo), pooled) as tick,
+            _unless_lost(so_far),
         ):
-            one = functools.partial(_run_with_progress, quick=quick)
-            beat = functools.partial(_heartbeat, total=len(runs), finished=finished)
-            for k, result in _unless_lost(
-                engines.run_all([runs[i] for i in todo], pool, quick, one=one, heartbeat=beat), so_far
-            ):
-                i = todo[k]
-                spec = runs[i]
-                if pool is not None:
-                    _say(f"{spec.name}: finished in {result.wall_s:.1f} s ({len(finished) + 1} of {len(runs)})")
-                if result.status != "ok":
-                    expected = result.status == spec.expect_status
-                    _say(f"{spec.name}: {result.status}: {result.error}" + (" (expected)" * expected), "red")
-                for warning in result.warnings:
-                    _say(f"{spec.name}: warning: {warning}", "yellow")
-                if not no_save and not _save(result, Path(out), command):
-                    unsaved.append(spec.name)
-                finished[i] = result
-                tick()
-            results = results_.group_runs(experiments, owner, [finished[i] for i in range(len(runs))])  # in spec order
-            _resolve_references(results)
+            results = pipeline.execute(
+                p,
+                out=None if no_save else Path(out),
+                command=command,
+                engine=engine.value,
+                jobs=jobs,
+                address=address,
+                hooks=hooks,
+            )
     if fmt is Format.table:
 
         def write() -> None:
@@ -436,25 +451,12 @@ def run(
     raise typer.Exit(_exit_code(results, strict))
 
 
-def _preflight(runs: list, limit: float, machine: bool) -> None:
-    """Refuse, before anything runs, the runs that would need more memory or time than can be
-    given (one line each, exit 2); say which are estimated to take long."""
-    problems = []
-    for spec in runs:
-        why, warning = runner.preflight(spec, limit, machine)
-        if why:
-            problems.append(why)
-        elif warning:
-            _say(f"{warning}; it says how far it is every minute", "yellow")
-    if problems:
-        raise UsageError("\n".join(problems))
-
-
-def _unless_lost(outcomes, so_far):
-    """The runs' outcomes as they come, until a worker process dies under them (killed, or out
-    of memory): then one line says so and what had finished, and the command exits 1."""
+@contextmanager
+def _unless_lost(so_far):
+    """Runs go on until a worker process dies under them (killed, or out of memory): then one
+    line says so and what had finished, and the command exits 1."""
     try:
-        yield from outcomes
+        yield
     except Exception as exc:
         if not engines.lost(exc):
             raise
@@ -475,25 +477,10 @@ def _exit_code(results: list, strict: bool) -> int:
     return 0 if all(r.passed for r in results) and not (strict and stale) else 1
 
 
-def _resolved(spec: ExperimentSpec, quick: bool) -> ExperimentSpec:
-    """The spec as it will run (seed drawn and said if absent, budget filled in)."""
-    resolved = runner.resolve(spec, quick=quick)
-    if spec.seed is None:
-        _say(f"{spec.name}: no seed given; drew seed {resolved.seed} (recorded in the run folder)")
-    return resolved
-
-
-def _save(result, out: Path, command: str) -> bool:
-    """Write the run folder; if that fails, say so and go on (the results are still printed)."""
-    try:
-        folder = artifacts.write_run(result, out, command)
-    except OSError as exc:
-        _say(f"{result.spec.name}: could not save the run folder: {_os_problem(exc)}", "red")
-        return False
+def _saved(result, folder: Path) -> None:
     for stale in result.cleaned:
         _say(f"{result.spec.name}: removed {stale}, left by a run killed over a day ago")
     _say(f"{result.spec.name}: saved {folder}")
-    return True
 
 
 def _flags(
@@ -511,6 +498,12 @@ def _flags(
     flags += [f"--max-memory={max_memory}"] if max_memory is not None else []
     flags += [f"--format={fmt.value}"] if fmt is not Format.table else []
     return flags
+
+
+def _engine_flags(engine: Engine, address: str | None) -> list[str]:
+    return ([f"--engine={engine.value}"] if engine is not Engine.local else []) + (
+        [f"--address={address}"] if address else []
+    )
 
 
 def _select(specs: list[tuple[str, ExperimentSpec]], only: list[str]) -> list[tuple[str, ExperimentSpec]]:
@@ -531,43 +524,6 @@ def _select(specs: list[tuple[str, ExperimentSpec]], only: list[str]) -> list[tu
                 todo.append(ref.of)
                 _say(f"also running {ref.of} (a claim refers to it)")
     return [(src, s) for src, s in specs if s.name in wanted]
-
-
-def _finished_runs(folder: Path, runs: list[ExperimentSpec]) -> dict[int, object]:
-    """The runs (by index) that a suite output already holds finished: a run folder of the
-    same name whose resolved spec is the same (the newest such), read back. A folder that is
-    not a suite output is a usage error."""
-    if not folder.is_dir():
-        raise UsageError(f"--resume {folder}: no such folder")
-    if not any(compare.is_run(p) for p in folder.glob("*/*")):
-        raise UsageError(f"--resume {folder}: not a suite's output (no run folders in it); give the --out of a run")
-    found: dict[int, object] = {}
-    for i, spec in enumerate(runs):
-        for candidate in sorted((folder / str(spec.name)).glob("*"), reverse=True):
-            if not compare.is_run(candidate):
-                continue
-            try:
-                old = artifacts.read_run(candidate)
-            except artifacts.RunFolderError:
-                continue  # a damaged folder is run again, not trusted
-            if old.spec == spec:
-                found[i] = old
-                break
-    return found
-
-
-def _resolve_references(results: list) -> None:
-    """Check the claims that compare runs (``results.resolve_references``) and bring the saved
-    result.json files up to date."""
-
-    def rechecked(r) -> None:
-        if r.run_dir:
-            try:
-                artifacts.update_result(r)
-            except OSError as exc:
-                _say(f"{r.spec.name}: could not update {r.run_dir}/result.json: {_os_problem(exc)}", "red")
-
-    results_.resolve_references(results, rechecked)
 
 
 #: Off a terminal (a log file, CI), a line of progress this often, so a long run is never silent.
@@ -655,11 +611,6 @@ def validate(
         _emit(report.rows_as_table(rows, "valid") if fmt is Format.table else report.rows_as_text(rows, fmt.value), fmt)
 
 
-class Engine(StrEnum):
-    local = "local"
-    dask = "dask"
-
-
 @app.command("sweep")
 def sweep_cmd(
     path: Annotated[Path, typer.Argument(help="The experiment spec to sweep.", show_default=False)],
@@ -678,14 +629,8 @@ def sweep_cmd(
         typer.Option("--metric", "-m", help="A metric to report and plot (repeatable); default the spec's claims."),
     ] = None,
     jobs: Annotated[int | None, typer.Option("--jobs", "-j", min=1, max=1024, help="Runs at once.")] = None,
-    engine: Annotated[Engine, typer.Option("--engine", help="Where runs execute.")] = Engine.local,
-    address: Annotated[
-        str | None,
-        typer.Option(
-            "--address",
-            help="The Dask scheduler (tcp://HOST:8786); default DASK_SCHEDULER_ADDRESS, else a LocalCluster.",
-        ),
-    ] = None,
+    engine: EngineOpt = Engine.local,
+    address: AddressOpt = None,
     out: Annotated[str | None, typer.Option("--out", help="The sweep folder; default sweeps/<spec name>.")] = None,
     resume: Annotated[
         Path | None, typer.Option("--resume", help="Go on with the sweep in this folder: rerun nothing finished.")
@@ -712,21 +657,19 @@ def sweep_cmd(
                     f"--metric {name!r}: {sweep.base.method.kind} reports no such metric{did_you_mean(name, known)}"
                 )
         folder = stack.enter_context(sw.holding(resume or Path(out or Path("sweeps") / str(sweep.base.name))))
-        records = sw.start(folder, sweep, resume is not None)
-        runs = sweep.runs()
-        todo = [(p, s, spec) for p, s, spec in runs if sw.run_key(p.params, s) not in records]
+        sp = pipeline.plan_sweep(sweep, folder, resume is not None)
+        todo = sp.todo
         if resume is not None:
-            _say(f"--resume {folder}: {len(runs) - len(todo)} of {len(runs)} runs already finished there")
+            _say(f"--resume {folder}: {sp.total - len(todo)} of {sp.total} runs already finished there")
+        for warning in sp.warnings:
+            _say(f"{warning}; it says how far it is every minute", "yellow")
         command = shlex.join(
             ["nrc", "sweep", str(path), *(f"--grid={g}" for g in grid or []), *(f"--set={a}" for a in set_ or [])]
             + ([f"--seeds={seeds}"] if seeds else [])
             + (["--quick"] if quick else [])
         )
         lines = folder / "sweep.jsonl"
-        specs = [spec for _, _, spec in todo]
-        _preflight([runner.resolve(spec, quick=quick) for spec in specs], runner.available_memory(), True)
-        workers = min(jobs or engines.cores(), len(specs)) or 1
-        recorded, lost = [0], []
+        recorded = [0]
 
         def so_far() -> str:
             again = [
@@ -738,43 +681,48 @@ def sweep_cmd(
             ]
             again += [f"--seeds={seeds}"] if seeds else []
             again += ["--quick"] if quick else []
-            again += [f"--engine={engine.value}"] if engine is not Engine.local else []
-            again += [f"--address={address}"] if address else []
+            again += _engine_flags(engine, address)
             again += ["--no-figures"] if no_figures else []
             again += [f"--resume={folder}"]
             return (
                 f"{recorded[0]} of {len(todo)} runs finished and recorded in {lines}; go on with: {shlex.join(again)}"
             )
 
-        with (
-            _stops_cleanly(so_far),
-            _stdout_is_stderr(),
-            engines.executor(engine.value, workers if specs else 1, address) as pool,
-        ):
-            one = functools.partial(_run_with_progress, quick=quick)
-            for done, (k, result) in enumerate(engines.run_all(specs, pool, quick, one=one, keep_going=True), 1):
-                point, seed, spec = todo[k]
-                params = ", ".join(f"{k}={v}" for k, v in point.params.items())
-                if engines.lost(result):  # its worker went away: not a result, so nothing is recorded
-                    lost.append(spec.name)
-                    _say(f"{params}, seed {seed}: lost with its worker ({type(result).__name__}: {result})", "red")
-                    continue
-                if not isinstance(result, BaseException):
-                    try:
-                        artifacts.write_run(result, folder / "runs", command, figures=not no_figures)
-                    except OSError as exc:
-                        _say(f"{spec.name}: could not save the run folder: {_os_problem(exc)}", "red")
-                rec = sw.record(point, seed, result)
-                sw.append(lines, rec)
-                records[sw.run_key(point.params, seed)] = rec
-                recorded[0] += 1
-                bad = rec["status"] not in ("ok", spec.expect_status)
-                _say(
-                    f"{params}, seed {seed}: {rec['status']}"
-                    + (f": {rec['error']}" if bad else "")
-                    + f" ({done} of {len(todo)})",
-                    "red" if bad else None,
-                )
+        def shown(point) -> str:
+            return ", ".join(f"{k}={v}" for k, v in point.params.items())
+
+        def lost_run(point, seed, exc) -> None:
+            _say(f"{shown(point)}, seed {seed}: lost with its worker ({type(exc).__name__}: {exc})", "red")
+
+        def unsaved_run(result, exc) -> None:
+            if not isinstance(exc, OSError):
+                raise exc
+            _say(f"{result.spec.name}: could not save the run folder: {_os_problem(exc)}", "red")
+
+        def recorded_run(point, seed, spec, rec, count, total) -> None:
+            recorded[0] += 1
+            bad = rec["status"] not in ("ok", spec.expect_status)
+            why = f": {rec['error']}" if bad else ""
+            _say(f"{shown(point)}, seed {seed}: {rec['status']}{why} ({count} of {total})", "red" if bad else None)
+
+        hooks = pipeline.Hooks(
+            one=functools.partial(_run_with_progress, quick=quick),
+            unsaved=unsaved_run,
+            recorded=recorded_run,
+            lost=lost_run,
+        )
+        with _stops_cleanly(so_far), _stdout_is_stderr():
+            lost = pipeline.execute_sweep(
+                sp,
+                folder,
+                command=command,
+                engine=engine.value,
+                jobs=jobs,
+                address=address,
+                figures=not no_figures,
+                hooks=hooks,
+            )
+        records = sp.records
         metrics = list(metric or sw.default_metrics(sweep, records))
         rows = sw.aggregate(sweep, records, metrics)
         if not no_figures and metrics:

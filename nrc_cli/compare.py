@@ -12,47 +12,10 @@ line naming it.
 from __future__ import annotations
 
 import math
-import os
 from dataclasses import dataclass
 from pathlib import Path
 
-from nrc_cli.artifacts import read_metrics, read_summary
-from nrc_cli.errors import UsageError
-
-#: A folder is a run folder when it holds these.
-RUN_FILES = ("metrics.json", "result.json")
-
-
-def is_run(folder: str | os.PathLike) -> bool:
-    return all((Path(folder) / f).is_file() for f in RUN_FILES)
-
-
-def find_runs(root: Path, what: str = "", skipped: list[str] | None = None) -> dict[tuple[str, int | None], Path]:
-    """(experiment, seed) -> run folder, for a run folder, a folder of them (a suite's output,
-    two levels down at most) or a sweep folder (its ``runs/``). A path that is neither is a
-    UsageError naming it; a damaged result.json a RunFolderError naming it. A folder that holds
-    some of a run's files but not its result.json is not a finished run: it is left out, and
-    said in ``skipped``."""
-    label = f"{what}: {root}" if what else str(root)
-    if not root.is_dir():
-        what = "is a file, not a run folder" if root.exists() else "no such folder"
-        raise UsageError(f"{label}: {what} (nor a suite's output or a sweep folder)")
-    base = root / "runs" if (root / "sweep.json").is_file() and (root / "runs").is_dir() else root
-    inside = [base] if is_run(base) else sorted(base.glob("*/*")) + sorted(base.glob("*"))
-    candidates = [p for p in inside if is_run(p)]
-    for p in inside:
-        if p.is_dir() and not is_run(p) and any((p / f).is_file() for f in (*RUN_FILES, "spec.yaml")):
-            if skipped is not None:
-                skipped.append(f"{p}: left out: no {' or '.join(f for f in RUN_FILES if not (p / f).is_file())}")
-    if not candidates:
-        raise UsageError(
-            f"{label}: not a run folder, a suite's output or a sweep folder (no metrics.json, result.json)"
-        )
-    out: dict[tuple[str, int | None], Path] = {}
-    for folder in sorted(candidates, key=lambda p: p.name):
-        summary = read_summary(folder)
-        out[(summary.name, summary.seed)] = folder  # the newest of a name and seed wins
-    return out
+from nrc_cli.artifacts import find_runs, read_metrics
 
 
 @dataclass(frozen=True)

@@ -17,9 +17,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from nrc_cli import artifacts
-from nrc_cli.compare import find_runs
+from nrc_cli.pipeline import judge_saved
 from nrc_cli.report import fmt_number
-from nrc_cli.results import Claim, Experiment, RunResult, check_run_claims, check_seed_claims
+from nrc_cli.results import Claim, Experiment, RunResult
 
 SYMBOL = {"lt": "<", "le": "≤", "gt": ">", "ge": "≥"}
 #: How a claim's status reads in the summary (results.STATUSES).
@@ -68,29 +68,14 @@ def collect(paths: list[Path], notes: list[str] | None = None) -> tuple[list[Ent
         if (path / "sweep.json").is_file():
             sweeps.append(_sweep(path))
             continue
-        runs |= find_runs(path, skipped=notes)  # says in one line what a path that holds no runs is
+        runs |= artifacts.find_runs(path, skipped=notes)  # says in one line what a path that holds no runs is
     by_name: dict[str, list[tuple[int | None, Path]]] = {}
     for (name, seed), folder in runs.items():
         by_name.setdefault(name, []).append((seed, folder))
-    read = {
-        name: [(s, f, artifacts.read_run(f)) for s, f in sorted(v, key=lambda x: x[0] or 0)]
-        for name, v in by_name.items()
-    }
-    per_seed = {name: {s: r.metrics for s, _, r in v} for name, v in read.items()}
-    entries = []
-    for name, v in sorted(read.items(), key=lambda kv: min(f.name for _, f, _ in kv[1])):
-        results = [r for _, _, r in v]
-        folders = [f for _, f, _ in v]
-        if len(results) > 1:
-            seeds = [r.spec.seed for r in results]
-            spec = results[0].spec.model_copy(update={"seeds": seeds})
-            exp = Experiment(spec, results)
-            exp.claims = check_seed_claims(spec, per_seed[name], per_seed, judged=not exp.quick)
-            entries.append(Entry(name, exp, folders))
-        else:
-            r = results[0]
-            r.claims = check_run_claims(r, per_seed)
-            entries.append(Entry(name, r, folders))
+    read = {name: sorted(v, key=lambda x: x[0] or 0) for name, v in by_name.items()}
+    order = sorted(read, key=lambda name: min(f.name for _, f in read[name]))
+    judged = judge_saved({name: [artifacts.read_run(f) for _, f in read[name]] for name in order})
+    entries = [Entry(name, item, [f for _, f in read[name]]) for name, item in zip(order, judged, strict=True)]
     return entries, sweeps
 
 

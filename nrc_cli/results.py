@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import math
 import operator
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -388,18 +387,15 @@ def group_runs(experiments: list[ExperimentSpec], owner: list[int], runs: list[R
     return out
 
 
-def resolve_references(results: list, rechecked: Callable[[RunResult], None] | None = None) -> None:
+def resolve_references(results: list) -> None:
     """Check claims that compare with other runs, now that every run has been measured (a run
     of one seed against the other experiment's run of the same seed when that one has several),
-    and judge the multi-seed experiments' claims over their seeds; ``rechecked(run)`` is called
-    for each run whose claims were checked again (the command line rewrites its result.json)."""
+    and judge the multi-seed experiments' claims over their seeds."""
     by_seed = {r.spec.name: (r.per_seed() if isinstance(r, Experiment) else {r.spec.seed: r.metrics}) for r in results}
     for item in results:
         for r in item.runs if isinstance(item, Experiment) else [item]:
             if not r.spec.refs():
                 continue
             r.claims = check_run_claims(r, by_seed)
-            if rechecked is not None:
-                rechecked(r)
         if isinstance(item, Experiment):
             item.claims = check_seed_claims(item.spec, item.per_seed(), by_seed, judged=not item.quick)

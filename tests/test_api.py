@@ -167,7 +167,8 @@ def test_the_library_functions_take_a_path_as_text_too(tmp_path, monkeypatch):
     assert len(sweeps.build("configs/analytic-ik-planar.yaml", ["evaluate.n_targets=10,20"], None).points) == 2
     result = runner.run(loaded.model_copy(update={"evaluate": loaded.evaluate.model_copy(update={"n_targets": 20})}))
     folder = artifacts.write_run(result, str(tmp_path), "test")
-    assert compare.is_run(str(folder)) and compare.read_metrics(str(folder)) == artifacts.read_run(str(folder)).metrics
+    assert artifacts.is_run(str(folder))
+    assert compare.read_metrics(str(folder)) == artifacts.read_run(str(folder)).metrics
 
 
 def test_validating_a_spec_imports_its_own_plant_and_method_and_no_other():

@@ -295,24 +295,6 @@ def test_a_save_that_fails_later_keeps_the_results_and_the_other_runs(tmp_path, 
     assert (tmp_path / "dls-ik-planar3").is_dir() and not (tmp_path / "analytic-ik-planar").exists()
 
 
-def test_a_save_interrupted_midway_leaves_no_folder_of_its_own(tmp_path, monkeypatch):
-    """(SIGTERM arriving while a finished run is written: the experiment's folder is not left empty)"""
-    [(_, spec)] = load(CONFIGS / "analytic-ik-planar.yaml")
-    result = runner.run(spec, quick=True)
-
-    def interrupted(*args):
-        raise KeyboardInterrupt
-
-    monkeypatch.setattr(artifacts, "_write_contents", interrupted)
-    with pytest.raises(KeyboardInterrupt):
-        artifacts.write_run(result, tmp_path, "nrc run")
-    assert list(tmp_path.iterdir()) == [] and result.run_dir is None
-    (tmp_path / "analytic-ik-planar" / "kept").mkdir(parents=True)  # a folder holding anything else stays
-    with pytest.raises(KeyboardInterrupt):
-        artifacts.write_run(result, tmp_path, "nrc run")
-    assert [p.name for p in (tmp_path / "analytic-ik-planar").iterdir()] == ["kept"]
-
-
 # -- 9. a closed pipe, a full disk ----------------------------------------------------------------------
 NRC = [sys.executable, "-c", "from nrc_cli.cli import main; main()"]
 

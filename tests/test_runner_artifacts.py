@@ -55,9 +55,15 @@ def test_interrupted_write_leaves_no_folder(tmp_path, monkeypatch):
         raise KeyboardInterrupt
 
     monkeypatch.setattr(plots, "figures", boom)
+    result = runner.run(spec())
     with pytest.raises(KeyboardInterrupt):
-        artifacts.write_run(runner.run(spec()), tmp_path, "nrc run x")
-    assert list((tmp_path / "t").iterdir()) == []
+        artifacts.write_run(result, tmp_path, "nrc run x")
+    # nothing of it is left, not even its experiment's folder (SIGTERM while a finished run is written)
+    assert list(tmp_path.iterdir()) == [] and result.run_dir is None
+    (tmp_path / "t" / "kept").mkdir(parents=True)  # an experiment folder holding anything else stays
+    with pytest.raises(KeyboardInterrupt):
+        artifacts.write_run(result, tmp_path, "nrc run x")
+    assert [p.name for p in (tmp_path / "t").iterdir()] == ["kept"]
 
 
 def test_a_name_clash_never_overwrites(tmp_path):
