@@ -214,8 +214,8 @@ def sweep(
         )
     for problem in problems:
         warnings.warn(problem, stacklevel=2)
-    names = list(metrics or sw.default_metrics(plan, sp.records))
-    return SweepResult(sw.aggregate(plan, sp.records, names), names, list(sp.records.values()))
+    names, rows = pipeline.sweep_rows(sp, metrics)
+    return SweepResult(rows, names, list(sp.records.values()))
 
 
 def _shown(values: Any) -> str:

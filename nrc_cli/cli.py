@@ -143,22 +143,6 @@ def _emit(text_or_table, fmt: Format) -> None:
         _write_out(lambda: sys.stdout.write(text_or_table))
 
 
-def _load_all(
-    paths: list[Path], sets: list[str], seed: int | None, only: list[str] | None = None
-) -> list[tuple[str, ExperimentSpec]]:
-    """Every experiment of every file (``sets`` applied to those named in ``only``, if given);
-    every problem in every file is reported (once) before exiting."""
-    specs, problems = [], []
-    for path in paths:
-        try:
-            specs.extend(spec_.load(path, sets, seed, only or None))
-        except NrcError as exc:
-            problems.extend(str(exc).splitlines())
-    if problems:
-        raise SpecError(list(dict.fromkeys(problems)))
-    return specs
-
-
 @contextmanager
 def _guard(debug: bool):
     """What every command does with what goes wrong: a one-line error and the right exit code,
@@ -362,7 +346,7 @@ def run(
         if not out.strip():
             raise UsageError("--out: give a folder for the run folders (or --no-save)")
         limit = _parse_bytes(max_memory) if max_memory is not None else None
-        specs = _select(_load_all(paths, set_ or [], seed, only), only or [])
+        specs = _load(paths, set_, seed, only)
         p = pipeline.plan(specs, quick=quick, limit=limit, resume=resume)
         for name, drawn in p.drawn:
             _say(f"{name}: no seed given; drew seed {drawn} (recorded in the run folder)")
@@ -506,24 +490,12 @@ def _engine_flags(engine: Engine, address: str | None) -> list[str]:
     )
 
 
-def _select(specs: list[tuple[str, ExperimentSpec]], only: list[str]) -> list[tuple[str, ExperimentSpec]]:
-    """The experiments named by --only, and the ones their claims refer to."""
-    if not only:
-        return specs
-    by_name = {s.name: s for _, s in specs}
-    missing = [o for o in only if o not in by_name]
-    if missing:
-        raise UsageError(
-            "\n".join(f"--only {m!r}: no experiment of that name{did_you_mean(m, by_name)}" for m in missing)
-        )
-    wanted, todo = set(only), list(only)
-    while todo:
-        for _, ref in by_name[todo.pop()].refs():
-            if ref.of in by_name and ref.of not in wanted:
-                wanted.add(ref.of)
-                todo.append(ref.of)
-                _say(f"also running {ref.of} (a claim refers to it)")
-    return [(src, s) for src, s in specs if s.name in wanted]
+def _load(paths: list[Path], sets: list[str] | None, seed: int | None, only: list[str] | None):
+    """The experiments to run or check (``pipeline.load``), saying which ``--only`` brought in."""
+    specs, also = pipeline.load(paths, sets or [], seed, only or [])
+    for name in also:
+        _say(f"also running {name} (a claim refers to it)")
+    return specs
 
 
 #: Off a terminal (a log file, CI), a line of progress this often, so a long run is never silent.
@@ -594,7 +566,7 @@ def validate(
 ) -> None:
     """Check specs without running them (exit 0: valid; 2: a problem, one line each on stderr)."""
     with _guard(debug):
-        specs = _select(_load_all(paths, set_ or [], seed, only), only or [])
+        specs = _load(paths, set_, seed, only)
         if problems := spec_.reference_problems(specs):
             raise SpecError(problems)
         rows = [
@@ -723,8 +695,7 @@ def sweep_cmd(
                 hooks=hooks,
             )
         records = sp.records
-        metrics = list(metric or sw.default_metrics(sweep, records))
-        rows = sw.aggregate(sweep, records, metrics)
+        metrics, rows = pipeline.sweep_rows(sp, metric)
         if not no_figures and metrics:
             for png in sw.plot(sweep, rows, metrics, folder):
                 _say(f"wrote {png}")

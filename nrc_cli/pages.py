@@ -11,9 +11,10 @@ from __future__ import annotations
 
 import base64
 import html
-import json
+import math
 import re
 from dataclasses import dataclass, field
+from itertools import product
 from pathlib import Path
 
 from nrc_cli import artifacts
@@ -89,17 +90,11 @@ def _sweep(folder: Path) -> SweepEntry:
         list(ident["spec"].get("expect", None) or {})
         or list(dict.fromkeys(m for r in records.values() for m in r["metrics"]))[:3]
     )
-    points = {}
-    for rec in records.values():
-        points.setdefault(json.dumps(rec["params"], sort_keys=True), []).append(rec)
-    rows = []
-    for key, recs in sorted(points.items()):
-        ok = [r for r in recs if r["status"] == "ok"]
-        row = dict(json.loads(key)) | {"seeds_ok": len(ok), "seeds": len(seeds)}
-        for m in metrics:
-            vals = [r["metrics"][m] for r in ok if r["metrics"].get(m) is not None]
-            row[m] = (sum(vals) / len(vals), min(vals), max(vals)) if vals else None
-        rows.append(row)
+    grid = ident["grid"]
+    points = [
+        dict(zip([a["key"] for a in grid], combo, strict=True)) for combo in product(*(a["values"] for a in grid))
+    ]
+    rows = sw.aggregate_points(points, seeds, records, metrics)
     return SweepEntry(folder, ident, rows, metrics, sorted(folder.glob("*.png")))
 
 
@@ -294,8 +289,8 @@ def _sweep_html(i: int, s: SweepEntry) -> str:
             + f"<td>{r['seeds_ok']}/{r['seeds']}</td>"
         )
         for m in s.metrics:
-            v = r.get(m)
-            shown = "-" if v is None else f"{fmt_number(v[0])} [{fmt_number(v[1])}, {fmt_number(v[2])}]"
+            mean, lo, hi = r[f"{m}_mean"], r[f"{m}_min"], r[f"{m}_max"]
+            shown = "-" if math.isnan(mean) else f"{fmt_number(mean)} [{fmt_number(lo)}, {fmt_number(hi)}]"
             cells += f"<td class='num'>{esc(shown)}</td>"
         parts.append(f"<tr>{cells}</tr>")
     parts.append("</table>")

@@ -409,12 +409,20 @@ def append(path: Path, rec: dict[str, Any]) -> None:
 def aggregate(sweep: Sweep, records: dict[str, dict], metrics: list[str]) -> list[dict[str, Any]]:
     """Per grid point: its settings, how many seeds finished ok, and each metric's mean, std,
     min and max over those seeds."""
+    return aggregate_points([p.params for p in sweep.points], sweep.seeds, records, metrics)
+
+
+def aggregate_points(
+    points: list[dict[str, Any]], seeds: list[int], records: dict[str, dict], metrics: list[str]
+) -> list[dict[str, Any]]:
+    """:func:`aggregate` over grid points given by their settings (a sweep read back from its
+    folder has no specs): NaN where no seed of a point finished ok."""
     rows = []
-    for p in sweep.points:
-        recs = [records.get(run_key(p.params, s)) for s in sweep.seeds]
+    for params in points:
+        recs = [records.get(run_key(params, s)) for s in seeds]
         ok = [r for r in recs if r and r["status"] == "ok"]
-        row: dict[str, Any] = dict(p.params)
-        row["seeds_ok"], row["seeds"] = len(ok), len(sweep.seeds)
+        row: dict[str, Any] = dict(params)
+        row["seeds_ok"], row["seeds"] = len(ok), len(seeds)
         for m in metrics:
             v = np.array([r["metrics"].get(m) for r in ok if r["metrics"].get(m) is not None], float)
             stats = (v.mean(), v.std(), v.min(), v.max()) if v.size else (math.nan,) * 4
