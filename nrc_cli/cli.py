@@ -39,7 +39,7 @@ artifacts = LazyModule("nrc_cli.artifacts")
 compare = LazyModule("nrc_cli.compare")
 engines = LazyModule("nrc_cli.engines")
 pipeline = LazyModule("nrc_cli.pipeline")
-report = LazyModule("nrc_cli.report")
+tables = LazyModule("nrc_cli.tables")
 runner = LazyModule("nrc_cli.runner")
 results_ = LazyModule("nrc_cli.results")
 spec_ = LazyModule("nrc_cli.spec")
@@ -421,14 +421,14 @@ def run(
             console = _out()
             if len(results) == 1 or verbose:
                 for r in results:
-                    console.print(report.seeds_table(r) if isinstance(r, results_.Experiment) else report.run_table(r))
+                    console.print(tables.seeds_table(r) if isinstance(r, results_.Experiment) else tables.run_table(r))
                     console.print()
             if len(results) > 1:
-                console.print(report.suite_table(results) if verbose else report.claims_table(results))
+                console.print(tables.suite_table(results) if verbose else tables.claims_table(results))
 
         _write_out(write)
     else:
-        _write_out(lambda: sys.stdout.write(report.runs_as_text(results, fmt.value)))
+        _write_out(lambda: sys.stdout.write(tables.runs_as_text(results, fmt.value)))
     if unsaved:
         _say(f"error: {len(unsaved)} run(s) could not be saved: {', '.join(unsaved)} (their results are above)", "red")
         raise typer.Exit(2)
@@ -454,7 +454,7 @@ def _exit_code(results: list, strict: bool) -> int:
     stale = [(r.spec.name, c) for r in results for c in r.claims if c.status == "now holds"]
     for name, c in stale:
         _say(
-            f"{name}: the claim {c} is marked known but now holds (measured {report.fmt_number(c.measured)}): "
+            f"{name}: the claim {c} is marked known but now holds (measured {tables.fmt_number(c.measured)}): "
             "remove the mark",
             "magenta",
         )
@@ -580,7 +580,7 @@ def validate(
             }
             for src, s in specs
         ]
-        _emit(report.rows_as_table(rows, "valid") if fmt is Format.table else report.rows_as_text(rows, fmt.value), fmt)
+        _emit(tables.rows_as_table(rows, "valid") if fmt is Format.table else tables.rows_as_text(rows, fmt.value), fmt)
 
 
 @app.command("sweep")
@@ -700,10 +700,10 @@ def sweep_cmd(
             for png in sw.plot(sweep, rows, metrics, folder):
                 _say(f"wrote {png}")
         if fmt is Format.table:
-            table = report.sweep_table(sweep, rows, metrics)
+            table = tables.sweep_table(sweep, rows, metrics)
             _write_out(lambda: _out().print(table))
         else:
-            _write_out(lambda: sys.stdout.write(report.rows_as_text(rows, fmt.value)))
+            _write_out(lambda: sys.stdout.write(tables.rows_as_text(rows, fmt.value)))
         failed = sum(r["status"] not in ("ok", sweep.base.expect_status) for r in records.values())
         if lost:
             _say(f"{len(lost)} of {len(todo)} runs were lost with their workers and not recorded: {so_far()}", "red")
@@ -788,7 +788,7 @@ def compare_cmd(
         line = f"{len(rows)} metrics of {runs} runs: " + ", ".join(f"{v} {k}" for k, v in counts.items() if v)
         if fmt is Format.table:
             shown = [d for d in data if show_all or d["status"] != "equal"]
-            table = report.compare_table(shown, f"{a}  vs  {b}")
+            table = tables.compare_table(shown, f"{a}  vs  {b}")
 
             def write() -> None:
                 console = _out()
@@ -798,7 +798,7 @@ def compare_cmd(
 
             _write_out(write)
         else:
-            _write_out(lambda: sys.stdout.write(report.rows_as_text(data, fmt.value)))
+            _write_out(lambda: sys.stdout.write(tables.rows_as_text(data, fmt.value)))
     raise typer.Exit(1 if counts["changed"] or counts["only in A"] or counts["only in B"] else 0)
 
 
@@ -808,7 +808,7 @@ def list_methods(fmt: FormatOpt = Format.table) -> None:
     from nrc_cli import listing
 
     rows = listing.current()["methods"]
-    _emit(report.rows_as_table(rows, "methods") if fmt is Format.table else report.rows_as_text(rows, fmt.value), fmt)
+    _emit(tables.rows_as_table(rows, "methods") if fmt is Format.table else tables.rows_as_text(rows, fmt.value), fmt)
 
 
 @app.command("list-plants")
@@ -817,7 +817,7 @@ def list_plants(fmt: FormatOpt = Format.table) -> None:
     from nrc_cli import listing
 
     rows = listing.current()["plants"]
-    _emit(report.rows_as_table(rows, "plants") if fmt is Format.table else report.rows_as_text(rows, fmt.value), fmt)
+    _emit(tables.rows_as_table(rows, "plants") if fmt is Format.table else tables.rows_as_text(rows, fmt.value), fmt)
 
 
 @app.command()

@@ -19,10 +19,12 @@ from pathlib import Path
 
 from nrc_cli import artifacts
 from nrc_cli.pipeline import judge_saved
-from nrc_cli.report import fmt_number
 from nrc_cli.results import Claim, Experiment, RunResult
+from nrc_cli.spec import OPS
+from nrc_cli.tables import fmt_number
 
-SYMBOL = {"lt": "<", "le": "≤", "gt": ">", "ge": "≥"}
+#: The claim symbols as a page prints them.
+SYMBOL = {op: text.replace("<=", "≤").replace(">=", "≥") for op, text in OPS.items()}
 #: How a claim's status reads in the summary (results.STATUSES).
 VERDICT = {
     "holds": "yes",

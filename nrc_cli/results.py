@@ -12,7 +12,7 @@ import numpy as np
 from pydantic import ConfigDict, StrictBool, StrictFloat, StrictInt, StrictStr
 
 from nrc_cli.jsonable import jsonable
-from nrc_cli.spec import ExperimentSpec, Ref
+from nrc_cli.spec import OPS, ExperimentSpec, Ref
 
 _COMPARE = {"lt": operator.lt, "le": operator.le, "gt": operator.gt, "ge": operator.ge}
 
@@ -87,7 +87,7 @@ class Claim:
         return cls(**{k: v for k, v in data.items() if k != "status"})
 
     def __str__(self) -> str:
-        symbol = {"lt": "<", "le": "<=", "gt": ">", "ge": ">="}[self.op]
+        symbol = OPS[self.op]
         value = ("pending" if self.pending else "?") if self.value is None else f"{self.value:.4g}"
         text = f"{self.metric} {symbol} {value}" + (f" ({self.against})" if self.against else "")
         if self.seeds > 1:

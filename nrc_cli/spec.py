@@ -51,6 +51,7 @@ MethodConfig = Annotated[Config, Kinds(lambda: tuple(m.config_model for m in MET
 #: The plant and the method of a spec that names none.
 DEFAULT_PLANT, DEFAULT_METHOD = "arm3", "analytic-ik"
 
+#: A claim's bounds and how each reads (the one home of the claim symbols).
 OPS = {"lt": "<", "le": "<=", "gt": ">", "ge": ">="}
 
 
