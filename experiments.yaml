@@ -731,17 +731,27 @@ experiments:
     set: {plant.friction: 0.3}
   # -- feedback-error learning of a feed-forward pressure command, the elbow with a 4-degree
   #    loop and a 50 ms pressure lag, a 0.5 Hz swing, K_p 3 bar/rad: the feedback's share
-  #    below 10% and the PD loop alone at least 5x the tracking RMS error
+  #    below 10% and the PD loop alone (the same method not learning: the same joint, start,
+  #    periods and wear) at least 5x the tracking RMS error
   - config: configs/soft-arm-fel.yaml
     set:
       expect:
         share: {lt: 0.10}
-        pd_ratio: {ge: 5.0}
+        rms_err_deg: {le: {of: soft-arm-fel-pd, times: 0.2}}
+  - config: configs/soft-arm-fel.yaml
+    name: soft-arm-fel-pd
+    set: {method.learn: false}
   # -- a 10x higher gain: the PD loop itself oscillates against the lag, worse than holding the
   #    joint still, and the run ends diverged, saying so (its metrics kept); reported: a 1 s period
   - config: configs/soft-arm-fel.yaml
     name: soft-arm-fel-kp30
     set: {method.kp: 30.0, expect_status: diverged}
   - config: configs/soft-arm-fel.yaml
+    name: soft-arm-fel-kp30-pd
+    set: {method.kp: 30.0, method.learn: false, expect_status: diverged}
+  - config: configs/soft-arm-fel.yaml
     name: soft-arm-fel-1s
     set: {method.period_s: 1.0}
+  - config: configs/soft-arm-fel.yaml
+    name: soft-arm-fel-1s-pd
+    set: {method.period_s: 1.0, method.learn: false}

@@ -3,11 +3,12 @@
 # ratio 0.1, a 4-degree hysteresis loop as stick-slip friction, the pressures 50 ms behind the
 # command), following phi_d = 0.1 + 0.45 sin(pi t) rad (0.5 Hz) for 300 periods. The PD loop on
 # the pressure difference (K_p 3 bar/rad, K_d 0.2 bar s/rad) trains a feed-forward command from
-# 300 random cosine features of the desired state; the PD loop alone runs beside it.
+# 300 random cosine features of the desired state; `--set method.learn=false` is the PD loop
+# alone (the suite runs both and compares them).
 name: soft-arm-fel
 description: >-
   Feedback-error learning of a feed-forward pressure command for the soft arm's elbow (4-degree
-  loop, 50 ms pressure lag, 0.5 Hz swing, K_p 3 bar/rad), beside the PD loop alone.
+  loop, 50 ms pressure lag, 0.5 Hz swing, K_p 3 bar/rad).
 seed: 1
 plant:
   kind: soft-arm

@@ -43,8 +43,9 @@ def animations(result: RunResult) -> dict[str, object]:
 
 def muscle_tracking_figure(result: RunResult) -> Figure:
     """One rubber-muscle joint following its swing: the desired and the actual angle in the
-    first period of learning, the last, and under the PD loop alone; below, the last period's
-    command split into its feed-forward (learned) and feedback parts."""
+    first period of learning and the last (the first is the PD loop alone's: nothing is learned
+    yet); below, the last period's command split into its feed-forward (learned) and feedback
+    parts."""
     a = result.arrays
     t, d = a["muscle_t"], np.degrees(a["muscle_phi_d"])
     fig = Figure(figsize=(8, 6.5), layout="constrained")
@@ -52,8 +53,6 @@ def muscle_tracking_figure(result: RunResult) -> Figure:
     top.plot(t, d, color="0.5", lw=2.5, label="desired phi_d")
     top.plot(t, np.degrees(a["muscle_first_phi"]), color="tab:orange", lw=1.0, label="first period")
     top.plot(t, np.degrees(a["muscle_last_phi"]), color="tab:red", lw=1.0, label="last period")
-    if "muscle_pd_phi" in a:
-        top.plot(t, np.degrees(a["muscle_pd_phi"]), color="tab:blue", lw=1.0, ls="--", label="PD loop alone (last)")
     top.set_ylabel("joint angle phi (degrees from neutral)")
     top.grid(alpha=0.3)
     top.legend(fontsize=7)

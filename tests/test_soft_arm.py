@@ -225,25 +225,33 @@ def test_feedback_error_learning_takes_over_from_the_pd_loop_on_a_muscle_joint()
     ev = _fel(40, window_periods=5)
     m = ev.metrics
     assert m["rms_err_deg"] < 0.3 * m["first_rms_err_deg"], m
-    assert m["share"] < 0.25 and m["pd_ratio"] > 3, m
     assert ev.history["rms_err_deg"][-1] < ev.history["rms_err_deg"][0]
-    pd_alone = _fel(5, learn=False, baseline=False).metrics
+    pd_alone = _fel(40, window_periods=5, learn=False).metrics  # the same joint, start and periods
+    assert m["share"] < 0.25 and m["rms_err_deg"] < pd_alone["rms_err_deg"] / 3, (m, pd_alone)
     assert pd_alone["share"] == pytest.approx(1.0) and pd_alone["weight_norm_bar"] == 0.0
+
+
+def test_the_pd_loop_alone_draws_nothing_so_a_run_of_its_own_is_the_learners_baseline():
+    """``learn: false`` drives the joint as the learner's run does, without the features: on the
+    same seed it is the PD loop the suite compares the learner with, whatever the features."""
+    few = _fel(5, window_periods=3, learn=False, features=10).metrics
+    many = _fel(5, window_periods=3, learn=False, features=300).metrics
+    assert few["rms_err_deg"] == many["rms_err_deg"] and few["max_err_deg"] == many["max_err_deg"]
 
 
 def test_with_no_budget_the_untrained_controller_is_measured():
     """No periods of learning: the report is the PD loop alone over the window, finite, the
-    feedback doing all the work, and the baseline the same run."""
+    feedback doing all the work."""
     m = _fel(0, window_periods=3).metrics
     assert all(np.isfinite(v) for v in m.values()), m
-    assert m["share"] == pytest.approx(1.0) and m["weight_norm_bar"] == 0.0 and m["pd_ratio"] == pytest.approx(1.0)
+    assert m["share"] == pytest.approx(1.0) and m["weight_norm_bar"] == 0.0
 
 
 def test_feedback_error_learning_that_makes_tracking_worse_ends_diverged_saying_so():
     """Without friction and without rate feedback the learned command excites the joint's lightly
     damped mode: the error grows past twice its best period's (or past holding still), and the
     run ends diverged, saying so, its metrics kept (it ended ok before)."""
-    ev = _fel(30, kd=0.0, eta=2.0, baseline=False, plant={"friction": 0.0})
+    ev = _fel(30, kd=0.0, eta=2.0, plant={"friction": 0.0})
     assert ev.metrics["rms_err_deg"] > ev.metrics["first_rms_err_deg"]
     assert ev.diverged and ("grew while learning" in ev.diverged or "unstable" in ev.diverged), ev.diverged
 

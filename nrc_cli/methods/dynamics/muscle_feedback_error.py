@@ -21,8 +21,9 @@ trajectory, and dP_f falls towards zero.
 The trajectory is the book's kind for one joint: phi_d(t) = offset + amplitude sin(2 pi t / period),
 phi the joint's angle from the muscles' neutral posture. A trial is one period. The report (over
 the last ``window_periods`` periods): the tracking RMS error, the feedback share
-RMS(dP_f) / RMS(dP_f + dP_i); and, with ``baseline``, the PD loop alone on the same joint from
-the same start over as many periods, and the ratio of its RMS error to the learner's.
+RMS(dP_f) / RMS(dP_f + dP_i). The PD loop alone is this method with ``learn: false``, a run of
+its own: on the same seed and budget it drives the same joint from the same start through as many
+periods, meeting the same wear (the suite compares the two by a claim against the other run).
 """
 
 from __future__ import annotations
@@ -49,7 +50,6 @@ MUSCLE_FEL_METRICS = (
     "lag_s",
     "kp_bar_per_rad",
 )
-BASELINE_METRICS = ("pd_rms_err_deg", "pd_max_err_deg", "pd_ratio")
 
 
 class MuscleFeedbackErrorConfig(Config):
@@ -73,7 +73,6 @@ class MuscleFeedbackErrorConfig(Config):
     amplitude: float = Field(0.45, ge=0, le=3, description="Amplitude of the swing, rad.")
     period_s: PositiveFloat = Field(2.0, le=1e3, description="Period of the swing, s (2 s: 0.5 Hz).")
     window_periods: int = Field(10, ge=1, le=10_000, description="The last periods the report is measured over.")
-    baseline: bool = Field(True, description="Also run the PD loop alone, as many periods, and report the ratio.")
 
 
 def _rms_deg(err: np.ndarray) -> float:
@@ -103,20 +102,16 @@ class MuscleFeedbackError(Method):
     seeded = "the random features"
     figures = ("learning_curve", "muscle_tracking")
 
-    @classmethod
-    def config_metrics(cls, config) -> tuple[str, ...]:
-        return BASELINE_METRICS if config.baseline else ()
-
     #: Seconds an integration step of the joint takes with the controller around it (measured
     #: from the suite's quick runs: about 50 us).
     joint_step_s: ClassVar[float] = 50e-6
 
     @classmethod
     def work(cls, spec) -> list[tuple[float, str]]:
-        """Learning's periods (with no budget, window_periods of the PD loop), as many again for
-        the PD loop alone with ``baseline``, each period_s / step_s integration steps."""
+        """Learning's periods (with no budget, window_periods of the PD loop), each period_s /
+        step_s integration steps."""
         c = spec.method
-        periods = (spec.budget.trials or c.window_periods) * (2 if c.baseline and spec.budget.trials else 1)
+        periods = spec.budget.trials or c.window_periods
         steps = periods * c.period_s / spec.plant.dynamics.step_s
         return [
             (steps * cls.joint_step_s, f"{periods:,} periods of {c.period_s:g} s at {steps / periods:,.0f} steps each")
@@ -166,7 +161,7 @@ class MuscleFeedbackError(Method):
         self.X_ = self.features_of(one)  # the swing repeats: the features of one period serve all
         self.Sd_ = one
         self.w_ = np.zeros(c.features)
-        # the arm as learning found it (not learned state): the PD loop alone starts from here, meeting the same wear
+        # the arm as learning found it (not learned state): with no budget, the PD loop alone starts from here
         self._start_arm = copy.deepcopy(plant)
         self.run_ = self.drive(plant.joint_in_motion(), trials, learn=c.learn, progress=progress)
         self.trials_ = trials
@@ -223,8 +218,7 @@ class MuscleFeedbackError(Method):
 
     def evaluate(self, plant: SoftArm, rng: np.random.Generator, n: int) -> Evaluation:
         """The report over the last ``window_periods`` periods of learning (with no budget: of
-        the untrained controller, the PD loop alone, run that long), and the PD loop alone over
-        as many periods as learning ran, from the same start."""
+        the untrained controller, the PD loop alone, run that long)."""
         c = self.config
         periods = self.trials_ or c.window_periods
         run = (
@@ -249,21 +243,8 @@ class MuscleFeedbackError(Method):
             "muscle_last_ff": win["ff"][-self.steps_ :],
             "muscle_last_fb": win["fb"][-self.steps_ :],
         }
-        if c.baseline:
-            pd = (
-                self.drive(copy.deepcopy(self._start_arm).joint_in_motion(), periods, learn=False)
-                if self.trials_
-                else run
-            )
-            pd_rms = _rms_deg(pd["window"]["err"])
-            metrics |= {
-                "pd_rms_err_deg": pd_rms,
-                "pd_max_err_deg": float(np.degrees(np.max(np.abs(pd["window"]["err"])))),
-                "pd_ratio": pd_rms / max(metrics["rms_err_deg"], 1e-12),
-            }
-            arrays["muscle_pd_phi"] = pd["last_phi"]
         warnings = []
-        unstable = self.unstable(metrics["rms_err_deg"], run["per_err"], metrics.get("pd_rms_err_deg"))
+        unstable = self.unstable(metrics["rms_err_deg"], run["per_err"])
         if self.trials_ > 1 and c.learn and not unstable and metrics["rms_err_deg"] > run["per_err"][0]:
             warnings.append(
                 f"learning made the tracking worse: {metrics['rms_err_deg']:.3g} degrees RMS over the last periods "
@@ -280,24 +261,23 @@ class MuscleFeedbackError(Method):
             metrics, history=curve if self.trials_ else {}, arrays=arrays, warnings=warnings, diverged=unstable
         )
 
-    def unstable(self, rms_deg: float, per_period: list[float], pd_rms_deg: float | None) -> str | None:
+    def unstable(self, rms_deg: float, per_period: list[float]) -> str | None:
         """Why the loop counts as unstable (None if it does not): its RMS error over the last
         periods above that of holding the joint still at the swing's centre, A / sqrt 2 (it
         oscillates about the swing, not along it); or, learning, grown to more than twice that
         of its best period (the learned command excites the joint)."""
         c = self.config
         still = math.degrees(c.amplitude / math.sqrt(2.0))
-        pd = f"; the PD loop alone: {pd_rms_deg:.3g}" if pd_rms_deg is not None else ""
         if rms_deg > still:
             return (
                 f"the loop is unstable: {rms_deg:.3g} degrees RMS tracking error over the last periods, more than "
-                f"the {still:.3g} of holding the joint still at the swing's centre{pd}; lower method.kp or raise "
+                f"the {still:.3g} of holding the joint still at the swing's centre; lower method.kp or raise "
                 "method.kd"
             )
         best = min(per_period, default=math.inf)
         if c.learn and len(per_period) > 1 and rms_deg > 2.0 * best:
             return (
                 f"the tracking error grew while learning: {rms_deg:.3g} degrees RMS over the last periods against "
-                f"{best:.3g} in its best period{pd}; lower method.eta or raise method.kd"
+                f"{best:.3g} in its best period; lower method.eta or raise method.kd"
             )
         return None
