@@ -345,6 +345,7 @@ def run(
             paths = [bundled.suite_path()]
         if not out.strip():
             raise UsageError("--out: give a folder for the run folders (or --no-save)")
+        _check_engine(engine, address)
         limit = _parse_bytes(max_memory) if max_memory is not None else None
         specs = _load(paths, set_, seed, only)
         p = pipeline.plan(specs, quick=quick, limit=limit, resume=resume)
@@ -484,6 +485,11 @@ def _flags(
     return flags
 
 
+def _check_engine(engine: Engine, address: str | None) -> None:
+    if address and engine is Engine.local:
+        raise UsageError(f"--address {address}: names a Dask scheduler; give it with --engine dask")
+
+
 def _engine_flags(engine: Engine, address: str | None) -> list[str]:
     return ([f"--engine={engine.value}"] if engine is not Engine.local else []) + (
         [f"--address={address}"] if address else []
@@ -617,6 +623,7 @@ def sweep_cmd(
     from nrc_cli import sweeps as sw
 
     with _guard(debug), ExitStack() as stack:
+        _check_engine(engine, address)
         overrides = [(*spec_.parse_set(a), f"--set {a}") for a in set_ or []]
         sweep = sw.build(path, grid or [], seeds, overrides, quick=quick)
         if out is not None and not out.strip():

@@ -142,3 +142,11 @@ def test_a_run_that_refers_to_another_is_written_once_after_it_with_its_verdict(
     [folder] = (tmp_path / "out" / "ffn-specialised-planar").iterdir()
     [claim] = json.loads((folder / "result.json").read_text())["claims"]
     assert claim["measured"] is not None and claim["value"] is not None, claim
+
+
+@pytest.mark.parametrize("command", ["run", "sweep"])
+def test_an_address_without_the_dask_engine_is_refused(command):
+    args = [command, ROOT / "configs" / "analytic-ik-planar.yaml", "--address", "tcp://127.0.0.1:8786", "--quick"]
+    r = nrc_cli(*args, *(["--grid", "evaluate.n_targets=20,30"] if command == "sweep" else ["--no-save"]))
+    assert r.exit_code == 2 and "--address tcp://127.0.0.1:8786: names a Dask scheduler" in r.stderr, r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
