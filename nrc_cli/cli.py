@@ -377,7 +377,9 @@ def run(
             again = shlex.join(["nrc", "run", *map(str, paths), *flags, *_engine_flags(engine, address)])
             return f"{saved} of {len(todo)} runs finished and saved in {out}; go on with: {again}"
 
-        def finished(spec, result, count, total, pooled) -> None:
+        pooled = not engines.in_process(engine.value, pipeline.workers(jobs, len(todo)))
+
+        def finished(spec, result, count, total) -> None:
             if pooled:
                 _say(f"{spec.name}: finished in {result.wall_s:.1f} s ({count} of {total})")
             if result.status != "ok":
@@ -400,7 +402,6 @@ def run(
             saved=_saved,
             unsaved=unsaved_run,
         )
-        pooled = engine is Engine.dask or pipeline.workers(jobs, len(todo)) > 1
         with (
             _stops_cleanly(so_far),
             _stdout_is_stderr(),

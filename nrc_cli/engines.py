@@ -32,13 +32,19 @@ def cores() -> int:
         return max(1, os.cpu_count() or 1)
 
 
+def in_process(engine: str, jobs: int | None) -> bool:
+    """Whether runs on ``engine`` with ``jobs`` at once go one after the other in this process
+    (no pool: each can show a progress bar of its own)."""
+    return engine == "local" and (jobs or cores()) == 1
+
+
 @contextmanager
 def executor(engine: str = "local", jobs: int | None = None, address: str | None = None):
     """The executor of an engine: ``local`` with ``jobs`` processes (None for one: the runs then
     go one after the other in this process), or ``dask`` on the scheduler at ``address``
     (default ``DASK_SCHEDULER_ADDRESS``, else a LocalCluster of ``jobs`` workers started here)."""
     if engine == "local":
-        if (jobs or cores()) == 1:
+        if in_process(engine, jobs):
             yield None
             return
         pool = ProcessPoolExecutor(max_workers=jobs or cores(), initializer=_worker_signals)

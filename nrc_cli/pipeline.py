@@ -45,7 +45,7 @@ class Hooks:
     - ``one(spec)`` runs a spec in this process (with a progress bar, say; default
       ``runner.run``);
     - ``heartbeat(elapsed_s, names under way)``, every minute while runs are in flight on a pool;
-    - ``finished(spec, result, count, total, pooled)``, as each run of a suite finishes;
+    - ``finished(spec, result, count, total)``, as each run of a suite finishes;
     - ``saved(result, folder)``, ``unsaved(result, error)``, as each run folder is written or
       could not be (the result is kept; an error raised from ``unsaved`` stops everything);
     - ``recorded(point, seed, spec, record, count, total)``, as each run of a sweep is recorded;
@@ -236,7 +236,7 @@ def execute(
         for k, result in outcomes:
             i = todo[k]
             p.finished[i] = result
-            hooks.finished(p.runs[i], result, len(p.finished), len(p.runs), pool is not None)
+            hooks.finished(p.runs[i], result, len(p.finished), len(p.runs))
             if out is not None:
                 _save_ready(p, out, command, hooks)
     return judge(p)
@@ -251,7 +251,8 @@ def _save_ready(p: Plan, out: Path, command: str, hooks: Hooks) -> None:
             continue
         result = p.finished[i]
         if any(ref.of is not None for _, ref in result.spec.refs()):
-            by_seed = by_seed or p._by_seed()
+            if by_seed is None:
+                by_seed = p._by_seed()
             result.claims = results_.check_run_claims(result, by_seed)
         p.saved.add(i)
         _saved_run(result, out, command, hooks)

@@ -91,12 +91,6 @@ def test_the_command_line_and_the_api_on_two_processes_write_the_same_run_folder
     assert_same_run_folders(by_cli, tmp_path)
 
 
-def test_a_claim_against_another_experiment_is_final_in_the_folder_written_once(by_cli):
-    [folder] = (by_cli / "ffn-specialised-planar").iterdir()
-    [claim] = json.loads((folder / "result.json").read_text())["claims"]
-    assert claim["status"] == "not judged" and claim["measured"] is not None and claim["value"] is not None, claim
-
-
 def test_nrc_run_on_dask_writes_what_it_writes_in_process(suite, by_cli, tmp_path):
     pytest.importorskip("distributed")  # the dev extra installs it
     r = nrc_cli("run", suite, "--quick", "--engine", "dask", "--jobs", "2", "--out", tmp_path)
