@@ -432,7 +432,6 @@ experiments:
     name: hopfield-map-hebb
     set:
       method.rule: hebb
-      method.baselines: false  # the baselines are entries of their own
       seeds: 3
       expect:
         identification_rate:
@@ -447,7 +446,6 @@ experiments:
   #    is good enough to plan on
   - config: configs/hopfield-map.yaml
     set:
-      method.baselines: false
       seeds: 3
       expect:
         identification_rate: {ge: 0.85, over: min}
@@ -455,7 +453,6 @@ experiments:
   - config: configs/hopfield-map.yaml
     name: hopfield-map-12
     set:
-      method.baselines: false
       plant.count: 12
       seeds: 3
       expect:
@@ -519,7 +516,6 @@ experiments:
   - config: configs/hopfield-map.yaml
     name: hopfield-map-anticipatory
     set:
-      method.baselines: false
       method.anticipatory: true
       method.planner: a-star
       seeds: 3
@@ -547,7 +543,6 @@ experiments:
   - config: configs/alvinn.yaml
     name: alvinn-8
     set:
-      method.baselines: false
       seeds: 3
       expect:
         within_2_units: {ge: 0.75, over: mean}
@@ -558,7 +553,6 @@ experiments:
   - config: configs/alvinn.yaml
     name: alvinn-5
     set:
-      method.baselines: false
       plant.speed: 5.0
       seeds: 3
       expect:
@@ -643,7 +637,14 @@ experiments:
   # inverts the frictionless static muscle model at the nominal temperature. 500 targets, each
   # reach from where the last left the arm; 3 seeds, claims on the mean of per-seed comparisons.
   # -- the map with a 1-degree loop through a +10 degrees C drift, the nominal controller beside it
+  #    on the same arm warm from its first reach, alone and with its one corrective move (reported)
   - config: configs/soft-arm-som.yaml
+  - config: configs/soft-arm-nominal.yaml
+    name: soft-arm-nominal-1deg-warm
+    set: {method.correction: false, perturb: [{kind: temperature, at: 0, delta_c: 10}]}
+  - config: configs/soft-arm-nominal.yaml
+    name: soft-arm-nominal-1deg-warm-corrected
+    set: {perturb: [{kind: temperature, at: 0, delta_c: 10}]}
   # -- no friction, exact model: a perfect model wins, said plainly
   - config: configs/soft-arm-nominal.yaml
     name: soft-arm-nominal-exact
@@ -653,11 +654,11 @@ experiments:
       seeds: 3
       expect:
         pos_err_mean_mm: {lt: {of: soft-arm-som-exact}, over: mean}
-  # (soft-arm-som.yaml's map, without its drift and its baselines: 22,000 trials)
+  # (soft-arm-som.yaml's map without its drift: 22,000 trials)
   - config: configs/soft-arm-som.yaml
     name: soft-arm-som-exact
     set:
-      <<: &static-map {perturb: [], budget.trials: 22000, method.baselines: false, method.eval_every: 220}
+      <<: &static-map {perturb: [], budget.trials: 22000, method.eval_every: 220}
       plant.friction: 0.0
       seeds: 3
   # -- a 1-degree hysteresis loop, or a datasheet error (braid angle +0.5 degrees): the map
@@ -705,7 +706,6 @@ experiments:
   - config: configs/soft-arm-som.yaml
     name: soft-arm-som-drift
     set:
-      method.baselines: false
       plant.friction: 0.0
       perturb: [{kind: temperature, at: 44000, delta_c: 10}]
       budget.trials: 25000

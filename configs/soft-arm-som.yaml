@@ -7,13 +7,13 @@
 # winner's estimate carried to its own centre (neighbour_offset), and reaches are measured with
 # the map's own gross-then-fine procedure, each from where the last left the arm. Here with a
 # 1-degree hysteresis loop; the muscles warm by 10 degrees C at trial 22,000 (plant call
-# 44,000) and the map learns on at its floors for 1,000 trials; the nominal-model controller,
-# alone and with one corrective move, is measured beside it on the arm as the map leaves it.
+# 44,000) and the map learns on at its floors for 1,000 trials. The nominal-model controller is
+# a method of its own (configs/soft-arm-nominal.yaml; experiments.yaml runs it on the warm arm).
 name: soft-arm-som
 description: >-
   The Ritter-Martinetz-Schulten map with pressures in place of joint angles on the soft arm with
   a 1-degree hysteresis loop, 23,000 trials (20,000 annealed, then at the floors; +10 degrees C
-  at trial 22,000), beside the nominal-model controller.
+  at trial 22,000).
 seed: 1
 plant:
   kind: soft-arm
@@ -33,7 +33,6 @@ method:
   anneal_trials: 20000
   wh_eps_px: 1.0
   neighbour_offset: true
-  baselines: true
   eval_every: 250
 budget: {trials: 23000}
 evaluate: {n_targets: 500}

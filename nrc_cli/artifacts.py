@@ -270,7 +270,7 @@ def read_run(folder: str | os.PathLike) -> RunResult:
     if not isinstance(data, dict):
         raise RunFolderError(spec_path, "does not hold a spec (a mapping)")
     try:
-        spec = ExperimentSpec.model_validate(data)
+        spec = ExperimentSpec.model_validate(data, context={"saved": True})  # retired keys of older runs dropped
     except ValidationError as exc:
         raise RunFolderError(spec_path, f"is not a valid spec: {format_errors(exc, ExperimentSpec)[0]}") from None
     versions = _json(folder / "versions.json")

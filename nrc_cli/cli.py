@@ -322,6 +322,15 @@ def run(
     verbose: Annotated[
         bool, typer.Option("--verbose", "-v", help="For several experiments, each one's metric table too.")
     ] = False,
+    metric: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--metric",
+            "-m",
+            help="For several experiments, also a table of this metric for each (repeatable): a method and its "
+            "baselines side by side.",
+        ),
+    ] = None,
     jobs: Annotated[
         int | None,
         typer.Option(
@@ -348,6 +357,10 @@ def run(
         _check_engine(engine, address)
         limit = _parse_bytes(max_memory) if max_memory is not None else None
         specs = _load(paths, set_, seed, only)
+        known = {m for _, spec in specs for m in spec_.reported_metrics(spec)}
+        for name in metric or []:
+            if name not in known:
+                raise UsageError(f"--metric {name!r}: no experiment here reports it{did_you_mean(name, sorted(known))}")
         p = pipeline.plan(specs, quick=quick, limit=limit, resume=resume)
         for name, drawn in p.drawn:
             _say(f"{name}: no seed given; drew seed {drawn} (recorded in the run folder)")
@@ -427,6 +440,8 @@ def run(
                     console.print()
             if len(results) > 1:
                 console.print(tables.suite_table(results) if verbose else tables.claims_table(results))
+                if metric:
+                    console.print(tables.metrics_table(results, metric))
 
         _write_out(write)
     else:

@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import importlib
 from collections.abc import Iterator, Mapping
-from typing import Any, Generic, TypeVar, get_args
+from typing import Any, ClassVar, Generic, TypeVar, get_args
 
-from pydantic import BaseModel, ConfigDict, model_validator
+from pydantic import BaseModel, ConfigDict, ValidationInfo, model_validator
 
 from nrc_cli.errors import UnknownName
 
@@ -48,6 +48,20 @@ class Config(BaseModel):
     the number field then refuses)."""
 
     model_config = ConfigDict(extra="forbid", validate_default=True, frozen=True, allow_inf_nan=False, defer_build=True)
+
+    #: Keys this config had and no longer has, each with where what it did went (the error
+    #: for such a key says so instead of "unknown key").
+    retired: ClassVar[dict[str, str]] = {}
+
+    @model_validator(mode="before")
+    @classmethod
+    def _retired_keys_read_back(cls, data: Any, info: ValidationInfo) -> Any:
+        """A run folder an earlier nrc wrote may hold a retired key: read back (validation
+        context ``saved``) it is dropped, its metrics kept as they were measured; a spec given
+        to run is refused it, with where it went."""
+        if isinstance(data, dict) and cls.retired and (info.context or {}).get("saved"):
+            return {k: v for k, v in data.items() if k not in cls.retired}
+        return data
 
     @model_validator(mode="before")
     @classmethod

@@ -803,6 +803,8 @@ def _sentence(err: dict, node: Any, root: type[BaseModel], loc: tuple) -> str:
     if kind == "extra_forbidden":
         parent = _walk(root, loc[:-1])[1]
         fields = list(parent.model_fields) if _is_model(parent) else []
+        if _is_model(parent) and str(loc[-1]) in getattr(parent, "retired", {}):
+            return f"no longer a setting: {parent.retired[str(loc[-1])]}"
         return f"unknown key {loc[-1]!r}{did_you_mean(str(loc[-1]), fields)}"
     if kind in ("union_tag_invalid", "union_tag_not_found"):
         tags = _tags(node)

@@ -236,6 +236,25 @@ def suite_table(results: Sequence[RunResult]) -> Table:
     return table
 
 
+def metrics_table(results: Sequence[RunResult | Experiment], metrics: Sequence[str]) -> Table:
+    """``nrc run -m``: a line per experiment, each metric named (over several seeds, its mean ±
+    std); blank where the experiment's method does not report it."""
+    from nrc_cli.results import Experiment
+
+    table = Table(title="metrics (over several seeds: mean ± std)", title_justify="left")
+    for col in ("experiment", "method", "seed", *metrics):
+        table.add_column(col, justify="left" if col in ("experiment", "method") else "right")
+    for r in results:
+        if isinstance(r, Experiment):
+            agg = r.aggregate()
+            cells = [f"{fmt_number(agg[m]['mean'])} ± {fmt_number(agg[m]['std'])}" if m in agg else "" for m in metrics]
+        else:
+            cells = [fmt_number(r.metrics[m]) if m in r.metrics else "" for m in metrics]
+        seeds = seed_text(r.seeds) if isinstance(r, Experiment) else str(r.spec.seed)
+        table.add_row(str(r.spec.name), r.spec.method.kind, seeds, *cells)
+    return table
+
+
 def compare_table(rows: Sequence[dict[str, Any]], title: str) -> Table:
     """``nrc compare``: each metric on both sides, and how far apart."""
     table = Table(title=Text(title), title_justify="left")

@@ -193,9 +193,10 @@ def test_schema_is_json_schema_of_the_spec():
 @pytest.mark.parametrize("path", CONFIGS, ids=[p.stem for p in CONFIGS])
 def test_every_config_validates_and_runs_quick(path: Path):
     r = nrc("run", path, "--quick", "--no-save", "--format", "json")
-    [run] = json.loads(r.stdout)
-    assert run["status"] == "ok", run["error"]
-    assert r.exit_code == (0 if run["passed"] else 1), r.stderr  # the exit code says whether the claims held
+    runs = json.loads(r.stdout)  # an experiment's run, or a small suite's (a method beside its baselines)
+    assert all(run["status"] == "ok" for run in runs), [run["error"] for run in runs]
+    held = all(run["passed"] for run in runs)
+    assert r.exit_code == (0 if held else 1), r.stderr  # the exit code says whether the claims held
 
 
 # The quick smoke run of every suite entry is tests/test_api.py's wheel test: it runs the suite
@@ -227,6 +228,15 @@ def test_claims_can_refer_to_other_runs_and_to_own_metrics(write, tmp_path):
     assert le["against"] == "pos_err_max_mm" and le["passed"]
     saved = json.loads((Path(noisy["run_dir"]) / "result.json").read_text())
     assert saved["claims"] == noisy["claims"]  # the saved result was brought up to date
+
+
+def test_a_suite_shows_the_metrics_asked_for_side_by_side(write):
+    r = nrc("run", write(REF_SUITE, name="refs.yaml"), "--no-save", "-m", "pos_err_mean_mm", "-m", "pos_err_max_mm")
+    assert r.exit_code == 0, r.stderr
+    table = r.stdout[r.stdout.index("metrics") :]
+    assert "pos_err_max_mm" in table and "base" in table and "noisy" in table
+    r = nrc("run", write(REF_SUITE, name="refs.yaml"), "--no-save", "-m", "pos_err_mean")
+    assert r.exit_code == 2 and "no experiment here reports it" in r.stderr and "pos_err_mean_mm" in r.stderr
 
 
 def test_only_brings_in_the_runs_a_claim_refers_to(write):

@@ -528,7 +528,8 @@ def test_temporary_folders_a_killed_run_left_are_removed_after_a_day(tmp_path):
 
 
 # -- the run-level fuzz: mutated specs through `nrc run --quick` ----------------------------------------
-FUZZ_CONFIGS = sorted(CONFIGS.glob("*.yaml"))
+#: the experiment files (not the small suites: a method beside its baselines)
+FUZZ_CONFIGS = sorted(p for p in CONFIGS.glob("*.yaml") if "experiments" not in yaml.safe_load(p.read_text()))
 HOSTILE = [
     None,
     True,

@@ -187,7 +187,7 @@ def test_rates_sizes_and_steps_no_experiment_needs_are_refused(config, assignmen
 )
 def test_a_road_world_too_large_for_the_memory_is_refused_with_its_estimate(assignments, needle):
     sets = [a for s in assignments for a in ("--set", s)]
-    r = run_cli("run", CONFIGS / "alvinn.yaml", "--no-save", "--set", "method.baselines=false", *sets)
+    r = run_cli("run", CONFIGS / "alvinn.yaml", "--no-save", *sets)
     line = one_line_exit_2(r, "GiB", needle)
     assert "would need about" in line
 
@@ -197,7 +197,9 @@ def test_every_family_estimates_its_runs_time_from_its_plants_rates_and_sizes():
         [(_, spec)] = load(CONFIGS / f"{config}.yaml", list(sets))
         return runner.work_needed(runner.resolve(spec, quick=True))[0]
 
-    assert seconds("alvinn", "plant.speed=1") > 5 * seconds("alvinn", "plant.speed=8")
+    # a drive at 1 m/s takes 8 times the frames of one at 8 m/s (the follower only drives)
+    follower = "method={kind: road-follower}"
+    assert seconds("alvinn", follower, "plant.speed=1") > 5 * seconds("alvinn", follower, "plant.speed=8")
     assert seconds("alvinn", "plant.camera_rows=120", "plant.camera_cols=128") > 5 * seconds("alvinn")
     assert seconds("hopfield-map", "plant.sensor.beams=450") > 1.5 * seconds("hopfield-map")
     assert seconds("soft-arm-fel", "method.period_s=20") > 5 * seconds("soft-arm-fel")

@@ -177,21 +177,31 @@ def test_hopfield_map_runs_saves_figure_8_8_and_is_deterministic(tmp_path):
     assert (a / "rooms.png").read_bytes()[:4] == b"\x89PNG"
 
 
-def test_the_rules_table_shows_its_baselines_on_the_same_trials():
-    """With ``baselines``, the matcher's and the scan's figures are those of their own methods
-    on the same seed: the same scans and goals."""
-    import json
+def test_every_room_map_method_on_a_seed_meets_the_same_rooms_scans_and_goals():
+    """A baseline is a run of its own method: on the same seed it meets the network's trials,
+    also when the network's recall draws (asynchronous updates, a random start): the recall
+    and the planner draw from streams of their own."""
+    import nrc_cli
 
-    base = ["--set", "evaluate.n_targets=60", "--no-save", "--format", "json"]
-    spec = ROOT / "configs" / "hopfield-map.yaml"
-    rule = json.loads(nrc("run", spec, *base).stdout)[0]["metrics"]
-    near = json.loads(nrc("run", spec, *base, "--set", "method={kind: nearest-map}").stdout)[0]["metrics"]
-    scan = json.loads(nrc("run", spec, *base, "--set", "method={kind: scan-only}").stdout)[0]["metrics"]
-    assert rule["nearest_map_identification_rate"] == near["identification_rate"]
-    assert rule["nearest_map_plan_success_rate"] == near["plan_success_rate"]
-    assert rule["scan_only_plan_success_rate"] == scan["plan_success_rate"]
-    off = json.loads(nrc("run", spec, *base, "--set", "method.baselines=false").stdout)[0]["metrics"]
-    assert {k: v for k, v in rule.items() if k in off} == off  # the rule's own figures do not move
+    spec, sets = ROOT / "configs" / "hopfield-map.yaml", {"evaluate.n_targets": 30}
+    drawing = {"kind": "hopfield-map", "update": "async", "init": "random"}
+    methods = (drawing, {"kind": "nearest-map"}, {"kind": "scan-only"}, {"kind": "stored-map"})
+    runs = [nrc_cli.run(spec, set=sets | {"method": m}) for m in methods]
+    first = runs[0]
+    for r in runs[1:]:
+        np.testing.assert_array_equal(r.arrays["trial"], first.arrays["trial"])  # the first trial's room and goal
+        np.testing.assert_array_equal(r.arrays["scan"], first.arrays["scan"])
+        assert r.metrics["scan_seen_fraction"] == first.metrics["scan_seen_fraction"]  # every trial's scan
+    assert runs[3].metrics["plan_success_rate"] >= runs[2].metrics["plan_success_rate"]  # the ceiling, the floor
+
+
+def test_the_retired_baselines_switch_says_where_the_baselines_went():
+    for config, key in (("hopfield-map", "baselines"), ("alvinn", "baselines"), ("soft-arm-som", "baselines"),
+                        ("soft-arm-fel", "baseline")):  # fmt: skip
+        r = nrc("validate", ROOT / "configs" / f"{config}.yaml", "--set", f"method.{key}=true")
+        assert r.exit_code == 2 and "no longer a setting" in r.stderr, r.stderr
+        assert "of its own" in r.stderr or "of their own" in r.stderr, r.stderr
+        assert len(r.stderr.strip().splitlines()) == 1, r.stderr
 
 
 def test_arm_wear_on_the_rooms_is_refused_in_one_line(write):

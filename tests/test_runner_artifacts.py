@@ -8,7 +8,7 @@ from typer.testing import CliRunner
 
 from nrc_cli import artifacts, plots, runner
 from nrc_cli.cli import app
-from nrc_cli.errors import RunFolderError
+from nrc_cli.errors import RunFolderError, SpecError
 from nrc_cli.methods.reaching.analytic_ik import AnalyticIK
 from nrc_cli.spec import validate_spec
 
@@ -85,3 +85,19 @@ def test_history_round_trips(tmp_path):
     assert (folder / "learning_curve.png").exists()
     with pytest.raises(RunFolderError, match=r"result\.json: is missing"):
         artifacts.read_run(tmp_path)
+
+
+def test_a_run_folder_an_earlier_nrc_wrote_with_a_retired_key_still_reads(tmp_path):
+    """``method.baselines`` is gone (the baselines are runs of their own); a run folder that
+    holds it reads back without it, its metrics as they were measured."""
+    import yaml
+
+    s = validate_spec({**SPEC, "plant": {"kind": "rooms"}, "method": {"kind": "nearest-map"}, "expect": {}}, "<t>")
+    folder = artifacts.write_run(runner.run(runner.resolve(s, quick=True)), tmp_path, "nrc run x", figures=False)
+    data = yaml.safe_load((folder / "spec.yaml").read_text())
+    data["method"]["baselines"] = True
+    (folder / "spec.yaml").write_text(yaml.safe_dump(data))
+    back = artifacts.read_run(folder)
+    assert "baselines" not in back.spec.method.model_dump()
+    with pytest.raises(SpecError, match="no longer a setting"):  # a spec given to run is refused it
+        validate_spec(data, "<t>")

@@ -259,8 +259,6 @@ def test_feedback_error_learning_that_makes_tracking_worse_ends_diverged_saying_
 @pytest.mark.parametrize(
     ("setting", "message"),
     [
-        ("plant: {kind: arm3, sensor: {kind: stereo}}\nmethod: {kind: som-jacobian, baselines: true}",
-         "the soft arm's baseline"),
         ("plant: {kind: soft-arm}\nmethod: {kind: muscle-feedback-error, offset: 0.8, amplitude: 0.5}",
          "reaches the joint's stops"),
         ("plant: {kind: soft-arm, dynamics: {joint: 1}}\nmethod: {kind: muscle-feedback-error}",

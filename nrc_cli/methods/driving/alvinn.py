@@ -33,7 +33,6 @@ from pydantic import Field, PositiveFloat
 from nrc_cli.errors import Diverged, Stalled
 from nrc_cli.methods.base import Evaluation, collapse_reason
 from nrc_cli.methods.driving.base import (
-    CLOSED_METRICS,
     HEADING_DEG,
     OFFSET_M,
     OPEN_METRICS,
@@ -47,10 +46,6 @@ from nrc_cli.nets.optim import SGD, Adam
 from nrc_cli.plants.road_vehicle import RoadVehicle, View
 
 TRAINING_METRICS = ("train_within_2_units", "final_loss", "saturated_fraction")
-#: With ``baselines``: the same roads driven by the non-neural follower and the oracle.
-BASELINE_METRICS = tuple(f"follower_{m}" for m in ("within_2_units", *CLOSED_METRICS)) + tuple(
-    f"oracle_{m}" for m in CLOSED_METRICS
-)
 
 
 class AlvinnConfig(DrivingConfig):
@@ -91,7 +86,12 @@ class AlvinnConfig(DrivingConfig):
     polarity: Literal["natural", "balanced"] = Field(
         "natural", description="balanced: half the views from roads lighter than their verge, half darker."
     )
-    baselines: bool = Field(False, description="Also drive the non-neural follower and the oracle on the same roads.")
+
+    retired: ClassVar[dict[str, str]] = {
+        "baselines": "the road follower and the oracle are methods of their own (road-follower, "
+        "pure-pursuit-oracle) and drive the same roads on the same seed; configs/alvinn-baselines.yaml runs them "
+        "beside the network"
+    }
 
 
 class Alvinn(DrivingMethod):
@@ -105,10 +105,6 @@ class Alvinn(DrivingMethod):
     quick_trials = 200
     quick_caps: ClassVar[dict[str, float]] = {**DrivingMethod.quick_caps, "epochs": 10}
     figures: ClassVar[tuple[str, ...]] = ("road", "learning_curve")
-
-    @classmethod
-    def config_metrics(cls, config) -> tuple[str, ...]:
-        return super().config_metrics(config) + (BASELINE_METRICS if config.baselines else ())
 
     @classmethod
     def memory(cls, spec) -> list[tuple[float, str]]:
@@ -131,9 +127,7 @@ class Alvinn(DrivingMethod):
         c = spec.method
         views = spec.budget.trials * (2 if c.mirror else 1)
         learning = views * c.epochs * cls.present_s * c.hidden / 29
-        baselines = 2 * frames_work(spec, True)[-1][0] if c.baselines and c.closed_loop else 0.0
-        return [*frames_work(spec, True, spec.budget.trials), (learning, f"{views:,} views x {c.epochs} epochs"),
-                (baselines, "the follower's and the oracle's drives")]  # fmt: skip
+        return [*frames_work(spec, True, spec.budget.trials), (learning, f"{views:,} views x {c.epochs} epochs")]
 
     # -- the network's inputs ------------------------------------------------------------------------------
     def inputs(self, camera: np.ndarray, laser: np.ndarray, feedback: np.ndarray) -> np.ndarray:
@@ -273,8 +267,6 @@ class Alvinn(DrivingMethod):
         return Driver(self, rng)
 
     def evaluate(self, plant: RoadVehicle, rng: np.random.Generator, n: int) -> Evaluation:
-        cfg = self.config
-        base_rng = rng.spawn(1)[0] if cfg.baselines else None  # the baselines' own draws
         out = super().evaluate(plant, rng, n)
         out.metrics |= {
             "train_within_2_units": float(self.history_["train_within_2_units"][-1]),
@@ -283,18 +275,6 @@ class Alvinn(DrivingMethod):
         }
         out.history = self.history_
         out.timings |= {"views_s": self.views_s_, "training_s": self.train_s_}
-        if cfg.baselines:
-            from nrc_cli.methods.driving.oracle import PurePursuitOracle, PurePursuitOracleConfig
-            from nrc_cli.methods.driving.road_follower import RoadFollower, RoadFollowerConfig
-
-            shared = cfg.model_dump(include=set(DrivingConfig.model_fields)) | {"gif_frames": 0}
-            follower = RoadFollower(RoadFollowerConfig(kind="road-follower", **shared))
-            oracle = PurePursuitOracle(PurePursuitOracleConfig(kind="pure-pursuit-oracle", **shared))
-            for prefix, method in (("follower", follower), ("oracle", oracle)):
-                ev = method.fit(plant, base_rng, 0).evaluate(plant, base_rng, n)
-                out.metrics |= {
-                    f"{prefix}_{k}": v for k, v in ev.metrics.items() if f"{prefix}_{k}" in BASELINE_METRICS
-                }
         pred = out.arrays.get("test_kappa_pred")
         spread = float(np.std(pred[:, 1]) / max(np.std(pred[:, 0]), 1e-12)) if pred is not None else None
         out.collapsed = collapse_reason(saturated=self.saturated_) or (

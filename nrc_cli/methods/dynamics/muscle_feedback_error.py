@@ -56,6 +56,11 @@ class MuscleFeedbackErrorConfig(Config):
     """Feedback-error learning of a feed-forward dP from random cosine features, with the PD loop on dP."""
 
     kind: Literal["muscle-feedback-error"]
+
+    retired: ClassVar[dict[str, str]] = {
+        "baseline": "the PD loop alone is this method with learn: false, a run of its own (soft-arm-fel-pd in "
+        "experiments.yaml), and a claim compares the two runs"
+    }
     kp: float = Field(3.0, ge=0, le=1e4, description="K_p, bar per rad of tracking error.")
     kd: float = Field(
         0.2,

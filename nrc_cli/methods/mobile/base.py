@@ -46,17 +46,15 @@ RECALL_METRICS = (
 )
 WORLD_METRICS = ("stored_map_accuracy", "scan_seen_fraction", "memory_bytes")
 ANTICIPATORY_METRICS = ("anticipatory_success_rate", "anticipatory_scans_mean")
-#: With ``baselines``, the same trials' figures for the baselines (on the same scans and goals).
-BASELINE_METRICS = (
-    "nearest_map_identification_rate",
-    "nearest_map_plan_success_rate",
-    "scan_only_plan_success_rate",
-    "stored_map_plan_success_rate",
-)
 
 
 class MapMethodConfig(Config):
     """The settings every room-map method shares: the planner and the trial."""
+
+    retired: ClassVar[dict[str, str]] = {
+        "baselines": "the baselines are methods of their own (nearest-map, scan-only, stored-map), and a run of "
+        "each meets the same scans and goals; configs/hopfield-map-baselines.yaml runs them beside the rule"
+    }
 
     planner: str = Field("distance-transform", description=f"The planner: {', '.join(PLANNERS)}.")
     anticipatory: bool = Field(False, description="Also follow the path, rescan, recall and re-plan on the way.")
@@ -143,8 +141,7 @@ class MapMethod(Method):
 
     @classmethod
     def config_metrics(cls, config) -> tuple[str, ...]:
-        extra = ANTICIPATORY_METRICS if config.anticipatory else ()
-        return extra + (BASELINE_METRICS if getattr(config, "baselines", False) else ())
+        return ANTICIPATORY_METRICS if config.anticipatory else ()
 
     @classmethod
     def memory(cls, spec) -> list[tuple[float, str]]:
@@ -154,13 +151,13 @@ class MapMethod(Method):
     @classmethod
     def work(cls, spec) -> list[tuple[float, str]]:
         """The stored maps' scans, a door scan a trial (more on the way, anticipatory), a recall
-        a trial (a network's: up to max_iterations steps over its N^2 weights), and the plans
-        (four a trial with the baselines; annealing's cost as path-planning's)."""
+        a trial (a network's: up to max_iterations steps over its N^2 weights), and a plan a
+        trial (annealing's cost as path-planning's)."""
         c, n, trials = spec.method, spec.plant.cells, spec.evaluate.n_targets
         rooms = len(spec.plant.files) if spec.plant.files else spec.plant.count
         scans = rooms * max(1, spec.budget.trials or 0) + trials * (1 + 10 * c.anticipatory)
         steps = getattr(c, "max_iterations", 1) if cls.name == "hopfield-map" else 0
-        plans = trials * (4 if getattr(c, "baselines", False) else 1) * (1 + 10 * c.anticipatory)
+        plans = trials * (1 + 10 * c.anticipatory)
         plan_s = ANNEALING_S * 5000 if c.planner == "annealing" else 100 * n * CELL_S
         return [
             scans_work(spec, scans),
@@ -203,17 +200,16 @@ class MapMethod(Method):
         keys = ("ident", "unk", "acc", "exact", "spur", "outcome", "ratio", "seen", "iters", "cycles", "ms")
         rec: dict[str, list] = {key: [] for key in keys}
         anticip, scans_used = [], []
-        baselines = getattr(cfg, "baselines", False)
-        base: dict[str, list] = {k: [] for k in BASELINE_METRICS}
-        base_rng = rng.spawn(1)[0] if baselines else None  # their planners' own draws; the trials' stream is untouched
-        plan_rng = rng.spawn(1)[0]  # the planner's own (annealing draws): every planner meets the same trials
+        # the planner's and the recall's own draws (annealing's; an asynchronous or random-start
+        # recall's): every method and planner on the same seed meets the same rooms, scans and goals
+        plan_rng, recall_rng = rng.spawn(2)
         first = None
         for _ in range(n):
             room = int(rng.integers(k))
             x = plant.scan(room, pose, rng)
             observed = x != 0
             t0 = time.perf_counter()
-            m, info = self.recall(x, observed, rng, room)
+            m, info = self.recall(x, observed, recall_rng, room)
             rec["ms"].append(1e3 * (time.perf_counter() - t0))
             rec["iters"].append(info.get("iterations", 0))
             rec["cycles"].append(bool(info.get("cycle", False)))
@@ -238,20 +234,8 @@ class MapMethod(Method):
             if first is None:
                 first = {"room": room, "scan": x.reshape(shape), "recalled": m.reshape(shape), "goal": goal,
                          "path": np.array(plan.path if plan.path else [start]), "outcome": outcome}  # fmt: skip
-            if baselines:
-                nearest = int(np.argmax(self.maps_.astype(np.int32) @ x.astype(np.int32)))
-                base["nearest_map_identification_rate"].append(nearest == room)
-                for key, fill in (
-                    ("nearest_map_plan_success_rate", self.maps_[nearest]),
-                    ("scan_only_plan_success_rate", -np.ones_like(x)),
-                    ("stored_map_plan_success_rate", self.maps_[room]),
-                ):
-                    grid = (np.where(observed, x, fill) == -1).reshape(shape)
-                    grid[start] = grid[goal] = True
-                    p = planner(grid, start, goal, rng=base_rng)
-                    base[key].append(plant.execute(room, p.path, goal) == "reached")
             if cfg.anticipatory:
-                ok, used = self._anticipate(plant, room, x, start, goal, rng, plan_rng)
+                ok, used = self._anticipate(plant, room, x, start, goal, rng, plan_rng, recall_rng)
                 anticip.append(ok)
                 scans_used.append(used)
         out = rec["outcome"]
@@ -273,8 +257,6 @@ class MapMethod(Method):
                 "spurious_rate": float(np.mean(rec["spur"])),
             }
         metrics |= self.extra_metrics(rec)
-        if baselines:
-            metrics |= {k: float(np.mean(v)) for k, v in base.items()}
         if cfg.anticipatory:
             metrics["anticipatory_success_rate"] = float(np.mean(anticip))
             metrics["anticipatory_scans_mean"] = float(np.mean(scans_used))
@@ -299,7 +281,9 @@ class MapMethod(Method):
     def extra_metrics(self, rec: dict) -> dict[str, float]:
         return {}
 
-    def _anticipate(self, plant: Rooms, room: int, x: np.ndarray, start, goal, rng, plan_rng) -> tuple[bool, int]:
+    def _anticipate(
+        self, plant: Rooms, room: int, x: np.ndarray, start, goal, rng, plan_rng, recall_rng
+    ) -> tuple[bool, int]:
         """Follow the plan, scanning every ``every`` cells from where the robot is (facing the
         next cell), all scans fused and clamped; re-plan after each. Success: the goal reached
         with no collision on the true room."""
@@ -312,7 +296,7 @@ class MapMethod(Method):
         planner = PLANNERS[cfg.planner]
         for _ in range(200):
             obs = fuse(counts)
-            m, _ = self.recall(obs, obs != 0, rng, room)
+            m, _ = self.recall(obs, obs != 0, recall_rng, room)
             free = (m == -1).reshape(shape).copy()
             free[here] = free[goal] = True
             plan = planner(free, here, goal, rng=plan_rng)

@@ -1,5 +1,6 @@
-"""The baselines of the room-map recall, on the same trials and in the same tables (section
-8.3.1): what a working memory of maps adds, and what it could add at best.
+"""The baselines of the room-map recall (section 8.3.1): what a working memory of maps adds,
+and what it could add at best. Each is a method of its own; a run of one on the network's seed
+meets the network's rooms, scans and goals (``configs/hopfield-map-baselines.yaml``).
 
 - ``nearest-map``: the stored map that agrees most with the scan on the cells the scan saw,
   with the scan written over it (a matcher, K N values, against the network's N^2 weights);

@@ -35,11 +35,6 @@ class HopfieldMapConfig(MapMethodConfig):
     init: Literal["zero", "mean", "random"] = Field("zero", description="Where the unknown cells start.")
     beta: PositiveFloat = Field(0.1, le=1e3, description="dense: the softmax's inverse temperature.")
     max_iterations: int = Field(100, ge=1, le=10_000, description="Synchronous steps (asynchronous: sweeps) at most.")
-    baselines: bool = Field(
-        False,
-        description="Also report the baselines on the same scans and goals: the nearest-map matcher, the scan "
-        "alone (unknown as free) and the true room's stored map (the ceiling).",
-    )
 
 
 class HopfieldMap(MapMethod):

@@ -114,11 +114,6 @@ class SOMJacobianConfig(Config):
         description="Each neighbour j learns the winner's estimate carried to its own centre, theta* + A* (w_j - w_k), "
         "in place of theta* itself (the book's rule, which pulls a neighbour's posture towards the winner's).",
     )
-    baselines: bool = Field(
-        False,
-        description="On the soft arm: also measure the nominal-model controller, alone and with one corrective move, "
-        "on the arm as the map leaves it (nominal_err_mean_mm, nominal_corrected_err_mean_mm).",
-    )
     a_init: float = Field(0.0, ge=0, le=1e3, description="Scale of random initial Jacobians, rad per pixel (0: zero).")
     extra_moves: int = Field(1, ge=0, le=10, description="Extra corrective fine moves measured at evaluation.")
     eval_every: int | None = Field(
@@ -134,6 +129,11 @@ class SOMJacobianConfig(Config):
         description="Targets per neuron the lattice limit (lattice_limit_pct_L) is fitted on (a quarter as many "
         "measure it); 10 at least: a neuron's affine fit needs six of its own.",
     )
+
+    retired: ClassVar[dict[str, str]] = {
+        "baselines": "the nominal-model controller is a method of its own (nominal-model); experiments.yaml runs "
+        "it beside the map on the arm the map meets (soft-arm-nominal-1deg-warm)"
+    }
 
     @model_validator(mode="after")
     def _annealed(self) -> SOMJacobianConfig:
@@ -171,16 +171,6 @@ class SOMJacobian(Method):
     budget_unit = "trials (a gross and a fine move each)"
     seeded = "targets, initial lattice, exploration, pixel noise"
     figures = ("reach", "learning_curve", "lattice", "hysteresis")
-
-    @classmethod
-    def check(cls, plant_config, config) -> str | None:
-        if config.baselines and plant_config.kind != "soft-arm":
-            return "method.baselines: the nominal-model controller is the soft arm's baseline (plant.kind: soft-arm)"
-        return None
-
-    @classmethod
-    def config_metrics(cls, config) -> tuple[str, ...]:
-        return ("nominal_err_mean_mm", "nominal_corrected_err_mean_mm", "loop_width_deg") if config.baselines else ()
 
     #: measured from the suite: 30,000 trials on arm3 in about 45 s; a reach of the soft arm
     #: settles its muscles (about 0.5 ms measured, 17,000 reaches in 8.4 s), and a trial makes two
@@ -379,8 +369,6 @@ class SOMJacobian(Method):
             "lattice_edges": lat.edges(),
             "wins": lat.wins.copy(),
         }
-        if cfg.baselines:  # last, so that the map's own measurement draws what it drew without them
-            metrics |= nominal_baselines(plant, rng, n)
         if hasattr(plant, "loop"):
             arrays["hysteresis_loop"] = plant.loop(2)
         return Evaluation(
@@ -424,27 +412,6 @@ class SOMJacobian(Method):
             hands = plant.hand(q)
         err = 1000.0 * np.linalg.norm(hands - test_x[test_ok], axis=1)
         return float(err.mean() / (10.0 * self.L_))
-
-
-def nominal_baselines(plant, rng: np.random.Generator, n: int) -> dict[str, float]:
-    """The nominal-model controller on a copy of the arm as the map leaves it (its temperature,
-    its posture), n fresh targets one after the other: alone, and with its one corrective move."""
-    from nrc_cli.methods.reaching.nominal_model import NominalModel, NominalModelConfig
-
-    seed = rng.integers(2**63)
-
-    def measured(correction: bool) -> dict[str, float]:
-        arm = copy.deepcopy(plant)
-        arm.pending = []
-        config = NominalModelConfig(kind="nominal-model", correction=correction)
-        return NominalModel(config).evaluate(arm, np.random.default_rng(seed), n).metrics
-
-    alone, corrected = measured(False), measured(True)
-    return {
-        "nominal_err_mean_mm": alone["pos_err_mean_mm"],
-        "nominal_corrected_err_mean_mm": corrected["pos_err_mean_mm"],
-        "loop_width_deg": alone["loop_width_deg"],
-    }
 
 
 def _has_history(plant) -> bool:
