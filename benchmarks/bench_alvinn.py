@@ -57,7 +57,7 @@ def main() -> None:
         if world.at_end:
             world = plant.world("test", 1 + frames % 4)
         cam, las = world.sense(rng)
-        world.drive(driver.step(cam, las, world))
+        world.act(driver.step(cam, las, world))
         frames += 1
     loop_s = time.perf_counter() - t0
     fps = frames / loop_s
@@ -70,7 +70,7 @@ def main() -> None:
         ),
         "lighting and noise": per_call_ms(lambda: world.sense(rng), 500) - 0.0,
         "network + decode": per_call_ms(lambda: driver.step(cam, las, world), 2000),
-        "physics (5 steps) + offset": per_call_ms(lambda: world.drive(0.0), 500),
+        "physics (5 steps) + offset": per_call_ms(lambda: world.act(0.0), 500),
     }
     parts["lighting and noise"] -= parts["camera render"] + parts["laser (32 pymunk segment queries)"]
 

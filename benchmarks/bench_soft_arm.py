@@ -44,13 +44,13 @@ def main() -> None:
         big = rng.uniform(-span, span, size=(args.reaches, 3))
         t0 = time.perf_counter()
         for dp in big:
-            plant.move(dp)
+            plant.act(dp)
         rand_us = 1e6 * (time.perf_counter() - t0) / args.reaches
         small = big + rng.normal(0, 0.03, size=big.shape)  # a fine move of a few hundredths of a bar
         t0 = time.perf_counter()
         for dp, fine in zip(big, small, strict=True):
-            plant.move(dp)
-            plant.move(fine)
+            plant.act(dp)
+            plant.act(fine)
         trial_us = 1e6 * (time.perf_counter() - t0) / args.reaches
         table.add_row(
             f"{mu:g}", f"{plant.loop_width(2):.2f}", f"{rand_us:.0f}", f"{trial_us:.0f}", f"{1e6 / trial_us:,.0f}"
@@ -65,7 +65,7 @@ def main() -> None:
     joint = SoftArmConfig(kind="soft-arm", friction=0.3).build().joint_in_motion()
     t0 = time.perf_counter()
     for i in range(2000):
-        joint.advance(0.8 * np.sin(2 * np.pi * i / 200), 0.01)
+        joint.act(0.8 * np.sin(2 * np.pi * i / 200), 0.01)
     dyn.add_row("simulated s per wall s (1 ms steps)", f"{20.0 / (time.perf_counter() - t0):,.0f}")
     plant = SoftArmConfig(kind="soft-arm", friction=0.3).build()
     t0 = time.perf_counter()

@@ -187,7 +187,7 @@ class ReachEnv(_NrcEnv):
         self.target = self.plant.targets(1, self.np_random)[0]
         lo, hi = np.maximum(self.lower, -1.0), np.minimum(self.upper, 1.0)  # a start within 1 unit of the zero command
         self.command = self.np_random.uniform(lo, hi)
-        self.hand = np.asarray(self.plant.move(self.command), float)
+        self.hand = np.asarray(self.plant.act(self.command), float)
         self.steps = 0
         return self._observation(), {"distance_m": self._distance(), "command": self.command.copy()}
 
@@ -197,7 +197,7 @@ class ReachEnv(_NrcEnv):
     def step(self, action):
         a = box_action(self.action_space, action)
         self.command = np.clip(self.command + self.step_size * a, self.lower, self.upper)
-        self.hand = np.asarray(self.plant.move(self.command), float)
+        self.hand = np.asarray(self.plant.act(self.command), float)
         self.steps += 1
         d = self._distance()
         reached = d <= self.tolerance_m
@@ -217,7 +217,7 @@ class TrackEnv(_NrcEnv):
         wear: Sequence[dict] | None = None,
         **plant: Any,
     ) -> None:
-        from nrc_cli.methods.dynamics.tracking_base import KawatoPatternConfig
+        from nrc_cli.trajectories import KawatoPatternConfig
 
         positive(control_dt=control_dt, seconds=seconds, max_torque=max_torque)
         self.config = plant_config("arm3-dynamics", plant)
@@ -238,28 +238,18 @@ class TrackEnv(_NrcEnv):
         return np.clip(np.concatenate([self.x[:3], self.x[3:], qd, vd]), -LIMIT, LIMIT).astype(np.float32)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        from nrc_cli.plants.arm3_dynamics import stepper
-
         super().reset(seed=seed)
         plant_rng, _ = self._streams()
         self.plant = self.config.build(self.wear, plant_rng)
-        self.step_fn = stepper(self.plant.dyn.p, self.plant.dt, self.plant.integrator)
         qd, vd = self._desired(0.0)
         self.x = np.concatenate([qd + self.np_random.normal(0, 0.02, 3), vd])
-        self.t, self.steps_in_second = 0.0, 0
-        self.plant.apply_due()
+        self.t = 0.0
         return self._observation(), {}
 
     def step(self, action):
         tau = self.max_torque * box_action(self.action_space, action)
-        x = tuple(float(v) for v in self.x)
-        for _ in range(self.substeps):
-            x = self.step_fn(*x, *map(float, tau))
-            self.steps_in_second += 1
-            if self.steps_in_second == self.plant.steps_per_second:  # the plant's clock: simulated seconds
-                self.steps_in_second = 0
-                self.plant.seconds += 1
-                self.plant.apply_due()
+        held = tuple(map(float, tau))  # over the control step
+        x = self.plant.act(tuple(float(v) for v in self.x), lambda i, *state: held, steps=self.substeps)
         self.x = np.array(x)
         self.t += self.control_dt
         qd, _ = self._desired(self.t)
@@ -295,8 +285,6 @@ class RoadEnv(_NrcEnv):
         super().reset(seed=seed)
         _, self.sensor_rng = self._streams()
         w = self.world.reset()
-        w.pending = list(self.wear)
-        w.happened = []
         room = len(w.road.s) - int(200 / w.road.ds)
         i = int(self.np_random.integers(int(10 / w.road.ds), max(int(10 / w.road.ds) + 1, room)))
         w.start(i, float(self.np_random.uniform(-0.3, 0.3)), float(self.np_random.uniform(-0.05, 0.05)))
@@ -305,7 +293,7 @@ class RoadEnv(_NrcEnv):
 
     def step(self, action):
         kappa = self.kappa_max * float(box_action(self.action_space, action)[0])
-        intervened = self.world.drive(kappa)
+        intervened = self.world.act(kappa)
         self.steps += 1
         off = float(self.world.last_offset)
         info = {"offset_m": off, "command": kappa, "intervention": intervened, "frames": self.world.cost}
@@ -346,7 +334,6 @@ class RoomsEnv(_NrcEnv):
         super().reset(seed=seed)
         _, self.sensor_rng = self._streams()
         self.plant = self.rooms.reset()
-        self.plant.pending, self.plant.happened = list(self.wear), []
         self.room = int(self.np_random.integers(len(self.plant.rooms)))
         self.cell = tuple(int(v) for v in self.plant.layout.entry)
         self.goal = tuple(int(v) for v in self.plant.goals(self.room, 1, self.np_random)[0])
@@ -358,7 +345,7 @@ class RoomsEnv(_NrcEnv):
         path = [self.cell, (self.cell[0] + dr, self.cell[1] + dc)]
         h, w = self.plant.layout.height, self.plant.layout.width
         inside = 0 <= path[1][0] < h and 0 <= path[1][1] < w
-        collided = not inside or self.plant.execute(self.room, path, path[1]) == "collided"
+        collided = not inside or self.plant.act(self.room, path, path[1]) == "collided"
         self.steps += 1
         if not collided:
             self.cell = path[1]
@@ -385,9 +372,9 @@ def _soft_reach(**kwargs) -> ReachEnv:
 
 
 def _arm3_reach(**kwargs) -> ReachEnv:
-    from nrc_cli.methods.reaching.som_jacobian import SOM_PLANT  # the map's cameras and targets
+    from nrc_cli.plants.arm3 import ARM3_STEREO  # the map's cameras and targets
 
-    return ReachEnv("arm3", defaults=SOM_PLANT, **kwargs)
+    return ReachEnv("arm3", defaults=ARM3_STEREO, **kwargs)
 
 
 def _planar_reach(**kwargs) -> ReachEnv:

@@ -11,16 +11,17 @@ from __future__ import annotations
 import copy
 import functools
 import math
-from collections.abc import Callable, Sequence
+import sys
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 
 import numpy as np
 
 from nrc_cli import artifacts, runner
-from nrc_cli.arrays import as_batch, unbatch
 from nrc_cli.methods import METHODS
 from nrc_cli.methods.base import Evaluation, Method
 from nrc_cli.plants import PLANTS, Arm3Dynamics
+from nrc_cli.plants.base import Traits
 from nrc_cli.registry import Config
 from nrc_cli.results import RunResult
 from nrc_cli.seeding import streams
@@ -120,6 +121,39 @@ def check_dynamics(entry: type[Config], n: int = 200, seed: int = 4) -> None:
     assert np.linalg.eigvalsh(M).min() > 0, f"{entry.name}: the mass matrix is not positive definite"
 
 
+def traits(entry: type[Config]) -> Traits:
+    """What a plant kind's runtime class declares it is (``traits``; nothing declared: no trait,
+    and the kind's ``traits`` case fails saying so)."""
+    declared = getattr(type(default_plant(entry)), "traits", None)
+    return declared if isinstance(declared, Traits) else Traits()
+
+
+def check_traits(entry: type[Config]) -> None:
+    """The plant's class declares what it is (``traits: ClassVar[Traits]``, nrc_cli.plants.base),
+    and has what each trait promises: ``arm`` an Arm as ``plant.arm``, ``dynamics`` ``plant.dyn``,
+    ``muscles`` a static model and a loop, ``history`` reaches in turn (``hands``)."""
+    plant = default_plant(entry)
+    cls = type(plant)
+    declared = getattr(cls, "traits", None)
+    assert isinstance(declared, Traits), (
+        f"{entry.name}: its plant class {cls.__name__} declares no traits (traits: ClassVar[Traits] = Traits(...), "
+        "from nrc_cli.plants.base): conformance cannot tell which of its checks apply, so none would run"
+    )
+    promised = {
+        "arm": ("arm",),
+        "dynamics": ("dyn",),
+        "muscles": ("model", "true_commands", "loop", "loop_width"),
+        "history": ("hands",),
+    }
+    for trait, names in promised.items():
+        missing = [n for n in names if getattr(declared, trait) and not hasattr(plant, n)]
+        assert not missing, f"{entry.name}: declares {trait} but has no {', '.join(missing)}"
+    if declared.arm:
+        arm = plant.arm
+        q = arm.home()
+        assert np.shape(arm.fk(q)) == (arm.dim,), f"{entry.name}: plant.arm is not an arm (fk of its home posture)"
+
+
 def check_protocol(entry: type[Config]) -> None:
     """The plant protocol of nrc_cli.plants.base: the kind, a command with its size, a cost at 0
     that counts, a reset back to the plant as built, and (arms) an origin of the arm's dim."""
@@ -128,13 +162,11 @@ def check_protocol(entry: type[Config]) -> None:
     assert plant.command.size >= 1 and plant.command.unit, f"{entry.name}: no command size or unit"
     assert plant.cost == 0 and plant.cost_unit, f"{entry.name}: cost {plant.cost} before anything ran"
     assert plant.pending == [] and plant.happened == [], f"{entry.name}: wear without a perturb"
-    start = (plant.command.lower if plant.command.lower is not None else np.zeros(plant.command.size)) * 0.5
-    arm = getattr(plant, "arm", None)
-    if arm is not None:
+    if traits(entry).arm:
+        arm = plant.arm
         assert np.shape(arm.origin) == (arm.dim,), f"{entry.name}: origin of shape {np.shape(arm.origin)}"
-        start = arm.home()
-    if plant.cost_unit == "plant calls":
-        plant.move(start)
+    if plant.cost_unit == "plant calls":  # a command within its bounds (half way to the lower ones)
+        plant.act((plant.command.lower if plant.command.lower is not None else np.zeros(plant.command.size)) * 0.5)
         assert plant.cost == 1, f"{entry.name}: a move cost {plant.cost} plant calls"
     fresh = plant.reset(np.random.default_rng(0))
     assert fresh.cost == 0, f"{entry.name}: reset does not give the plant as built (cost {fresh.cost})"
@@ -150,10 +182,10 @@ def check_static_inverse(entry: type[Config], n: int = 200, seed: int = 5) -> No
     rng = np.random.default_rng(seed)
     for _ in range(n):
         theta = plant.theta_n + rng.uniform(-0.5, 0.5, 3) * plant.phi_max
-        dp = static_inverse(m, plant.kinematics, plant.theta_n, theta)
+        dp = static_inverse(m, plant.arm, plant.theta_n, theta)
         if np.any(np.abs(dp) > plant.command.upper):
             continue  # beyond what the pressures can give
-        rest = settle(m, plant.kinematics, plant.theta_n, dp * BAR, np.zeros(3), plant.phi_max)
+        rest = settle(m, plant.arm, plant.theta_n, dp * BAR, np.zeros(3), plant.phi_max)
         gap = float(np.max(np.abs(plant.theta_n + rest - theta)))
         assert gap < 1e-8, f"{entry.name}: the static inverse of {theta} comes to rest {gap:.3g} rad away"
 
@@ -165,98 +197,13 @@ def check_loop_width(entry: type[Config]) -> None:
     assert widths[0] < widths[1] < widths[2], f"{entry.name}: loop widths {widths} do not grow with friction"
 
 
-def _has_muscles(entry: type[Config]) -> bool:
-    return hasattr(default_plant(entry), "muscles")
-
-
-def _is_arm(entry: type[Config]) -> bool:
-    return hasattr(default_plant(entry), "arm")
-
-
 def _closed_form(entry: type[Config]) -> bool:
-    return _is_arm(entry) and default_plant(entry).arm.has_closed_form_ik
-
-
-def _has_dynamics(entry: type[Config]) -> bool:
-    return hasattr(default_plant(entry), "dyn")
+    return traits(entry).arm and default_plant(entry).arm.has_closed_form_ik
 
 
 #: Each plant check, with which plants it applies to (a case is generated only where it does,
 #: so no case passes by checking nothing).
-# -- the dynamics' cross-checks: a second derivation and the peer ------------------------------------
-def dynamic_parameters(dyn: Arm3Dynamics) -> np.ndarray:
-    """The 33 dynamic parameters the torques are linear in: per link (m, m r_x, m r_y, m r_z,
-    J_xx, J_yy, J_zz, J_xy, J_xz, J_yz) with J the inertia about the link frame's origin
-    (J = I + m (|r|^2 E - r r^T), parallel axes), then the three friction coefficients."""
-    out = []
-    for link in dyn.effective_links():
-        J = link.I + link.m * (np.dot(link.r, link.r) * np.eye(3) - np.outer(link.r, link.r))
-        out += [link.m, *(link.m * link.r), J[0, 0], J[1, 1], J[2, 2], J[0, 1], J[0, 2], J[1, 2]]
-    return np.array(out + [link.B for link in dyn.links])
-
-
-def newton_euler(
-    dyn: Arm3Dynamics,
-    q: np.ndarray,
-    qd: np.ndarray,
-    qdd: np.ndarray,
-    gravity: float | None = None,
-    friction: bool = True,
-) -> np.ndarray:
-    """Joint torques (N, 3) of the arm ``dyn`` by recursive Newton-Euler: a second derivation,
-    independent of the closed form, written in the 33 parameters of :func:`dynamic_parameters`
-    (in which the torques are linear); a base acceleration of +g upwards stands in for gravity.
-
-    Forward, link by link: angular velocity w_i, acceleration wd_i, and the linear
-    acceleration vd_i of frame i's origin. The inertial force and its moment about O_i are
-    F_i = m vd_i + wd_i x h + w_i x (w_i x h) and N_i = J wd_i + w_i x (J w_i) + h x vd_i
-    (h = m r). Backward: f_i = R f_{i+1} + F_i, n_i = R n_{i+1} + N_i + p*_i x f_i about
-    joint i, and tau_i is n_i along joint i's axis.
-    """
-    pi = dynamic_parameters(dyn)
-    gravity = dyn.gravity_accel if gravity is None else gravity
-    n = q.shape[0]
-    Rs = dyn._rotations(q)
-    z = np.array([0.0, 0.0, 1.0])
-    w = np.zeros((n, 3))
-    wd = np.zeros((n, 3))
-    vd = np.tile([0.0, 0.0, gravity], (n, 1))
-    F, N, pstar = [], [], []
-    for i in range(3):
-        m, h = pi[10 * i], pi[10 * i + 1 : 10 * i + 4]
-        Jxx, Jyy, Jzz, Jxy, Jxz, Jyz = pi[10 * i + 4 : 10 * i + 10]
-        J = np.array([[Jxx, Jxy, Jxz], [Jxy, Jyy, Jyz], [Jxz, Jyz, Jzz]])
-        Rt = np.swapaxes(Rs[i], 1, 2)
-        p = np.array([dyn._a[i], dyn._d[i] * np.sin(dyn._alpha[i]), dyn._d[i] * np.cos(dyn._alpha[i])])
-        w_prev = w
-        w = np.einsum("nij,nj->ni", Rt, w_prev + qd[:, i : i + 1] * z)
-        wd = np.einsum("nij,nj->ni", Rt, wd + qdd[:, i : i + 1] * z + np.cross(w_prev, qd[:, i : i + 1] * z))
-        vd = np.cross(wd, p) + np.cross(w, np.cross(w, p)) + np.einsum("nij,nj->ni", Rt, vd)
-        F.append(m * vd + np.cross(wd, h) + np.cross(w, np.cross(w, h)))
-        N.append(wd @ J.T + np.cross(w, w @ J.T) + np.cross(h, vd))
-        pstar.append(p)
-    f = np.zeros((n, 3))
-    nn = np.zeros((n, 3))
-    tau = np.zeros((n, 3))
-    for i in range(2, -1, -1):
-        if i < 2:
-            f = np.einsum("nij,nj->ni", Rs[i + 1], f)
-            nn = np.einsum("nij,nj->ni", Rs[i + 1], nn)
-        f = f + F[i]
-        nn = nn + N[i] + np.cross(pstar[i], f)
-        axis = Rs[i][:, 2, :]  # z_{i-1} in frame i: the third row of ^{i-1}R_i
-        tau[:, i] = np.sum(nn * axis, axis=1)
-        if friction:
-            tau[:, i] += pi[30 + i] * qd[:, i]
-    return tau
-
-
-def rne_inverse_dynamics(dyn: Arm3Dynamics, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
-    """tau by Newton-Euler (the independent derivation): (N, 3) or (3,)."""
-    (q, single), (qd, _), (qdd, _) = as_batch(q, 3, "q"), as_batch(qd, 3, "qd"), as_batch(qdd, 3, "qdd")
-    return unbatch(newton_euler(dyn, q, qd, qdd, gravity=dyn.gravity_accel), single)
-
-
+# -- the dynamics' peer ---------------------------------------------------------------------------
 def toolbox_model(dyn: Arm3Dynamics):
     """The same arm (payload included) as a Robotics Toolbox for Python ``DHRobot``, the peer
     the inertial convention follows (needs ``pip install roboticstoolbox-python``)."""
@@ -273,14 +220,15 @@ def toolbox_model(dyn: Arm3Dynamics):
 
 
 PLANT_CHECKS: dict[str, tuple[Callable[[type[Config]], None], Callable[[type[Config]], bool]]] = {
+    "traits": (check_traits, lambda entry: True),
     "protocol": (check_protocol, lambda entry: True),
-    "jacobian": (check_jacobian, _is_arm),
+    "jacobian": (check_jacobian, lambda entry: traits(entry).arm),
     "ik-roundtrip": (check_ik_roundtrip, _closed_form),
     "posture-in-own-ik": (check_posture_in_own_ik, _closed_form),
-    "batch-shapes": (check_batch_shapes, _is_arm),
-    "dynamics": (check_dynamics, _has_dynamics),
-    "static-inverse": (check_static_inverse, _has_muscles),
-    "loop-width": (check_loop_width, _has_muscles),
+    "batch-shapes": (check_batch_shapes, lambda entry: traits(entry).arm),
+    "dynamics": (check_dynamics, lambda entry: traits(entry).dynamics),
+    "static-inverse": (check_static_inverse, lambda entry: traits(entry).muscles),
+    "loop-width": (check_loop_width, lambda entry: traits(entry).muscles),
 }
 
 
@@ -305,11 +253,58 @@ def check_spec_roundtrip(method: type[Method], plant: str) -> None:
     assert again == spec, f"{method.name}: spec changed on a YAML round trip:\n{spec}\n{again}"
 
 
+#: What only a plant changes: its cost's counters and its wear.
+PLANT_OWN = frozenset({"moves", "seconds", "into_second", "frames", "scans", "pending", "happened"})
+
+
+@contextmanager
+def watching_plants(kinds: Sequence[str] | None = None) -> Iterator[list[str]]:
+    """While inside, every assignment to a plant's counters or wear lists (``PLANT_OWN``) made
+    by code outside the plants (``nrc_cli.plants``, or the module of the plant's own class) is
+    noted in the list yielded, as 'module sets Class.attribute' (the plants of ``kinds``,
+    default every registered kind)."""
+    intruders: list[str] = []
+    classes = {type(default_plant(PLANTS.get(k))) for k in (kinds or [p.name for p in PLANTS])}
+
+    def watched(self, name, value):
+        if name in PLANT_OWN:
+            caller = sys._getframe(1).f_globals.get("__name__", "")
+            own = caller.startswith(("nrc_cli.plants.", "dataclasses", "copy"))
+            if not own and caller not in {c.__module__ for c in type(self).__mro__}:
+                intruders.append(f"{caller} sets {type(self).__name__}.{name}")
+        object.__setattr__(self, name, value)
+
+    own = {c: c.__dict__.get("__setattr__") for c in classes}
+    for c in classes:
+        c.__setattr__ = watched
+    try:
+        yield intruders
+    finally:
+        for c, setter in own.items():
+            if setter is None:
+                del c.__setattr__
+            else:
+                c.__setattr__ = setter
+
+
 @functools.cache
+def _smoke(method: type[Method], plant: str) -> tuple[RunResult, tuple[str, ...]]:
+    with watching_plants([plant]) as intruders:
+        result = runner.run(smoke_spec(method, plant), quick=True)
+    return result, tuple(dict.fromkeys(intruders))
+
+
 def smoke_run(method: type[Method], plant: str) -> RunResult:
     """The smoke run of ``method`` on ``plant``, made once per process: the checks that only
     read its result share it."""
-    return runner.run(smoke_spec(method, plant), quick=True)
+    return _smoke(method, plant)[0]
+
+
+def check_plant_keeps_its_clock(method: type[Method], plant: str) -> None:
+    """No code outside the plant changed the plant's cost or its wear in the smoke run: the
+    plant alone counts (in ``act`` and its own sensing) and meets its wear."""
+    intruders = _smoke(method, plant)[1]
+    assert not intruders, f"{method.name} on {plant}: {'; '.join(intruders)} (only a plant changes its cost and wear)"
 
 
 def check_determinism(method: type[Method], plant: str) -> None:
@@ -404,7 +399,9 @@ def check_wear(method: type[Method], plant: str) -> None:
     data = spec.model_dump(mode="json") | {"perturb": [PLANTS.get(plant).example_wear | {"at": half}]}
     worn = validate_spec(data, "<conformance>")
     cell = worn.plant.build(worn.perturb, streams(spec.seed).plant)
-    method(worn.method).fit(cell, streams(spec.seed).train, spec.budget.trials)
+    with watching_plants([plant]) as intruders:
+        method(worn.method).fit(cell, streams(spec.seed).train, spec.budget.trials)
+    assert not intruders, f"{method.name}: {'; '.join(dict.fromkeys(intruders))} (only a plant meets its wear)"
     assert not cell.pending, f"{method.name}: wear at {half} {cell.cost_unit} was not met in {cell.cost} of learning"
     [(clock, _)] = cell.happened
     assert half <= clock < cell.cost, (
@@ -423,6 +420,7 @@ METHOD_CHECKS: dict[str, Callable[[type[Method], str], None]] = {
     "determinism": check_determinism,
     "metrics": check_metrics,
     "quick-budget": check_quick_budget,
+    "keeps-clock": check_plant_keeps_its_clock,
 }
 
 

@@ -16,8 +16,13 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Annotated, Literal
 
 import numpy as np
+from pydantic import Field, PositiveFloat, model_validator
+
+from nrc_cli.bounds import MAX_SETTING, Setting, Vec3
+from nrc_cli.registry import Config
 
 
 def _times(t) -> np.ndarray:
@@ -150,3 +155,130 @@ def kawato_pattern(offset: Sequence[float], amplitude: Sequence[float], omega1: 
     w = omega1 * np.sqrt([1.0, 2.0, 3.0])[:, None]
     a = np.asarray(amplitude, float)[:, None]
     return Sinusoids(np.asarray(offset, float), a, w, np.zeros_like(a))
+
+
+# -- the spec sections: desired trajectories --------------------------------------------------------------------------
+class KawatoPatternConfig(Config):
+    """The book's repetitive pattern: theta_k = offset_k + a_k sin(omega_k t) with
+    omega_1 : omega_2 : omega_3 = 1 : sqrt 2 : sqrt 3 (one sinusoid per joint)."""
+
+    kind: Literal["kawato"]
+    offset: Vec3 = Field((0.0, 0.6, -1.2), description="Centre of each joint's swing, rad.")
+    amplitude: Vec3 = Field((0.8, 0.4, 0.5), description="Amplitude of each joint's swing, rad.")
+    omega1: PositiveFloat = Field(
+        2.0, le=MAX_SETTING, description="omega_1, rad/s (omega_2 = sqrt 2 omega_1, omega_3 = sqrt 3 omega_1)."
+    )
+
+    def build(self, seconds: float, rng: np.random.Generator):
+        return kawato_pattern(self.offset, self.amplitude, self.omega1)
+
+
+class SinusoidsConfig(Config):
+    """theta_k = offset_k + sum_i a_ki sin(omega_ki t + phi_ki): several sinusoids per joint
+    (with incommensurate frequencies, a persistently exciting pattern)."""
+
+    kind: Literal["sinusoids"]
+    offset: Vec3 = Field((0.0, 0.6, -1.2), description="Centre of each joint's motion, rad.")
+    amplitude: list[list[Setting]] = Field(description="Per joint, one amplitude per sinusoid, rad.")
+    omega: list[list[Setting]] = Field(description="Per joint, one angular frequency per sinusoid, rad/s.")
+    phase: list[list[Setting]] | None = Field(None, description="Per joint, one phase per sinusoid, rad; default 0.")
+
+    @model_validator(mode="after")
+    def _shapes(self) -> SinusoidsConfig:
+        rows = [self.amplitude, self.omega] + ([self.phase] if self.phase is not None else [])
+        if any(len(r) != 3 for r in rows):
+            raise ValueError("amplitude, omega and phase need three rows, one per joint")
+        if len({len(row) for r in rows for row in r}) != 1 or not self.amplitude[0]:
+            raise ValueError("every joint needs the same, non-zero number of sinusoids in amplitude, omega and phase")
+        return self
+
+    def build(self, seconds: float, rng: np.random.Generator) -> Sinusoids:
+        a = np.asarray(self.amplitude, float)
+        phase = np.zeros_like(a) if self.phase is None else np.asarray(self.phase, float)
+        return Sinusoids(np.asarray(self.offset, float), a, np.asarray(self.omega, float), phase)
+
+
+class MovesConfig(Config):
+    """Point-to-point: minimum-jerk moves between postures drawn in a joint box, one after the
+    other (each starting where the last stopped)."""
+
+    kind: Literal["moves"]
+    lower: Vec3 = Field((-1.0, 0.2, -1.8), description="Lower corner of the joint box, rad.")
+    upper: Vec3 = Field((1.0, 1.0, -0.6), description="Upper corner of the joint box, rad.")
+    duration: PositiveFloat = Field(1.0, le=MAX_SETTING, description="Duration of each move, s.")
+    seed: int | None = Field(
+        None,
+        ge=0,
+        lt=2**63,
+        description="The moves' own seed, to fix them whatever the run's seed; default drawn from the run's seed.",
+    )
+
+    @model_validator(mode="after")
+    def _box(self) -> MovesConfig:
+        if any(a >= b for a, b in zip(self.lower, self.upper, strict=True)):
+            raise ValueError("every lower joint angle must be below its upper one")
+        return self
+
+    def build(self, seconds: float, rng: np.random.Generator):
+        """The moves, from the spec's own seed if it gives one, else from one draw of ``rng``
+        (the run's stream), so a run's seed changes them and two methods with one seed share them."""
+        draw = rng.integers(2**63)
+        return random_moves(
+            self.lower,
+            self.upper,
+            self.duration,
+            seconds,
+            np.random.default_rng(draw if self.seed is None else self.seed),
+        )
+
+
+class ViaPointsConfig(Config):
+    """Minimum-jerk moves through the given postures, stopping at each; at rest after the last."""
+
+    kind: Literal["via-points"]
+    points: list[Vec3] = Field(min_length=2, description="Postures to pass through, rad, the first the start.")
+    durations: list[Annotated[float, Field(gt=0, le=MAX_SETTING)]] = Field(
+        description="Duration of each move, s (one fewer than points)."
+    )
+
+    @model_validator(mode="after")
+    def _one_per_move(self) -> ViaPointsConfig:
+        if len(self.durations) != len(self.points) - 1:
+            raise ValueError(f"needs one duration per move: {len(self.points) - 1}, got {len(self.durations)}")
+        return self
+
+    def build(self, seconds: float, rng: np.random.Generator) -> ViaPoints:
+        return ViaPoints(self.points, self.durations)
+
+
+class TrapezoidConfig(Config):
+    """The book's example: accelerate from rest, glide at constant speed, decelerate to a stop
+    (all joints together); at rest after."""
+
+    kind: Literal["trapezoid"]
+    start: Vec3 = Field((0.0, 0.6, -1.2), description="Starting posture, rad.")
+    end: Vec3 = Field((1.0, 0.9, -0.8), description="Final posture, rad.")
+    speed: PositiveFloat = Field(
+        1.0, le=MAX_SETTING, description="Glide speed of the joint that moves farthest, rad/s."
+    )
+    accel: PositiveFloat = Field(2.0, le=MAX_SETTING, description="Acceleration and deceleration, rad/s^2.")
+
+    def build(self, seconds: float, rng: np.random.Generator) -> Trapezoid:
+        return Trapezoid(np.array(self.start), np.array(self.end), self.speed, self.accel)
+
+
+TrajectoryConfig = Annotated[
+    KawatoPatternConfig | SinusoidsConfig | MovesConfig | ViaPointsConfig | TrapezoidConfig,
+    Field(discriminator="kind"),
+]
+#: The trajectories with objective points (the ends of their moves), which the K_v rule needs.
+POINT_TO_POINT = ("moves", "via-points", "trapezoid")
+
+#: A different, faster pattern than the default training one: two sinusoids per joint, peak
+#: speeds about twice and accelerations about four times the training pattern's.
+FAST = SinusoidsConfig(
+    kind="sinusoids",
+    amplitude=[[0.5, 0.3], [0.25, 0.15], [0.3, 0.2]],
+    omega=[[3.0, 5.1], [3.7, 6.3], [4.4, 7.0]],
+    phase=[[0.0, 1.0], [0.5, 2.0], [1.0, 0.3]],
+)

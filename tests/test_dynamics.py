@@ -8,7 +8,9 @@ import numpy as np
 
 from nrc_cli.plants import Arm3
 from nrc_cli.plants.arm3_dynamics import Arm3Dynamics, LinkInertia, default_links, simulate
-from nrc_cli.testing import rne_inverse_dynamics, toolbox_model
+from nrc_cli.testing import toolbox_model
+
+from .newton_euler import rne_inverse_dynamics
 
 
 def dyn(payload: float = 0.0, friction: bool = True) -> Arm3Dynamics:

@@ -19,7 +19,7 @@ from typer.testing import CliRunner
 
 from nrc_cli.cli import app
 from nrc_cli.methods.base import Evaluation, Method
-from nrc_cli.plants.base import Command
+from nrc_cli.plants.base import Command, Traits
 from nrc_cli.registry import Config
 from nrc_cli.testing import method_cases, plant_cases, registered
 
@@ -37,6 +37,7 @@ class Rail:
     happened: list = field(default_factory=list)
     kind = "rail"
     cost_unit = "plant calls"
+    traits: ClassVar[Traits] = Traits()  # what it is: no arm, no dynamics, no muscles
 
     @property
     def command(self) -> Command:
@@ -49,7 +50,8 @@ class Rail:
     def targets(self, n: int, rng: np.random.Generator) -> np.ndarray:
         return rng.uniform(self.lo, self.hi, size=n)
 
-    def move(self, u: np.ndarray) -> np.ndarray:
+    def act(self, u: np.ndarray) -> np.ndarray:
+        """The one verb: the motor given voltages u; where the carriage goes. Counted."""
         u = np.clip(np.asarray(u, dtype=float), -10.0, 10.0)
         self.moves += u.size
         return self.k * u
@@ -111,7 +113,7 @@ class GainLearner(Method):
         curve = []
         for _ in range(trials):
             x_star = plant.targets(1, rng)[0]
-            x = plant.move(np.array([self.w_ * x_star]))[0]
+            x = plant.act(np.array([self.w_ * x_star]))[0]
             self.w_ += self.config.eta * (x_star - x) * x_star
             curve.append(abs(self.w_ * plant.k - 1.0))
         self.curve_ = np.array(curve)
@@ -119,7 +121,7 @@ class GainLearner(Method):
 
     def evaluate(self, plant: Rail, rng: np.random.Generator, n: int) -> Evaluation:
         x_star = plant.targets(n, rng)
-        err_mm = 1000 * np.abs(plant.move(self.w_ * x_star) - x_star)
+        err_mm = 1000 * np.abs(plant.act(self.w_ * x_star) - x_star)
         metrics = {
             "pos_err_mean_mm": float(err_mm.mean()),
             "success_rate": float(np.mean(err_mm <= self.config.tolerance_mm)),
@@ -141,6 +143,51 @@ def test_the_conformance_suite_passes_on_a_plant_and_a_method_written_here(tiny)
     assert {c.rsplit("-", 1)[-1] for c, _ in cases} >= {"protocol", "contract", "determinism", "metrics"}
     for _, check in cases:
         check()
+
+
+def test_a_plant_that_declares_no_traits_fails_conformance_saying_so():
+    """Conformance chooses a plant's checks by its declared traits; a plant class without them
+    gets a failing case that says so, never a silent skip of the checks that would apply."""
+
+    class Untold(Rail):
+        traits = None  # as a class that never declared them reads
+
+    class UntoldConfig(RailConfig):
+        name: ClassVar[str] = "untold"
+        kind: Literal["untold"]
+
+        def build(self, perturb=(), rng=None) -> Untold:
+            return Untold(self.k, self.lo, self.hi)
+
+    cases = dict(plant_cases([UntoldConfig]))
+    with pytest.raises(AssertionError, match="declares no traits"):
+        cases["untold-traits"]()
+
+
+def test_the_lock_step_trainers_and_the_environments_leave_the_plants_clocks_to_the_plants():
+    """What the conformance suite's keeps-clock cases check for every method's run, here for the
+    code that drives plants outside a run: the lock-step trainers over seeds and the Gymnasium
+    environments. An assignment to a plant's counters or wear from outside it is caught."""
+    from nrc_cli.envs import ENVS, gymnasium
+    from nrc_cli.methods.dynamics.feedback_error import FeedbackError, FeedbackErrorConfig
+    from nrc_cli.methods.reaching.som_jacobian import fit_lockstep
+    from nrc_cli.plants.arm3_dynamics import Arm3DynamicsConfig
+    from nrc_cli.spec import validate_spec
+    from nrc_cli.testing import watching_plants
+
+    with watching_plants() as intruders:
+        som = validate_spec({"plant": {"kind": "arm3", "sensor": {"kind": "stereo"}},
+                             "method": {"kind": "som-jacobian", "shape": [3, 3, 3]}}, "<t>")  # fmt: skip
+        fit_lockstep(som.method, [som.plant.build(), som.plant.build()], [np.random.default_rng(s) for s in (1, 2)], 20)
+        dyn = Arm3DynamicsConfig(kind="arm3-dynamics")
+        FeedbackError(FeedbackErrorConfig(kind="feedback-error")).fit_lockstep([dyn.build(), dyn.build()], 2)
+        for name in ENVS:
+            env = gymnasium.make(name)
+            env.reset(seed=1)
+            for _ in range(30):
+                env.step(env.action_space.sample())
+            env.close()
+    assert not intruders, sorted(set(intruders))
 
 
 def test_nrc_runs_them_from_a_spec(tiny, tmp_path):

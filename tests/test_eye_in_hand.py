@@ -7,8 +7,7 @@ import pytest
 
 from nrc_cli import runner
 from nrc_cli.methods.reaching.eye_in_hand import EyeInHand
-from nrc_cli.plants.configs import HandCameraConfig
-from nrc_cli.sensors.hand_camera import base_rotation
+from nrc_cli.sensors.hand_camera import HandCameraConfig, base_rotation
 from nrc_cli.spec import validate_spec
 
 PLANT = {

@@ -11,7 +11,8 @@ from nrc_cli.methods.dynamics.feedback_error import F_BOOK, G_BOOK, GENERAL_ONLY
 from nrc_cli.plants import Arm3, Arm3Dynamics, LinkInertia
 from nrc_cli.plants.arm3_dynamics import default_links, stepper
 from nrc_cli.spec import validate_spec
-from nrc_cli.testing import rne_inverse_dynamics
+
+from .newton_euler import rne_inverse_dynamics
 
 PE = {
     "kind": "sinusoids",
@@ -255,10 +256,34 @@ def test_the_dynamic_plant_steps_counts_its_seconds_and_meets_its_wear_on_its_ow
     def law(i, q1, q2, q3, v1, v2, v3):
         return tuple(hold)
 
-    x = cell.second(x0, law)
+    x = cell.act(x0, law)
     assert cell.seconds == 1 and np.allclose(x, x0, atol=1e-9)  # gravity compensated: it stays
-    x = cell.second(cell.second(x, law), law)  # the payload comes at second 2: it sags in the third
+    x = cell.act(cell.act(x, law), law)  # the payload comes at second 2: it sags in the third
     assert cell.seconds == 3 and [c for c, _ in cell.happened] == [2]
     assert x[2] < x0[2] - 1e-3 or x[1] < x0[1] - 1e-3
     with pytest.raises(ValueError, match="no wear"):
         DynamicBatch([spec({"kind": "pd-feedback"}, 3).plant.build([PayloadChange(kind="payload", at=2, mass=1.0)])])
+
+
+def test_a_second_acted_on_in_pieces_is_the_second_acted_on_at_once_and_meets_its_wear():
+    """``act(x, torque, steps=n)``, for a controller faster than a second (an environment's):
+    the pieces of a second give the state the whole second gives, the second is counted when it
+    completes, and wear due at a second is met as that second starts, changing the dynamics."""
+    from nrc_cli.plants.configs import PayloadChange
+
+    x0 = (0.0, 0.6, -1.2, 0.3, -0.2, 0.1)
+
+    def law(i, q1, q2, q3, v1, v2, v3):
+        return (1.0 - 0.001 * i, 20.0, 5.0)
+
+    whole, pieces = (spec({"kind": "pd-feedback"}, 3).plant.build() for _ in range(2))
+    a = whole.act(x0, law)
+    b = pieces.act(x0, law, steps=300)
+    assert pieces.seconds == 0 and pieces.into_second == 300
+    b = pieces.act(b, law, steps=700)
+    assert b == a and pieces.seconds == whole.seconds == 1 and pieces.into_second == 0
+    worn = spec({"kind": "pd-feedback"}, 3).plant.build([PayloadChange(kind="payload", at=1, mass=2.0)])
+    c = worn.act(worn.act(x0, law, steps=1000), law, steps=10)  # the payload is met as second 1 starts
+    assert [clock for clock, _ in worn.happened] == [1]
+    d = whole.act(a, law, steps=10)  # the same ten steps without it
+    assert c[:3] != d[:3]

@@ -42,7 +42,7 @@ def test_specialised_learning_reduces_the_error_and_counts_plant_calls():
 def test_finite_difference_jacobian_costs_dof_extra_calls_and_matches_the_analytic_one():
     cell = PlanarArmConfig(kind="planar-arm").build()
     theta = cell.arm.sample_joints(50, np.random.default_rng(0))
-    x = cell.move(theta)
+    x = cell.act(theta)
     J = measured_jacobian(cell, np.random.default_rng(1), theta, x, 1e-6)
     assert cell.moves == 50 * 3
     assert np.abs(J - cell.arm.jacobian(theta)).max() < 1e-5
@@ -126,7 +126,7 @@ def test_joint_offset_and_camera_move_change_the_real_plant():
     q = np.array([[0.2, 0.3, -0.6]])
     before = cell.hand(q)
     u_before = cell.sensor.project(before)
-    cell.move(np.zeros((5, 3)))
+    cell.act(np.zeros((5, 3)))
     assert cell.due()
     cell.apply_due()
     assert not cell.due() and len(cell.happened) == 2

@@ -19,7 +19,7 @@ def world(**kw):
 def test_the_teacher_drives_the_road_without_an_intervention():
     plant = world()
     while not plant.at_end:
-        plant.drive(plant.teacher())
+        plant.act(plant.teacher())
     assert plant.interventions == 0 and plant.crashes == 0
     assert plant.metres > 500 and plant.frames == plant.cost
 
@@ -27,7 +27,7 @@ def test_the_teacher_drives_the_road_without_an_intervention():
 def test_a_car_that_does_not_steer_leaves_the_road_and_is_put_back_on_it():
     plant = world()
     for _ in range(600):
-        if plant.drive(0.0):
+        if plant.act(0.0):
             _, off = plant.state()
             assert abs(off) < 1e-6  # back on the centre line
     assert plant.interventions > 0

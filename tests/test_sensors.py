@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from nrc_cli.plants.configs import StereoConfig
 from nrc_cli.sensors import PinholeCamera, StereoPair
+from nrc_cli.sensors.camera import StereoConfig
 
 
 def pair(noise: float = 0.0) -> StereoPair:

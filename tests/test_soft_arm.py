@@ -32,20 +32,20 @@ def test_the_braid_angle_gives_chou_and_hannafords_constants():
 def test_without_friction_the_same_command_gives_the_same_posture_whatever_came_before():
     p = arm()
     dp = np.array([0.5, -0.3, 0.8])
-    p.move(np.array([-2.0, -2.0, -2.0]))
-    from_below = p.move(dp)
-    p.move(np.array([2.0, 2.0, 2.0]))
-    from_above = p.move(dp)
+    p.act(np.array([-2.0, -2.0, -2.0]))
+    from_below = p.act(dp)
+    p.act(np.array([2.0, 2.0, 2.0]))
+    from_above = p.act(dp)
     assert np.allclose(from_below, from_above, atol=1e-9)
 
 
 def test_with_friction_the_posture_depends_on_the_way_it_came_and_the_loop_is_about_a_degree():
     p = arm(friction=0.075)
     dp = np.array([0.5, -0.3, 0.8])
-    p.move(np.array([-2.0, -2.0, -2.0]))
-    from_below = p.theta.copy() if p.move(dp) is not None else None
-    p.move(np.array([2.0, 2.0, 2.0]))
-    p.move(dp)
+    p.act(np.array([-2.0, -2.0, -2.0]))
+    from_below = p.theta.copy() if p.act(dp) is not None else None
+    p.act(np.array([2.0, 2.0, 2.0]))
+    p.act(dp)
     gap = np.degrees(np.abs(p.theta - from_below))
     assert np.all(gap > 0.3) and np.all(gap < 3.0), gap
     assert 0.9 < p.loop_width(2) < 1.3  # the reference's 1.0-1.1 degrees at mu_f = 0.075
@@ -54,9 +54,9 @@ def test_with_friction_the_posture_depends_on_the_way_it_came_and_the_loop_is_ab
 
 def test_a_command_inside_the_friction_band_does_not_move_the_arm():
     p = arm(friction=0.3)
-    p.move(np.array([1.0, 0.0, 0.0]))
+    p.act(np.array([1.0, 0.0, 0.0]))
     before = p.theta.copy()
-    p.move(np.array([0.99, 0.0, 0.0]))  # a hundredth of a bar back: well inside the band
+    p.act(np.array([0.99, 0.0, 0.0]))  # a hundredth of a bar back: well inside the band
     assert np.array_equal(p.theta, before)
 
 
@@ -66,8 +66,8 @@ def test_warming_drifts_the_arm_and_the_wear_is_met_on_the_plants_clock():
 
     p = spec.build([TemperatureChange(kind="temperature", at=3, delta_c=10.0)])
     dp = np.array([0.4, 0.2, -0.5])
-    cold = [p.move(dp) for _ in range(3)]
-    warm = p.move(dp)
+    cold = [p.act(dp) for _ in range(3)]
+    warm = p.act(dp)
     assert p.happened and p.happened[0][0] == 3 and p.temperature == 10.0
     assert np.allclose(cold[0], cold[2]) and np.linalg.norm(warm - cold[0]) > 1e-3  # millimetres of drift
     assert math.isclose(p.muscles.eps0, 1 - 0.85 / 1.01)  # the reference's 0.150 -> 0.158
@@ -83,9 +83,9 @@ def test_the_nominal_model_is_exact_or_off_by_the_datasheet_error_and_never_has_
     # the exact model's inverse puts the frictionless arm where it was asked; the datasheet's misses
     theta = exact.theta_n + np.array([0.2, -0.3, 0.4])
     for plant, close in ((arm(), True), (off, False)):
-        dp = static_inverse(plant.model, plant.kinematics, plant.theta_n, theta)
-        rest = settle(plant.muscles, plant.kinematics, plant.theta_n, dp * BAR, np.zeros(3), plant.phi_max)
-        miss = np.linalg.norm(plant.hand(rest) - plant.kinematics.fk(theta))
+        dp = static_inverse(plant.model, plant.arm, plant.theta_n, theta)
+        rest = settle(plant.muscles, plant.arm, plant.theta_n, dp * BAR, np.zeros(3), plant.phi_max)
+        miss = np.linalg.norm(plant.hand(rest) - plant.arm.fk(theta))
         assert (miss < 1e-9) if close else (miss > 1e-3), miss
 
 
@@ -94,13 +94,13 @@ def test_the_targets_are_seen_by_both_cameras_and_need_less_than_half_the_pressu
     rng = np.random.default_rng(0)
     x = p.targets(300, rng)
     assert np.all(p.sensor.in_view(x))
-    sols, ok = p.kinematics.ik(x)
+    sols, ok = p.arm.ik(x)
     need = []
     for s, o in zip(sols, ok, strict=True):
         cands = s[o]
         phi = np.angle(np.exp(1j * (cands - p.theta_n)))
         best = phi[np.argmin(np.max(np.abs(phi), axis=1))]
-        need.append(np.max(np.abs(static_inverse(p.model, p.kinematics, p.theta_n, p.theta_n + best))))
+        need.append(np.max(np.abs(static_inverse(p.model, p.arm, p.theta_n, p.theta_n + best))))
     assert max(need) < 0.5 * p.command.upper[0]
 
 
@@ -176,7 +176,7 @@ def test_a_settle_that_never_comes_to_rest_says_so():
 
     p = arm()
     with pytest.raises(Diverged, match="did not come to rest"):
-        settle(p.muscles, p.kinematics, p.theta_n, np.array([1.0, -1.0, 2.0]) * BAR, np.zeros(3), p.phi_max, sweeps=1)
+        settle(p.muscles, p.arm, p.theta_n, np.array([1.0, -1.0, 2.0]) * BAR, np.zeros(3), p.phi_max, sweeps=1)
 
 
 def test_the_joint_in_motion_comes_to_rest_where_the_static_model_says():
@@ -184,17 +184,17 @@ def test_the_joint_in_motion_comes_to_rest_where_the_static_model_says():
     is zero (the other joints held); with friction it sticks inside the band; a swing from below
     and one from above stop apart at the same pressure: the loop's two branches."""
     j = arm().joint_in_motion()
-    j.advance(1.0, 6.0)  # hold 1 bar for 6 s: the motion dies out (damping ratio 0.1)
+    j.act(1.0, 6.0)  # hold 1 bar for 6 s: the motion dies out (damping ratio 0.1)
     assert abs(j.torque(j.phi, j.dp)) < 0.01 and abs(j.phi_dot) < 1e-3 and j.phi > 0.1  # within 0.4 mrad
     rough = arm(friction=0.3).joint_in_motion()
-    rough.advance(1.0, 4.0)
+    rough.act(1.0, 4.0)
     assert rough.phi_dot == 0.0 and abs(rough.torque(rough.phi, rough.dp)) <= rough.muscles.band + 1e-9
     up = arm(friction=0.3).joint_in_motion()
-    up.advance(-1.0, 3.0)
+    up.act(-1.0, 3.0)
     down = copy.deepcopy(up)
-    up.advance(0.0, 3.0)  # to 0 bar from below ...
-    down.advance(1.0, 3.0)
-    down.advance(0.0, 3.0)  # ... and from above
+    up.act(0.0, 3.0)  # to 0 bar from below ...
+    down.act(1.0, 3.0)
+    down.act(0.0, 3.0)  # ... and from above
     assert down.phi - up.phi > np.radians(2.0)
 
 
@@ -205,7 +205,7 @@ def test_a_temperature_ramp_is_met_in_twenty_steps():
     assert len(plant.pending) == 20 and plant.pending[0].at == 10 and plant.pending[-1].at == 110
     temps = []
     for _ in range(120):
-        plant.move(np.zeros(3))
+        plant.act(np.zeros(3))
         temps.append(plant.temperature)
     assert temps[5] == 0.0 and 0.0 < temps[60] < 10.0 and temps[-1] == pytest.approx(10.0)
 

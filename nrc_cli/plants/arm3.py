@@ -21,15 +21,10 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from nrc_cli.arrays import as_batch, assemble_solutions, cos_sin, unbatch
+from nrc_cli.bounds import MAX_METRES, Metres, Radians
 from nrc_cli.plants.configs import (
     JOINT_BOX,
-    MAX_METRES,
-    DirectSensorConfig,
-    HandCameraConfig,
-    Metres,
     PerturbConfig,
-    Radians,
-    StereoConfig,
     WorkspaceConfig,
     _check_limits,
     _check_workspace,
@@ -37,6 +32,8 @@ from nrc_cli.plants.configs import (
 )
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import Config
+from nrc_cli.sensors.camera import DirectSensorConfig, StereoConfig
+from nrc_cli.sensors.hand_camera import HandCameraConfig
 
 #: Order of the solutions returned by :meth:`Arm3.ik`.
 SOLUTION_NAMES = ("front-elbow-up", "front-elbow-down", "back-elbow-up", "back-elbow-down")
@@ -212,6 +209,14 @@ class Arm3:
 
 
 # -- the spec section of this plant kind ---------------------------------------------------------
+#: arm3 seen by the two fixed cameras, its targets a block in front of it, reachable elbow up:
+#: the topology-conserving map's set-up (section 8.1.1, figure 8.4), its example plant.
+ARM3_STEREO = {
+    "sensor": {"kind": "stereo"},
+    "workspace": {"kind": "box", "lo": [0.3, -0.4, 0.2], "hi": [0.8, 0.4, 0.8]},
+}
+
+
 class Arm3Config(Config):
     """The elbow manipulator of figure 8.1 without its wrist (base, shoulder, elbow)."""
 

@@ -34,11 +34,13 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from nrc_cli.arrays import as_batch, unbatch
+from nrc_cli.bounds import MAX_METRES, Metres, Setting, Vec3
 from nrc_cli.plants.arm3 import Arm3
-from nrc_cli.plants.base import Command
-from nrc_cli.plants.configs import JOINT_BOX, MAX_METRES, DirectSensorConfig, Metres, PerturbConfig, Setting, Vec3
+from nrc_cli.plants.base import Command, Traits
+from nrc_cli.plants.configs import JOINT_BOX, PerturbConfig
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import Config
+from nrc_cli.sensors.camera import DirectSensorConfig
 
 GRAVITY = 9.81
 
@@ -260,9 +262,10 @@ class Arm3Dynamics:
             self.links = default_links(self.kin.l1, self.kin.l2, self.kin.l3)
         if len(self.links) != 3:
             raise ValueError("arm3 has three links")
-        self._alpha = np.array([np.pi / 2, 0.0, 0.0])
-        self._a = np.array([0.0, self.kin.l2, self.kin.l3])
-        self._d = np.array([self.kin.l1, 0.0, 0.0])
+        #: the Denavit-Hartenberg table: twist alpha_i, length a_i and offset d_i of each joint
+        self.alpha = np.array([np.pi / 2, 0.0, 0.0])
+        self.a = np.array([0.0, self.kin.l2, self.kin.l3])
+        self.d = np.array([self.kin.l1, 0.0, 0.0])
         #: the grouped parameters of the closed form (payload included)
         self.p = lumped(self.kin, self.effective_links(), self.gravity_accel)
 
@@ -283,12 +286,12 @@ class Arm3Dynamics:
         return [*first, LinkInertia(m, r, I, last.B)]
 
     # -- frames ------------------------------------------------------------------------------------
-    def _rotations(self, q: np.ndarray) -> list[np.ndarray]:
+    def rotations(self, q: np.ndarray) -> list[np.ndarray]:
         """^{i-1}R_i for each joint: (N, 3, 3) each."""
         out = []
         for i in range(3):
             c, s = np.cos(q[:, i]), np.sin(q[:, i])
-            ca, sa = np.cos(self._alpha[i]), np.sin(self._alpha[i])
+            ca, sa = np.cos(self.alpha[i]), np.sin(self.alpha[i])
             R = np.zeros((q.shape[0], 3, 3))
             R[:, 0, 0], R[:, 0, 1], R[:, 0, 2] = c, -s * ca, s * sa
             R[:, 1, 0], R[:, 1, 1], R[:, 1, 2] = s, c * ca, -c * sa
@@ -341,13 +344,13 @@ class Arm3Dynamics:
 
     def frames(self, q: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
         """(^0R_i, origin of frame i) in the base frame for i = 1..3: (N, 3, 3) and (N, 3)."""
-        Rs = self._rotations(q)
+        Rs = self.rotations(q)
         R0 = np.tile(np.eye(3), (q.shape[0], 1, 1))
         p0 = np.zeros((q.shape[0], 3))
         out = []
         for i in range(3):
             # standard DH: frame i's origin is d_i along z_{i-1}, then a_i along x_i
-            step = np.array([0.0, 0.0, self._d[i]]) + self._a[i] * Rs[i][:, :, 0]
+            step = np.array([0.0, 0.0, self.d[i]]) + self.a[i] * Rs[i][:, :, 0]
             p0 = p0 + np.einsum("nij,nj->ni", R0, step)
             R0 = R0 @ Rs[i]
             out.append((R0, p0))
@@ -476,7 +479,10 @@ class DynamicWorkcell(Workcell):
     integrator: str = "semi-implicit"
     #: Simulated seconds so far (the plant's cost, and the clock of its wear).
     seconds: int = 0
+    #: Steps of dt made into the second now under way (a controller faster than a second's).
+    into_second: int = 0
     cost_unit = "simulated seconds"
+    traits: ClassVar[Traits] = Traits(arm=True, dynamics=True)
 
     @property
     def kind(self) -> str:
@@ -495,20 +501,37 @@ class DynamicWorkcell(Workcell):
     def steps_per_second(self) -> int:
         return round(1.0 / self.dt)
 
-    def second(self, x: tuple[float, ...], torque: Torque) -> tuple[float, ...]:
+    def act(self, x: tuple[float, ...], torque: Torque, steps: int | None = None) -> tuple[float, ...]:
         """Simulate one second from the state x = (q1, q2, q3, v1, v2, v3) (rad, rad/s, plain
         floats): first the wear due now is met (the plant's clock), then at every step i of dt the
         arm gets the torque ``torque(i, *x)`` (N m, three floats, held over the step) and is
         integrated (:func:`~nrc_cli.plants.arm3_dynamics.stepper`); the second is counted.
         Returns the state at its end. A controller drives the arm by calling this once a second
-        with its law for that second."""
-        self.apply_due()
-        step = stepper(self.dyn.p, self.dt, self.integrator)
+        with its law for that second.
+
+        With ``steps``, only that many steps of dt, for a controller faster than a second (an
+        environment's): ``i`` counts the steps within the second under way, each second is
+        counted as it completes, and the wear due is met as each one starts."""
         q1, q2, q3, v1, v2, v3 = x
-        for i in range(self.steps_per_second):
-            t1, t2, t3 = torque(i, q1, q2, q3, v1, v2, v3)
+        if steps is None and not self.into_second:
+            self.apply_due()
+            step = stepper(self.dyn.p, self.dt, self.integrator)
+            for i in range(self.steps_per_second):
+                t1, t2, t3 = torque(i, q1, q2, q3, v1, v2, v3)
+                q1, q2, q3, v1, v2, v3 = step(q1, q2, q3, v1, v2, v3, t1, t2, t3)
+            self.seconds += 1
+            return q1, q2, q3, v1, v2, v3
+        step = stepper(self.dyn.p, self.dt, self.integrator)
+        for _ in range(self.steps_per_second - self.into_second if steps is None else steps):
+            if not self.into_second and self.due():
+                self.apply_due()
+                step = stepper(self.dyn.p, self.dt, self.integrator)  # the wear may change the dynamics
+            t1, t2, t3 = torque(self.into_second, q1, q2, q3, v1, v2, v3)
             q1, q2, q3, v1, v2, v3 = step(q1, q2, q3, v1, v2, v3, t1, t2, t3)
-        self.seconds += 1
+            self.into_second += 1
+            if self.into_second == self.steps_per_second:
+                self.into_second = 0
+                self.seconds += 1
         return q1, q2, q3, v1, v2, v3
 
 
@@ -539,9 +562,9 @@ class DynamicBatch:
     def steps_per_second(self) -> int:
         return round(1.0 / self.dt)
 
-    def second(self, x: list[np.ndarray], torque: Torque) -> list[np.ndarray]:
-        """:meth:`DynamicWorkcell.second` for all arms at once: x is six arrays over the arms,
-        ``torque(i, *x)`` three; counted on every arm."""
+    def act(self, x: list[np.ndarray], torque: Torque) -> list[np.ndarray]:
+        """:meth:`DynamicWorkcell.act` (a second) for all arms at once: x is six arrays over
+        the arms, ``torque(i, *x)`` three; counted on every arm."""
         for i in range(self.steps_per_second):
             x = self._step(*x, *torque(i, *x))
         for c in self.cells:

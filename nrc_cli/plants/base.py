@@ -19,7 +19,13 @@ The runtime plant, :class:`Plant`:
   counter reaches its ``at``, whatever the method does (a workcell checks before every move, a
   dynamic arm at every simulated second). A method that wants to look at itself just before
   may ask ``due()`` and call ``apply_due()`` first; :class:`WearAndTear` is that bookkeeping;
-- ``reset(rng)``: the plant as it was built (counters at zero, no wear met), for a new episode.
+- ``reset(rng)``: the plant as it was built (counters at zero, no wear met), for a new episode;
+- ``act(...)``: the one verb, the plant acted on with its command (an arm sent to postures, the
+  muscles given pressures, a second of torques, a frame of steering, a path followed in a room);
+  a plant's cost is counted by the plant alone, in ``act`` and in its own sensing (a sonar
+  scan, a rendered frame), and no code outside a plant changes its counters or its wear;
+- ``traits``: what the plant is (:class:`Traits`), declared on its class: conformance chooses
+  its checks by these and methods read them, never probing for attributes.
 
 Every arm, :class:`Arm`, is a plain class over numpy arrays, vectorised over a leading batch
 axis: ``dof`` and ``dim``, joint limits, ``fk``, the analytic ``jacobian``, ``ik`` with all
@@ -93,6 +99,26 @@ class Arm(Protocol):
     def with_link_scaled(self, link: int, scale: float) -> Arm: ...
 
 
+@dataclass(frozen=True)
+class Traits:
+    """What a plant is, declared on its class as ``traits``.
+
+    - ``arm``: it has a manipulator's kinematics, ``plant.arm`` (an :class:`Arm`; closed-form
+      inverse where ``plant.arm.has_closed_form_ik``);
+    - ``dynamics``: rigid-body joint dynamics, ``plant.dyn``, acted on a simulated second of
+      torques at a time;
+    - ``muscles``: pneumatic muscles: commanded with pressure differences, a static model
+      (``plant.model``, ``true_commands``) and a hysteresis loop (``loop``, ``loop_width``);
+    - ``history``: where it comes to rest depends on where it was, so that reaches are made one
+      after the other (``hands``: commands in turn, on a copy of the plant).
+    """
+
+    arm: bool = False
+    dynamics: bool = False
+    muscles: bool = False
+    history: bool = False
+
+
 class Perturbation(Protocol):
     """Wear and tear: something that changes the real plant when its counter reaches ``at``."""
 
@@ -105,6 +131,7 @@ class Plant(Protocol):
     """What every plant offers; see the module's docstring."""
 
     kind: str
+    traits: ClassVar[Traits]
     command: Command
     cost_unit: str
     pending: list[Perturbation]
@@ -114,6 +141,7 @@ class Plant(Protocol):
     def cost(self) -> int:
         """The plant's own cost so far, in ``cost_unit``."""
 
+    def act(self, *command): ...
     def due(self) -> bool: ...
     def apply_due(self, everything: bool = False) -> list[Perturbation]: ...
     def reset(self, rng: np.random.Generator) -> Plant: ...

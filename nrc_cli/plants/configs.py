@@ -11,102 +11,13 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import Field, model_validator
 
+from nrc_cli.bounds import Point3, Position, Radians, Vec3
 from nrc_cli.plants.base import Arm
 from nrc_cli.plants.workcell import CartesianBox, JointBox, Ring, Workcell
 from nrc_cli.registry import Config
-from nrc_cli.sensors.camera import DirectSensor, PinholeCamera, StereoPair
-from nrc_cli.sensors.hand_camera import HandCamera
 
-#: No arm, camera or workspace of nrc is bigger than this: a bound that keeps every length
-#: and position a spec can give far from floating-point overflow.
-MAX_METRES = 1000.0
-Metres = Annotated[float, Field(gt=0, le=MAX_METRES)]
-Position = Annotated[float, Field(ge=-MAX_METRES, le=MAX_METRES)]
-#: Angles of joints and postures, rad: within 10 (about a turn and a half either way; no arm
-#: of the chapter turns further).
-MAX_RADIANS = 10.0
-Radians = Annotated[float, Field(ge=-MAX_RADIANS, le=MAX_RADIANS)]
-#: Any other setting: finite and at most a million in size (a gain, a direction, a rotation).
-MAX_SETTING = 1e6
-Setting = Annotated[float, Field(ge=-MAX_SETTING, le=MAX_SETTING)]
-#: A standard deviation of sensor noise, in the sensor's unit: at most a thousand.
-Noise = Annotated[float, Field(ge=0, le=1e3)]
-Vec3 = tuple[Setting, Setting, Setting]
-Point3 = tuple[Position, Position, Position]
 #: Targets drawn from a workspace when a spec is validated, to see that some are reachable and seen.
 PROBE_TARGETS = 512
-
-
-# -- sensors ---------------------------------------------------------------------------------------
-class DirectSensorConfig(Config):
-    """The controller is told the target's world coordinates (Psaltis et al.'s set-up)."""
-
-    kind: Literal["direct"]
-    noise_m: Noise = Field(0.0, description="Standard deviation of Gaussian noise on each coordinate, m.")
-
-    def build(self, dim: int) -> DirectSensor:
-        return DirectSensor(dim, self.noise_m)
-
-
-class CameraConfig(Config):
-    """One fixed pinhole camera."""
-
-    position: Point3 = Field((2.2, -1.0, 1.4), description="Optical centre in world coordinates, m.")
-    look_at: Point3 = Field((0.2, 0.0, 0.5), description="World point on the optical axis, m.")
-    up: Vec3 = Field((0.0, 0.0, 1.0), description="World direction that appears upwards in the image.")
-    focal_px: float = Field(1000.0, gt=0, le=1e6, description="Focal length in pixels.")
-    width_px: int = Field(1280, gt=0, le=100_000, description="Image width in pixels.")
-    height_px: int = Field(960, gt=0, le=100_000, description="Image height in pixels.")
-
-    def build(self, noise_px: float) -> PinholeCamera:
-        return PinholeCamera(
-            self.position, self.look_at, self.up, self.focal_px, self.width_px, self.height_px, noise_px
-        )
-
-    @model_validator(mode="after")
-    def _axis_not_degenerate(self) -> CameraConfig:
-        forward = np.subtract(self.look_at, self.position)
-        if np.linalg.norm(forward) < 1e-9:
-            raise ValueError("look_at must differ from position")
-        if np.linalg.norm(np.cross(forward, self.up)) < 1e-9 * np.linalg.norm(forward):
-            raise ValueError("up must not be parallel to the viewing direction (look_at - position)")
-        return self
-
-
-class StereoConfig(Config):
-    """Two fixed cameras looking at the work floor (section 8.1.1, figure 8.4); the target is
-    triangulated from their four image coordinates. The default pair, 2.4 m from the base and
-    2 m apart, sees the whole reach of the default arm3; 1 px of noise there is about 3.5 mm of
-    triangulation error."""
-
-    kind: Literal["stereo"]
-    left: CameraConfig = Field(default_factory=CameraConfig, description="The first camera.")
-    right: CameraConfig = Field(
-        default_factory=lambda: CameraConfig(position=(2.2, 1.0, 1.4)), description="The second camera."
-    )
-    noise_px: Noise = Field(0.0, description="Standard deviation of Gaussian pixel noise, both cameras.")
-
-    def build(self, dim: int) -> StereoPair:
-        return StereoPair(self.left.build(self.noise_px), self.right.build(self.noise_px))
-
-
-class HandCameraConfig(Config):
-    """A camera in the hand looking straight down, turning with theta_1, seeing a sphere of known
-    radius (van der Smagt & Kröse 1991); the task puts the sphere at the image centre at the
-    apparent size it has from ``goal_depth``."""
-
-    kind: Literal["hand-camera"]
-    focal_px: float = Field(500.0, gt=0, le=1e6, description="Focal length in pixels.")
-    width_px: int = Field(640, gt=0, le=100_000, description="Image width in pixels.")
-    height_px: int = Field(480, gt=0, le=100_000, description="Image height in pixels.")
-    noise_px: Noise = Field(0.0, description="Standard deviation of Gaussian noise on u, v and r, pixels.")
-    object_radius: Metres = Field(0.02, description="Radius of the sphere, m.")
-    goal_depth: Metres = Field(0.2, description="Distance from camera to sphere at the goal, m.")
-
-    def build(self, dim: int) -> HandCamera:
-        return HandCamera(
-            self.focal_px, self.width_px, self.height_px, self.noise_px, self.object_radius, self.goal_depth
-        )
 
 
 # -- workspaces ------------------------------------------------------------------------------------

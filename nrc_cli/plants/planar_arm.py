@@ -18,20 +18,19 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from nrc_cli.arrays import as_batch, assemble_solutions, cos_sin, unbatch
+from nrc_cli.bounds import Metres, Radians
 from nrc_cli.errors import NoClosedForm
 from nrc_cli.plants.configs import (
     JOINT_BOX,
-    DirectSensorConfig,
-    Metres,
     PerturbConfig,
     PlanarWorkspaceConfig,
-    Radians,
     _check_limits,
     _check_workspace,
     workspace_problems,
 )
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import Config
+from nrc_cli.sensors.camera import DirectSensorConfig
 
 
 class PlanarArm:

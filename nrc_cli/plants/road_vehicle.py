@@ -29,7 +29,7 @@ import numpy as np
 import pymunk
 from pydantic import Field, PositiveFloat, model_validator
 
-from nrc_cli.plants.base import Command, Perturbation, WearAndTear
+from nrc_cli.plants.base import Command, Perturbation, Traits, WearAndTear
 from nrc_cli.plants.road import Road, pure_pursuit
 from nrc_cli.plants.vehicle import Car, CarParams
 from nrc_cli.registry import Config
@@ -72,6 +72,7 @@ class RoadVehicle(WearAndTear):
 
     cost_unit: ClassVar[str] = "rendered frames"
     kind: ClassVar[str] = "road-vehicle"
+    traits: ClassVar[Traits] = Traits()
 
     config: RoadVehicleConfig
     seed: int
@@ -95,6 +96,7 @@ class RoadVehicle(WearAndTear):
     happened: list[tuple[int, Perturbation]] = field(default_factory=list)
 
     def __post_init__(self) -> None:
+        self._wear = list(self.pending)  # as built, for reset
         self.heights = {}
         for (x, y), r, h in zip(self.trees, self.tree_radius, self.tree_heights, strict=True):
             shape = pymunk.Circle(self.car.space.static_body, float(r), (float(x), float(y)))
@@ -130,8 +132,10 @@ class RoadVehicle(WearAndTear):
         return other
 
     def reset(self, rng: np.random.Generator | None = None) -> RoadVehicle:
+        """The road as built: the car at its start, no frame rendered, its wear to come again."""
         self.frames = self.interventions = self.crashes = 0
         self.metres = 0.0
+        self.pending, self.happened = list(self._wear), []
         self.start(int(10 / self.road.ds))
         return self
 
@@ -219,7 +223,7 @@ class RoadVehicle(WearAndTear):
         return pure_pursuit(self.road, self.axle(pose), pose[2], lookahead or self.config.lookahead_m, self.index)
 
     # -- driving -------------------------------------------------------------------------------------
-    def drive(self, kappa: float) -> bool:
+    def act(self, kappa: float) -> bool:
         """One control frame: steer for curvature ``kappa``, step the physics; an intervention
         (the car's centre more than ``off_road_m`` off the centre line) puts the car back and
         returns True."""

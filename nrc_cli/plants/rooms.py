@@ -26,12 +26,10 @@ from pydantic import Field, model_validator
 
 from nrc_cli.errors import SpecError
 from nrc_cli.files import FileProblem, read_text
-from nrc_cli.plants.base import Command, Perturbation, WearAndTear
+from nrc_cli.plants.base import Command, Perturbation, Traits, WearAndTear
 from nrc_cli.registry import Config
-from nrc_cli.sensors.sonar import Sonar, fuse
+from nrc_cli.sensors.sonar import Sonar, SonarConfig, fuse
 
-#: The most rays a sonar scan may trace (beams x sub_rays): a scan of 4,096 rays takes about 0.2 s.
-MAX_RAYS = 4096
 #: A cell's row or column.
 GridIndex = Annotated[int, Field(ge=0, le=256)]
 #: The 8 moves of a path, (d_row, d_col).
@@ -187,6 +185,7 @@ class Rooms(WearAndTear):
 
     cost_unit: ClassVar[str] = "sonar scans"
     kind: ClassVar[str] = "rooms"
+    traits: ClassVar[Traits] = Traits()
 
     rooms: np.ndarray
     layout: Layout
@@ -208,8 +207,12 @@ class Rooms(WearAndTear):
     def cells(self) -> int:
         return self.layout.height * self.layout.width
 
+    def __post_init__(self) -> None:
+        self._wear = list(self.pending)  # as built, for reset
+
     def reset(self, rng: np.random.Generator | None = None) -> Rooms:
-        return Rooms(self.rooms, self.layout, self.sonar)
+        """The rooms as built: no scan made, their wear to come again."""
+        return Rooms(self.rooms, self.layout, self.sonar, pending=list(self._wear))
 
     def scan_counts(self, room: int, pose: tuple[float, float, float], rng: np.random.Generator) -> np.ndarray:
         """Hits and frees of one scan of room ``room`` from ``pose`` (2, N). Counted."""
@@ -243,7 +246,7 @@ class Rooms(WearAndTear):
         pool = far if len(far) else cells
         return pool[rng.integers(len(pool), size=n)]
 
-    def execute(self, room: int, path: Sequence[tuple[int, int]] | None, goal: tuple[int, int]) -> str:
+    def act(self, room: int, path: Sequence[tuple[int, int]] | None, goal: tuple[int, int]) -> str:
         """Follow ``path`` open loop in the true room: 'reached', 'collided' (a step into an
         occupied cell or cutting a corner), 'no path' (the planner gave none) or 'short' (it
         stops before the goal)."""
@@ -260,32 +263,6 @@ class Rooms(WearAndTear):
 
 
 # -- the spec section ------------------------------------------------------------------------------
-class SonarConfig(Config):
-    """The sonar: a 180-degree scan of evenly spread beams."""
-
-    kind: Literal["sonar"] = "sonar"
-    beams: int = Field(
-        45, ge=1, le=720, description="Beams over the 180 degrees in front (at most 720: a quarter degree)."
-    )
-    range_m: float = Field(4.0, gt=0, le=1000, description="Range, m.")
-    noise_cells: float = Field(0.3, ge=0, le=100, description="Standard deviation of an echo's range, cells.")
-    dropout: float = Field(0.05, ge=0, le=1, description="Probability that a beam returns nothing.")
-    cone_deg: float = Field(0.0, ge=0, le=180, description="Beam width: its sub-rays spread over this cone, degrees.")
-    sub_rays: int = Field(1, ge=1, le=32, description="Rays per beam (1: a thin beam).")
-
-    @model_validator(mode="after")
-    def _rays(self) -> SonarConfig:
-        if self.beams * self.sub_rays > MAX_RAYS:
-            raise ValueError(
-                f"beams x sub_rays: {self.beams * self.sub_rays:,} rays a scan, more than {MAX_RAYS:,} (each ray is "
-                "traced cell by cell: such a scan takes seconds, and a run makes hundreds)"
-            )
-        return self
-
-    def build(self, cell_m: float) -> Sonar:
-        return Sonar(self.beams, self.range_m / cell_m, self.noise_cells, self.dropout, self.cone_deg, self.sub_rays)
-
-
 class RoomsConfig(Config):
     """K rooms as occupancy grids, seen by a sonar (Jorgensen 1987)."""
 

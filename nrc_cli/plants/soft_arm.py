@@ -50,12 +50,14 @@ from typing import Annotated, ClassVar, Literal
 import numpy as np
 from pydantic import Field, field_validator, model_validator
 
+from nrc_cli.bounds import MAX_METRES, Metres, Radians
 from nrc_cli.errors import Diverged
 from nrc_cli.plants.arm3 import Arm3
-from nrc_cli.plants.base import Command, Perturbation, WearAndTear
-from nrc_cli.plants.configs import MAX_METRES, BoxConfig, Metres, Radians, StereoConfig
+from nrc_cli.plants.base import Command, Perturbation, Traits, WearAndTear
+from nrc_cli.plants.configs import BoxConfig
 from nrc_cli.plants.workcell import Sensor, Workspace
 from nrc_cli.registry import Config
+from nrc_cli.sensors.camera import StereoConfig
 
 BAR = 1e5  # Pa
 G = 9.81
@@ -110,13 +112,14 @@ class Muscles:
 @dataclass
 class SoftArm(WearAndTear):
     """The arm as it really is (kinematics, muscles, the posture it is in), its two cameras and
-    the target region; commanded with dP per joint (bar). ``move`` is the robot moving
+    the target region; commanded with dP per joint (bar). ``act`` is the robot moving
     (counted); ``hand`` what the experimenter measures."""
 
     cost_unit = "plant calls"
     kind = "soft-arm"
+    traits: ClassVar[Traits] = Traits(arm=True, muscles=True, history=True)
 
-    kinematics: Arm3
+    arm: Arm3  # its kinematics (commanded through the muscles)
     muscles: Muscles
     theta_n: np.ndarray
     phi_max: float
@@ -161,7 +164,7 @@ class SoftArm(WearAndTear):
         j = d.joint - 1
         theta = self.theta.copy()
         inertia = self.locked_inertia(d.joint, theta)
-        joint = MuscleJoint(self, self.kinematics, self.theta_n, theta, d.joint, inertia, 0.0, d.lag_s,
+        joint = MuscleJoint(self, self.arm, self.theta_n, theta, d.joint, inertia, 0.0, d.lag_s,
                             self.phi_max, d.step_s, phi=float(self.phi[j]))  # fmt: skip
         h = 1e-5
         k = -(joint.torque(joint.phi + h, 0.0) - joint.torque(joint.phi - h, 0.0)) / (2 * h)  # stiffness at rest
@@ -172,7 +175,7 @@ class SoftArm(WearAndTear):
         """The moment of inertia, kg m^2, about joint 2 or 3 of the links beyond it held rigid
         (thin rods of the links' masses, the hand a point mass)."""
         _, m2, m3 = self.muscles.masses
-        l2, l3, hand = self.kinematics.l2, self.kinematics.l3, self.muscles.hand
+        l2, l3, hand = self.arm.l2, self.arm.l3, self.muscles.hand
         if joint == 3:
             return m3 * l3**2 / 3 + hand * l3**2
         c3 = math.cos(float(theta[2]))
@@ -186,39 +189,47 @@ class SoftArm(WearAndTear):
         self.muscles = self.nominal_muscles.warmed(self.temperature, self.rest_per_c, self.stiffness_per_c)
 
     # -- the robot ------------------------------------------------------------------------------------
-    def move(self, dp: np.ndarray) -> np.ndarray:
-        """Send pressure differences dp (bar, (3,)) and return where the hand comes to rest. Counted."""
+    def _count_move(self) -> None:
+        """A plant call: the wear due now met first, then counted."""
         if self.pending:
             self.apply_due()
         self.moves += 1
-        self.phi = settle(
-            self.muscles, self.kinematics, self.theta_n, np.asarray(dp, float) * BAR, self.phi, self.phi_max
-        )
+
+    def act(self, dp: np.ndarray) -> np.ndarray:
+        """Send pressure differences dp (bar, (3,)) and return where the hand comes to rest. Counted."""
+        self._count_move()
+        self.phi = settle(self.muscles, self.arm, self.theta_n, np.asarray(dp, float) * BAR, self.phi, self.phi_max)
         return self.hand()
 
     def hand(self, phi: np.ndarray | None = None) -> np.ndarray:
         """Where the hand is (at posture phi, default the arm's own). Not counted."""
-        return self.kinematics.fk(self.theta_n + (self.phi if phi is None else phi))
+        return self.arm.fk(self.theta_n + (self.phi if phi is None else phi))
 
     @property
     def theta(self) -> np.ndarray:
         return self.theta_n + self.phi
 
     def targets(self, n: int, rng: np.random.Generator) -> np.ndarray:
-        return self.workspace.sample(n, rng, self.kinematics)
+        return self.workspace.sample(n, rng, self.arm)
+
+    def measuring_copy(self) -> SoftArm:
+        """A copy of the arm as it is now (its posture, its temperature) that meets no wear: the
+        experimenter's, to measure on without spending the arm's plant calls."""
+        arm = copy.deepcopy(self)
+        arm.pending = []
+        return arm
 
     def hands(self, commands: np.ndarray) -> np.ndarray:
         """Where the hand comes to rest after each of the commands (N, 3) in turn, each from
         where the last left the arm, on a copy of the arm as it is now: the experimenter's
         measurement, not counted."""
-        arm = copy.deepcopy(self)
-        arm.pending = []
-        return np.array([arm.move(c) for c in np.atleast_2d(commands)])
+        arm = self.measuring_copy()
+        return np.array([arm.act(c) for c in np.atleast_2d(commands)])
 
     def posture_for(self, x: np.ndarray) -> np.ndarray | None:
         """The closed-form IK solution of x nearest the muscles' neutral posture theta_n (the one
         within the stops), or None if x is out of reach."""
-        sols, ok = self.kinematics.ik(np.asarray(x, float)[None])
+        sols, ok = self.arm.ik(np.asarray(x, float)[None])
         cands = sols[0][ok[0]]
         if not len(cands):
             return None
@@ -234,7 +245,7 @@ class SoftArm(WearAndTear):
         for i, target in enumerate(x):
             theta = self.posture_for(target)
             if theta is not None:
-                out[i] = static_inverse(exact, self.kinematics, self.theta_n, theta)
+                out[i] = static_inverse(exact, self.arm, self.theta_n, theta)
         return out
 
     def look(self, x: np.ndarray, rng: np.random.Generator) -> np.ndarray:
@@ -249,15 +260,15 @@ class SoftArm(WearAndTear):
         ramp = np.linspace(-span, span, steps)
         dp = np.zeros(3)
         dp[joint] = -span
-        arm.move(dp)
+        arm.act(dp)
         up, down = [], []
         for v in ramp:
             dp[joint] = v
-            arm.move(dp)
+            arm.act(dp)
             up.append(arm.theta[joint])
         for v in ramp[::-1]:
             dp[joint] = v
-            arm.move(dp)
+            arm.act(dp)
             down.append(arm.theta[joint])
         return np.stack([ramp, np.degrees(up), np.degrees(down[::-1])], axis=1)
 
@@ -271,14 +282,14 @@ class SoftArm(WearAndTear):
 # -- one joint in motion ------------------------------------------------------------------------------
 @dataclass
 class MuscleJoint:
-    """Joint ``joint`` (1-based: 2 the shoulder, 3 the elbow) of the soft arm ``arm`` in motion,
+    """Joint ``joint`` (1-based: 2 the shoulder, 3 the elbow) of the soft arm ``plant`` in motion,
     the other joints held at ``theta`` (see the module's "Motion"); commanded with dP (bar) at
     the controller's rate, integrated at ``step_s`` inside. State: phi, its rate, the pressure
     difference as it is (lagging the command). Each command is a plant call on the arm's clock,
     so wear (a temperature change) is met in motion too, and the arm's posture follows."""
 
-    arm: SoftArm
-    kinematics: Arm3
+    plant: SoftArm
+    arm: Arm3  # its kinematics
     theta_n: np.ndarray
     theta: np.ndarray  # the whole posture; the moving joint's entry follows phi
     joint: int
@@ -294,7 +305,7 @@ class MuscleJoint:
     @property
     def muscles(self) -> Muscles:
         """The muscles as they are now (warmed, if the arm has met a temperature change)."""
-        return self.arm.muscles
+        return self.plant.muscles
 
     def torque(self, phi: float, dp: float) -> float:
         """T_j: the muscles' torque less the rubber's and gravity's, N m (friction and damping apart)."""
@@ -302,15 +313,13 @@ class MuscleJoint:
         theta = self.theta.copy()
         theta[j] = self.theta_n[j] + phi
         tau, _ = muscle_torque(m, phi, dp)
-        return tau - m.k_el * phi - gravity(m, self.kinematics, theta)[j]
+        return tau - m.k_el * phi - gravity(m, self.arm, theta)[j]
 
-    def advance(self, dp_bar: float, seconds: float) -> None:
+    def act(self, dp_bar: float, seconds: float) -> None:
         """Hold the command dP (bar) for ``seconds``: the pressure lags towards it, the joint
-        moves under its torque, damping and stick-slip friction, within the stops. Counted."""
-        arm = self.arm
-        if arm.pending:
-            arm.apply_due()
-        arm.moves += 1
+        moves under its torque, damping and stick-slip friction, within the stops. Counted (a
+        plant call of the soft arm's)."""
+        self.plant._count_move()
         h, f, inertia, c = self.step_s, self.muscles.band, self.inertia, self.damping
         decay = 1.0 - math.exp(-h / self.lag_s) if self.lag_s > 0 else 1.0
         target = dp_bar * BAR
@@ -329,7 +338,7 @@ class MuscleJoint:
             if abs(phi) >= self.phi_max:
                 phi, v = math.copysign(self.phi_max, phi), 0.0
         self.phi, self.phi_dot, self.dp = phi, v, dp
-        arm.phi[self.joint - 1] = phi
+        self.plant.phi[self.joint - 1] = phi
 
 
 # -- the static model ---------------------------------------------------------------------------------

@@ -1,19 +1,21 @@
 """A workcell: the arm as it really is, the sensor that sees its targets, and the region the
 targets come from. This is the runtime object a spec's ``plant`` block builds for the arm kinds.
 
-It is also where the cost of learning on a real robot is counted: every call of :meth:`move`
-is a plant call (the arm physically moving and the sensor looking), however it is batched.
+It is also where the cost of learning on a real robot is counted: every posture sent with
+:meth:`Workcell.act` is a plant call (the arm physically moving and the sensor looking), however
+it is batched; :class:`WorkcellBatch` acts on many alike workcells at once (lock-step training).
 """
 
 from __future__ import annotations
 
 import copy
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import ClassVar, Protocol
 
 import numpy as np
 
-from nrc_cli.plants.base import Arm, Command, Perturbation, WearAndTear
+from nrc_cli.plants.base import Arm, Command, Perturbation, Traits, WearAndTear
 
 
 class Sensor(Protocol):
@@ -68,7 +70,7 @@ class Workcell(WearAndTear):
     """The arm as it really is, its sensor, the target region, and the wear still to come (a
     :class:`~nrc_cli.plants.base.Plant` commanded with joint angles).
 
-    ``move`` is the robot moving (counted in ``moves``, the plant's ``cost`` in plant calls; the
+    ``act`` is the robot moving (counted in ``moves``, the plant's ``cost`` in plant calls; the
     wear whose ``at`` the count has reached is met before the move, whatever the method does);
     ``hand`` is the experimenter measuring where a posture puts the hand (not counted: it is how
     nrc scores a method, not something a method may use to learn). ``offset`` is a joint-angle
@@ -76,6 +78,7 @@ class Workcell(WearAndTear):
     """
 
     cost_unit = "plant calls"
+    traits: ClassVar[Traits] = Traits(arm=True)
 
     arm: Arm
     sensor: Sensor
@@ -119,7 +122,7 @@ class Workcell(WearAndTear):
         """Where posture(s) q put the real hand. Not counted as a plant call."""
         return self.arm.fk(np.asarray(q, dtype=float) + self.offset)
 
-    def move(self, q: np.ndarray) -> np.ndarray:
+    def act(self, q: np.ndarray) -> np.ndarray:
         """Send the arm to posture(s) q and return where the hand really is. Counted."""
         if self.pending:
             self.apply_due()
@@ -130,3 +133,23 @@ class Workcell(WearAndTear):
     def look(self, x: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """Where the sensor says points x are, in world coordinates (NaN if unseen)."""
         return self.sensor.locate(self.sensor.observe(x, rng))
+
+
+class WorkcellBatch:
+    """Many alike workcells (one arm, one sensor) acted on together, for lock-step training over
+    seeds: a posture each, the hands computed at once, each cell that acts counted. No wear and
+    tear: the cells must have none pending and no joint offset."""
+
+    def __init__(self, cells: Sequence[Workcell]) -> None:
+        if any(c.pending or np.any(c.offset) for c in cells):
+            raise ValueError("a batch of workcells meets no wear and tear; run a cell with perturb on its own")
+        self.cells = list(cells)
+        self.arm = cells[0].arm
+
+    def act(self, q: np.ndarray, acting: np.ndarray) -> np.ndarray:
+        """Postures q (S, dof), one a cell; where each hand is (S, dim). The cells ``acting``
+        (a mask over them) are counted a plant call each; the others' rows are computed and
+        not counted (their answer is not used)."""
+        for i in np.flatnonzero(acting):
+            self.cells[i].moves += 1
+        return self.arm.fk(q)

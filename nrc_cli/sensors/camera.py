@@ -13,10 +13,14 @@ from __future__ import annotations
 
 import copy
 from collections.abc import Sequence
+from typing import Literal
 
 import numpy as np
+from pydantic import Field, model_validator
 
 from nrc_cli.arrays import as_batch, unbatch
+from nrc_cli.bounds import Noise, Point3, Vec3
+from nrc_cli.registry import Config
 
 
 def look_at_rotation(position: np.ndarray, target: np.ndarray, up: np.ndarray) -> np.ndarray:
@@ -217,3 +221,56 @@ class DirectSensor:
 
     def locate(self, obs: np.ndarray) -> np.ndarray:
         return np.asarray(obs, dtype=float)
+
+
+# -- the spec sections -----------------------------------------------------------------------------
+class DirectSensorConfig(Config):
+    """The controller is told the target's world coordinates (Psaltis et al.'s set-up)."""
+
+    kind: Literal["direct"]
+    noise_m: Noise = Field(0.0, description="Standard deviation of Gaussian noise on each coordinate, m.")
+
+    def build(self, dim: int) -> DirectSensor:
+        return DirectSensor(dim, self.noise_m)
+
+
+class CameraConfig(Config):
+    """One fixed pinhole camera."""
+
+    position: Point3 = Field((2.2, -1.0, 1.4), description="Optical centre in world coordinates, m.")
+    look_at: Point3 = Field((0.2, 0.0, 0.5), description="World point on the optical axis, m.")
+    up: Vec3 = Field((0.0, 0.0, 1.0), description="World direction that appears upwards in the image.")
+    focal_px: float = Field(1000.0, gt=0, le=1e6, description="Focal length in pixels.")
+    width_px: int = Field(1280, gt=0, le=100_000, description="Image width in pixels.")
+    height_px: int = Field(960, gt=0, le=100_000, description="Image height in pixels.")
+
+    def build(self, noise_px: float) -> PinholeCamera:
+        return PinholeCamera(
+            self.position, self.look_at, self.up, self.focal_px, self.width_px, self.height_px, noise_px
+        )
+
+    @model_validator(mode="after")
+    def _axis_not_degenerate(self) -> CameraConfig:
+        forward = np.subtract(self.look_at, self.position)
+        if np.linalg.norm(forward) < 1e-9:
+            raise ValueError("look_at must differ from position")
+        if np.linalg.norm(np.cross(forward, self.up)) < 1e-9 * np.linalg.norm(forward):
+            raise ValueError("up must not be parallel to the viewing direction (look_at - position)")
+        return self
+
+
+class StereoConfig(Config):
+    """Two fixed cameras looking at the work floor (section 8.1.1, figure 8.4); the target is
+    triangulated from their four image coordinates. The default pair, 2.4 m from the base and
+    2 m apart, sees the whole reach of the default arm3; 1 px of noise there is about 3.5 mm of
+    triangulation error."""
+
+    kind: Literal["stereo"]
+    left: CameraConfig = Field(default_factory=CameraConfig, description="The first camera.")
+    right: CameraConfig = Field(
+        default_factory=lambda: CameraConfig(position=(2.2, 1.0, 1.4)), description="The second camera."
+    )
+    noise_px: Noise = Field(0.0, description="Standard deviation of Gaussian pixel noise, both cameras.")
+
+    def build(self, dim: int) -> StereoPair:
+        return StereoPair(self.left.build(self.noise_px), self.right.build(self.noise_px))

@@ -15,7 +15,13 @@ image's horizontal axis, a changed focal length.
 
 from __future__ import annotations
 
+from typing import Literal
+
 import numpy as np
+from pydantic import Field
+
+from nrc_cli.bounds import Metres, Noise
+from nrc_cli.registry import Config
 
 
 def base_rotation(theta1: float) -> np.ndarray:
@@ -84,3 +90,23 @@ class HandCamera:
         length and the known radius: Z = f rho / r, X = (u - c_u) Z / f, Y = (v - c_v) Z / f."""
         Z = self.focal_px * self.object_radius / s[2]
         return np.array([(s[0] - self.centre[0]) * Z / self.focal_px, (s[1] - self.centre[1]) * Z / self.focal_px, Z])
+
+
+# -- the spec section ------------------------------------------------------------------------------
+class HandCameraConfig(Config):
+    """A camera in the hand looking straight down, turning with theta_1, seeing a sphere of known
+    radius (van der Smagt & Kröse 1991); the task puts the sphere at the image centre at the
+    apparent size it has from ``goal_depth``."""
+
+    kind: Literal["hand-camera"]
+    focal_px: float = Field(500.0, gt=0, le=1e6, description="Focal length in pixels.")
+    width_px: int = Field(640, gt=0, le=100_000, description="Image width in pixels.")
+    height_px: int = Field(480, gt=0, le=100_000, description="Image height in pixels.")
+    noise_px: Noise = Field(0.0, description="Standard deviation of Gaussian noise on u, v and r, pixels.")
+    object_radius: Metres = Field(0.02, description="Radius of the sphere, m.")
+    goal_depth: Metres = Field(0.2, description="Distance from camera to sphere at the goal, m.")
+
+    def build(self, dim: int) -> HandCamera:
+        return HandCamera(
+            self.focal_px, self.width_px, self.height_px, self.noise_px, self.object_radius, self.goal_depth
+        )

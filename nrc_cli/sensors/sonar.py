@@ -16,8 +16,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
+from pydantic import Field, model_validator
+
+from nrc_cli.registry import Config
+
+#: The most rays a sonar scan may trace (beams x sub_rays): a scan of 4,096 rays takes about 0.2 s.
+MAX_RAYS = 4096
 
 
 def traverse(grid_shape: tuple[int, int], y: float, x: float, theta: float, reach: float) -> tuple[list, list]:
@@ -115,3 +122,30 @@ def fuse(counts: np.ndarray) -> np.ndarray:
     out[(hits > 0) & (2 * hits >= frees)] = 1
     out[frees > 2 * hits] = -1
     return out
+
+
+# -- the spec section ------------------------------------------------------------------------------
+class SonarConfig(Config):
+    """The sonar: a 180-degree scan of evenly spread beams."""
+
+    kind: Literal["sonar"] = "sonar"
+    beams: int = Field(
+        45, ge=1, le=720, description="Beams over the 180 degrees in front (at most 720: a quarter degree)."
+    )
+    range_m: float = Field(4.0, gt=0, le=1000, description="Range, m.")
+    noise_cells: float = Field(0.3, ge=0, le=100, description="Standard deviation of an echo's range, cells.")
+    dropout: float = Field(0.05, ge=0, le=1, description="Probability that a beam returns nothing.")
+    cone_deg: float = Field(0.0, ge=0, le=180, description="Beam width: its sub-rays spread over this cone, degrees.")
+    sub_rays: int = Field(1, ge=1, le=32, description="Rays per beam (1: a thin beam).")
+
+    @model_validator(mode="after")
+    def _rays(self) -> SonarConfig:
+        if self.beams * self.sub_rays > MAX_RAYS:
+            raise ValueError(
+                f"beams x sub_rays: {self.beams * self.sub_rays:,} rays a scan, more than {MAX_RAYS:,} (each ray is "
+                "traced cell by cell: such a scan takes seconds, and a run makes hundreds)"
+            )
+        return self
+
+    def build(self, cell_m: float) -> Sonar:
+        return Sonar(self.beams, self.range_m / cell_m, self.noise_cells, self.dropout, self.cone_deg, self.sub_rays)

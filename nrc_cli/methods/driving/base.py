@@ -237,7 +237,7 @@ class DrivingMethod(Method):
                     gif["output"].append(ctrl.output if getattr(ctrl, "output", None) is not None else np.zeros(0))
                     gif["pose"].append(world.pose)
                 pose = world.pose
-                intervened = world.drive(kappa)
+                intervened = world.act(kappa)
                 frames += 1
                 offsets.append(abs(world.last_offset))
                 if k == 0:

@@ -32,6 +32,7 @@ from typing import Literal
 import numpy as np
 from pydantic import Field, PositiveFloat
 
+from nrc_cli.bounds import MAX_SETTING
 from nrc_cli.errors import Diverged
 from nrc_cli.methods.base import Evaluation
 from nrc_cli.methods.dynamics.tracking_base import (
@@ -48,7 +49,6 @@ from nrc_cli.methods.dynamics.tracking_base import (
     tracking_memory,
 )
 from nrc_cli.plants.arm3_dynamics import DynamicBatch, DynamicWorkcell, Lumped
-from nrc_cli.plants.configs import MAX_SETTING
 
 
 class Motion:
@@ -472,7 +472,7 @@ class FeedbackError(TrackingMethod, Controller):
                 sums[s] += np.concatenate([(e * e).T, (f * f).T, (tau * tau).T])
                 return tuple(np.where(alive, tau.T, 0.0))  # a diverged arm is let go
 
-            x = batch.second(x, law)
+            x = batch.act(x, law)
         out = []
         for k in range(len(batch)):
             run = Tracking(sums[:, 0:3, k], sums[:, 3:6, k], sums[:, 6:9, k], n)

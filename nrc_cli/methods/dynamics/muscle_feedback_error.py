@@ -178,7 +178,7 @@ class MuscleFeedbackError(Method):
         error and feedback share, and the traces of the first and the last period."""
         c = self.config
         j = joint.joint - 1
-        lo, hi = float(joint.arm.command.lower[j]), float(joint.arm.command.upper[j])  # the pair's dP range, bar
+        lo, hi = float(joint.plant.command.lower[j]), float(joint.plant.command.upper[j])  # the pair's dP range, bar
         w = self.w_ if learn else np.zeros(c.features)
         rate = c.eta * self.dt_
         n = self.steps_
@@ -203,7 +203,7 @@ class MuscleFeedbackError(Method):
                 if learn:
                     w += rate * u_f * x  # eq. 8.11: the feedback command is the error
                 err[i], ff[i], fb[i] = phi_d - joint.phi, u_i, u_f
-                joint.advance(u, self.dt_)
+                joint.act(u, self.dt_)
                 phis[i] = joint.phi
             if not (np.isfinite(w).all() and np.isfinite(err).all()) or float(np.max(np.abs(w), initial=0)) > 1e6:
                 raise Diverged(

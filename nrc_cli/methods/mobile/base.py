@@ -227,7 +227,7 @@ class MapMethod(Method):
             free = (m == -1).reshape(shape).copy()
             free[start] = free[goal] = True
             plan = planner(free, start, goal, rng=plan_rng)
-            outcome = plant.execute(room, plan.path, goal)
+            outcome = plant.act(room, plan.path, goal)
             rec["outcome"].append(outcome)
             if outcome == "reached":
                 rec["ratio"].append(path_length(plan.path) / grid_optimum(~plant.rooms[room], start, goal))
@@ -303,7 +303,7 @@ class MapMethod(Method):
             if plan.path is None:
                 return False, scans
             leg = plan.path[: cfg.every + 1]
-            if plant.execute(room, leg, leg[-1]) != "reached":
+            if plant.act(room, leg, leg[-1]) != "reached":
                 return False, scans
             here = tuple(leg[-1])
             if here == tuple(goal):

@@ -141,20 +141,20 @@ class PathPlanning(Method):
                 return p
 
             dt = timed("distance-transform")
-            ok = plant.execute(room, dt.path, goal) == "reached"
+            ok = plant.act(room, dt.path, goal) == "reached"
             rec["dt_ok"].append(ok)
             rec["dt_opt"].append(ok and abs(path_length(dt.path) - opt) < 1e-9)
             if ok:
                 rec["dt_euc"].append(path_length(dt.path) / euclidean_optimum(free, start, goal))
                 rec["dt_ratio"].append(path_length(dt.path) / opt)
             a = timed("a-star")
-            ok = plant.execute(room, a.path, goal) == "reached"
+            ok = plant.act(room, a.path, goal) == "reached"
             rec["as_ok"].append(ok)
             rec["as_opt"].append(ok and abs(path_length(a.path) - opt) < 1e-9)
             if ok:
                 rec["as_ratio"].append(path_length(a.path) / opt)
             pf = timed("potential-field", eta=cfg.pf_eta, rho0=cfg.pf_rho0)
-            outcome = plant.execute(room, pf.path, goal)
+            outcome = plant.act(room, pf.path, goal)
             rec["pf_ok"].append(outcome == "reached")
             rec["pf_hit"].append(outcome == "collided")
             if outcome == "reached":
@@ -167,7 +167,7 @@ class PathPlanning(Method):
                 reference = path_length(dt.path) if dt.path else opt
                 sa = timed("annealing", reference=reference, trials=cfg.sa_trials, via=cfg.sa_via,
                            penalty=cfg.sa_penalty, t0=cfg.sa_t0, t1=cfg.sa_t1)  # fmt: skip
-                outcome = plant.execute(room, sa.path, goal)  # scored as every planner is: on the true room
+                outcome = plant.act(room, sa.path, goal)  # scored as every planner is: on the true room
                 rec["sa_ok"].append(outcome == "reached")
                 rec["sa_hit"].append(outcome == "collided")
                 if outcome == "reached":

@@ -18,6 +18,7 @@ from typing import Literal
 import numpy as np
 from pydantic import Field, PositiveFloat
 
+from nrc_cli.bounds import MAX_SETTING
 from nrc_cli.methods.base import Evaluation, Progress
 from nrc_cli.methods.reaching.base import (
     POSITIONING_METRICS,
@@ -26,7 +27,6 @@ from nrc_cli.methods.reaching.base import (
     needs_closed_form,
     positioning_metrics,
 )
-from nrc_cli.plants.configs import MAX_SETTING
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import Config
 
@@ -86,7 +86,7 @@ class AnalyticIK(IKMethod):
         elapsed = time.perf_counter() - start
         moved = ~np.isnan(q).any(axis=1)
         reached = np.full_like(targets, np.nan)
-        reached[moved] = plant.move(q[moved])  # step 3: move, and see where the hand went
+        reached[moved] = plant.act(q[moved])  # step 3: move, and see where the hand went
         arrays = {
             "targets": targets,
             "estimated_targets": x_hat,

@@ -27,9 +27,9 @@ import numpy as np
 from pydantic import Field, PositiveFloat
 
 from nrc_cli.arrays import project_into_limits
+from nrc_cli.bounds import MAX_SETTING
 from nrc_cli.methods.base import Evaluation, Progress
 from nrc_cli.methods.reaching.base import POSITIONING_METRICS, IKMethod, drawn_arms, positioning_metrics
-from nrc_cli.plants.configs import MAX_SETTING
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import Config
 
@@ -134,7 +134,7 @@ class DLSIK(IKMethod):
         q, converged, iterations, curve = self.solve(x_hat, rng)
         elapsed = time.perf_counter() - start
         reached = np.full_like(targets, np.nan)
-        reached[converged] = plant.move(q[converged])
+        reached[converged] = plant.act(q[converged])
         q[~converged] = np.nan
         arrays = {
             "targets": targets,

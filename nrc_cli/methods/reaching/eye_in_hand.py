@@ -40,11 +40,11 @@ from typing import Literal
 import numpy as np
 from pydantic import Field, PositiveFloat
 
+from nrc_cli.bounds import MAX_SETTING
 from nrc_cli.methods.base import Evaluation, collapse_reason
 from nrc_cli.methods.reaching.eye_in_hand_base import EyeInHandMethod, Outcome, TrialConfig
 from nrc_cli.methods.reaching.ffn_base import Width
 from nrc_cli.nets import MLP, Adam
-from nrc_cli.plants.configs import MAX_SETTING
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.sensors.hand_camera import axis_rotation
 
@@ -158,7 +158,7 @@ class EyeInHand(EyeInHandMethod):
             d_theta = self.controller(x[None], theta[None])[0]  # 2. the network gives delta_theta
             d_theta = np.clip(d_theta + sigma * rng.normal(size=3), -cfg.max_move, cfg.max_move)
             theta_new = theta + d_theta
-            hand = plant.move(theta_new)  # 3. send it to the manipulator
+            hand = plant.act(theta_new)  # 3. send it to the manipulator
             s_new = cam.features(theta_new, hand, obj, rng)  # 4. measure x'
             if learning and np.isfinite(s_new).all():
                 x_new = self.measure(cam, s_new)

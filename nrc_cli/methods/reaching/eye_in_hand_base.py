@@ -23,9 +23,9 @@ from dataclasses import dataclass
 import numpy as np
 from pydantic import Field, PositiveFloat
 
+from nrc_cli.bounds import MAX_SETTING, Position
 from nrc_cli.errors import Stalled
 from nrc_cli.methods.base import Evaluation, Method, Progress
-from nrc_cli.plants.configs import MAX_SETTING, Position
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import Config
 from nrc_cli.sensors.hand_camera import HandCamera
@@ -179,7 +179,7 @@ class EyeInHandMethod(Method):
             if new is None:
                 return self.outcome(plant, obj, theta, s, step, False)
             theta = new
-            s = cam.features(theta, plant.move(theta), obj, rng)
+            s = cam.features(theta, plant.act(theta), obj, rng)
         return self.outcome(plant, obj, theta, s, self.config.max_steps, self.seen_and_done(cam, s))
 
     def seen_and_done(self, cam: HandCamera, s: np.ndarray) -> bool:

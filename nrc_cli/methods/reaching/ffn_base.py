@@ -19,6 +19,7 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import Field, PositiveFloat, PositiveInt, model_validator
 
+from nrc_cli.bounds import MAX_SETTING, Radians
 from nrc_cli.errors import Diverged, SpecError, Stalled
 from nrc_cli.methods.base import Evaluation, Method, Progress, collapse_reason, targets_memory
 from nrc_cli.methods.reaching.base import (
@@ -31,7 +32,6 @@ from nrc_cli.methods.reaching.base import (
     recovery_metrics,
 )
 from nrc_cli.nets import MLP, make_optimizer
-from nrc_cli.plants.configs import MAX_SETTING, Radians
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import Config
 
@@ -319,7 +319,7 @@ class FFNMethod(Method):
         theta = np.full((n, plant.arm.dof), np.nan)
         theta[seen] = self.controller_(x_obs[seen])
         reached = np.full_like(targets, np.nan)
-        reached[seen] = plant.move(theta[seen])
+        reached[seen] = plant.act(theta[seen])
         metrics = positioning_metrics(plant, targets, reached, self.config.tolerance_mm)
         metrics["plant_calls"] = float(calls)
         metrics["elbow_up_fraction"] = float(np.mean(plant.arm.elbow_up(theta[seen])))

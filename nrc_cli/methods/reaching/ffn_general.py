@@ -22,10 +22,10 @@ from typing import Literal
 import numpy as np
 from pydantic import Field, model_validator
 
+from nrc_cli.bounds import Radians
 from nrc_cli.errors import SpecError
 from nrc_cli.methods.base import Evaluation
 from nrc_cli.methods.reaching.ffn_base import FFNConfig, FFNMethod
-from nrc_cli.plants.configs import Radians
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import Config
 
@@ -87,7 +87,7 @@ def general_step(method: FFNMethod, plant: Workcell, rng: np.random.Generator, n
     """One update of general learning from n postures of the user's choosing."""
     lo, hi = method.sample_box_
     theta = rng.uniform(lo, hi, size=(n, plant.arm.dof))  # the plant input, supplied by the user
-    x_obs = plant.look(plant.move(theta), rng)  # the arm moves; the cameras see the hand
+    x_obs = plant.look(plant.act(theta), rng)  # the arm moves; the cameras see the hand
     seen = np.isfinite(x_obs).all(axis=1)
     theta_net, trace = method.net_.forward(x_obs[seen])
     method.step(trace, theta_net - theta[seen], lr)  # minimise |theta - N(x)|^2 / 2

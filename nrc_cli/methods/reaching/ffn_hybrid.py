@@ -17,11 +17,11 @@ from typing import Literal
 import numpy as np
 from pydantic import Field, PositiveFloat
 
+from nrc_cli.bounds import MAX_SETTING
 from nrc_cli.methods.base import Progress
 from nrc_cli.methods.reaching.ffn_general import Sampling, general_step, sample_box
 from nrc_cli.methods.reaching.ffn_specialised import FFNSpecialised, FFNSpecialisedConfig
 from nrc_cli.nets import make_optimizer
-from nrc_cli.plants.configs import MAX_SETTING
 from nrc_cli.plants.workcell import Workcell
 
 

@@ -41,7 +41,7 @@ class FFNIndirect(FFNMethod):
         x_obs = plant.look(plant.targets(n, rng), rng)  # a target, seen by the cameras
         x_obs = x_obs[np.isfinite(x_obs).all(axis=1)]
         theta = self.net_(x_obs)  # forward step: theta = N(x)
-        x_hand = plant.look(plant.move(theta), rng)  # the arm moves: x'
+        x_hand = plant.look(plant.act(theta), rng)  # the arm moves: x'
         seen = np.isfinite(x_hand).all(axis=1)
         theta_prime, trace = self.net_.forward(x_hand[seen])  # theta' = N(x')
         self.step(trace, theta_prime - theta[seen], lr)  # minimise |eps_1|^2 / 2, eps_1 = theta - theta'

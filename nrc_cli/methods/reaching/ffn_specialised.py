@@ -22,8 +22,8 @@ from typing import Literal
 import numpy as np
 from pydantic import Field, PositiveFloat
 
+from nrc_cli.bounds import MAX_SETTING
 from nrc_cli.methods.reaching.ffn_base import FFNConfig, FFNMethod
-from nrc_cli.plants.configs import MAX_SETTING
 from nrc_cli.plants.workcell import Workcell
 
 
@@ -70,7 +70,7 @@ def specialised_step(method: FFNMethod, plant: Workcell, rng: np.random.Generato
     seen = np.isfinite(x_obs).all(axis=1)
     x_obs = x_obs[seen]
     theta, trace = method.net_.forward(x_obs)  # theta = N(x)
-    x_hand = plant.look(plant.move(theta), rng)  # the arm moves; the cameras see the hand: x'
+    x_hand = plant.look(plant.act(theta), rng)  # the arm moves; the cameras see the hand: x'
     eps = x_obs - x_hand  # eps = x - x'
     if cfg.jacobian == "analytic":
         J = method.model_.jacobian(theta)  # eq. 8.5 on the factory model
@@ -118,5 +118,5 @@ def measured_jacobian(
     for j in range(dof):
         nudged = theta.copy()
         nudged[:, j] += h
-        J[:, :, j] = (plant.look(plant.move(nudged), rng) - x_hand) / h
+        J[:, :, j] = (plant.look(plant.act(nudged), rng) - x_hand) / h
     return J

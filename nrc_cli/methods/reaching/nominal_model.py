@@ -64,7 +64,7 @@ class NominalModel(Method):
     def command_for(self, plant: SoftArm, x: np.ndarray) -> np.ndarray | None:
         """dP (bar) the nominal model says holds the hand at x, or None if x is out of reach."""
         theta = plant.posture_for(x)
-        return None if theta is None else static_inverse(plant.model, plant.kinematics, plant.theta_n, theta)
+        return None if theta is None else static_inverse(plant.model, plant.arm, plant.theta_n, theta)
 
     def evaluate(self, plant: SoftArm, rng: np.random.Generator, n: int) -> Evaluation:
         lo, hi = plant.command.lower, plant.command.upper
@@ -77,12 +77,12 @@ class NominalModel(Method):
                 missed += 1
                 dp = np.zeros(3)
             clipped += int(np.any((dp < lo) | (dp > hi)))
-            hand = plant.move(np.clip(dp, lo, hi))
+            hand = plant.act(np.clip(dp, lo, hi))
             first.append(np.linalg.norm(hand - x))
             if self.config.correction:
                 seen = self.command_for(plant, plant.look(hand[None], rng)[0])
                 if seen is not None:  # dP' = dP + [inv(target) - inv(observed)], inv(target) being dP
-                    hand = plant.move(np.clip(2 * dp - seen, lo, hi))
+                    hand = plant.act(np.clip(2 * dp - seen, lo, hi))
             final.append(np.linalg.norm(hand - x))
             reached[i] = hand
         err = 1000.0 * np.array(final)

@@ -36,19 +36,19 @@ neuron been used with its own fine move. ``explore: [0, 0]`` is the book's rule.
 
 from __future__ import annotations
 
-import copy
 from typing import Annotated, ClassVar, Literal
 
 import numpy as np
 from pydantic import Field, model_validator
 
+from nrc_cli.bounds import Radians, Setting
 from nrc_cli.errors import Diverged, Stalled
 from nrc_cli.methods.base import Evaluation, Method, Progress, collapse_reason, targets_memory
 from nrc_cli.methods.reaching.base import PERTURB_METRICS, recovery_metrics
 from nrc_cli.methods.reaching.ffn_base import collapse_spread_ratio, true_inverse
 from nrc_cli.nets.som import JacobianLattice, exponential, learn_input, learn_output
-from nrc_cli.plants.configs import Radians, Setting
-from nrc_cli.plants.workcell import Workcell
+from nrc_cli.plants.arm3 import ARM3_STEREO
+from nrc_cli.plants.workcell import Workcell, WorkcellBatch
 from nrc_cli.registry import Config
 
 #: A side of the lattice: 1 to 100 neurons (the usual 7 x 12 x 4 has 336).
@@ -148,10 +148,6 @@ class SOMJacobianConfig(Config):
         return self
 
 
-#: The two fixed cameras and a block of targets in front of the robot, reachable elbow up.
-SOM_PLANT = {"sensor": {"kind": "stereo"}, "workspace": {"kind": "box", "lo": [0.3, -0.4, 0.2], "hi": [0.8, 0.4, 0.8]}}
-
-
 class SOMJacobian(Method):
     name = "som-jacobian"
     config_model = SOMJacobianConfig
@@ -159,7 +155,7 @@ class SOMJacobian(Method):
     reference = "ch. 8.1.1 Approach 2, eqs. 8.7-8.9, fig. 8.4; Ritter, Martinetz & Schulten 1989"
     plants = ("arm3", "soft-arm")
     sensors = ("stereo",)
-    example_plant = SOM_PLANT
+    example_plant = ARM3_STEREO
     metrics = SOM_METRICS
     perturb_metrics = (*PERTURB_METRICS, "recover_trials_within_1p5", "recovered_within_1p5")
     learns = True
@@ -235,10 +231,10 @@ class SOMJacobian(Method):
                 continue
             k = lat.winner(x)
             lat.wins[k] += 1
-            x_g = cams.observe(plant.move(lat.theta[k]), rng)  # gross move
+            x_g = cams.observe(plant.act(lat.theta[k]), rng)  # gross move
             xi = exponential(*cfg.explore, frac) * rng.normal(size=3) if cfg.explore[0] > 0 else np.zeros(3)
             d_theta = fine_move(lat.A[k], lat.w[k], x, xi)
-            x_f = cams.observe(plant.move(lat.theta[k] + d_theta), rng)  # fine move (eq. 8.7)
+            x_f = cams.observe(plant.act(lat.theta[k] + d_theta), rng)  # fine move (eq. 8.7)
             if np.isnan(x_g).any() or np.isnan(x_f).any():
                 continue
             theta_star = posture_estimate(lat.theta[k], lat.A[k], x, x_f, xi)  # eq. 8.8
@@ -297,7 +293,7 @@ class SOMJacobian(Method):
         lat = self.lattice_
         k = lat.winners(U)
         theta = lat.theta[k] + np.einsum("nij,nj->ni", lat.A[k], U - lat.w[k])
-        if _has_history(plant):  # an arm whose rest depends on its history: move by move, as trained
+        if plant.traits.history:  # an arm whose rest depends on its history: move by move, as trained
             return _reach_in_turn(plant, lat.theta[k], theta, lat.A[k], U, extra)
         first = plant.hand(theta)
         hand = first
@@ -318,7 +314,7 @@ class SOMJacobian(Method):
         U = plant.sensor.observe(self.curve_x_, self.curve_rng_)
         first, _ = self.reach(plant, U)
         err = 1000.0 * np.linalg.norm(first - self.curve_x_, axis=1)
-        err = err[np.asarray(_kinematics(plant).reachable(self.curve_x_))]  # over the reachable targets
+        err = err[np.asarray(plant.arm.reachable(self.curve_x_))]  # over the reachable targets
         c = self.curve_
         c["trial"].append(trial)
         c["plant_calls"].append(plant.moves)
@@ -334,7 +330,7 @@ class SOMJacobian(Method):
         seen = np.isfinite(U).all(axis=1)
         targets, U = targets[seen], U[seen]
         first, last = self.reach(plant, U, cfg.extra_moves)  # measured with the real hand, not counted
-        reachable = np.asarray(_kinematics(plant).reachable(targets))  # errors over these, as positioning_metrics
+        reachable = np.asarray(plant.arm.reachable(targets))  # errors over these, as positioning_metrics
         err = 1000.0 * np.linalg.norm(first - targets, axis=1)[reachable]
         err_extra = 1000.0 * np.linalg.norm(last - targets, axis=1)[reachable]
         k = lat.winners(U)
@@ -365,11 +361,11 @@ class SOMJacobian(Method):
             "w": lat.w.copy(),
             "theta": lat.theta.copy(),
             "A": lat.A.copy(),
-            "lattice_hand": plant.hands(lat.theta) if _has_history(plant) else plant.hand(lat.theta),
+            "lattice_hand": plant.hands(lat.theta) if plant.traits.history else plant.hand(lat.theta),
             "lattice_edges": lat.edges(),
             "wins": lat.wins.copy(),
         }
-        if hasattr(plant, "loop"):
+        if plant.traits.muscles:
             arrays["hysteresis_loop"] = plant.loop(2)
         return Evaluation(
             metrics,
@@ -386,7 +382,7 @@ class SOMJacobian(Method):
         n = per_cell * lat.size
         fit_x, test_x = plant.targets(n, rng), plant.targets(n // 4, rng)
         fit_u, test_u = plant.sensor.project(fit_x), plant.sensor.project(test_x)
-        if hasattr(plant, "true_commands"):  # the commands that hold each posture, frictionless
+        if plant.traits.muscles:  # the commands that hold each posture, frictionless
             true = plant.true_commands(fit_x)
             ok = np.isfinite(true).all(axis=1) & np.isfinite(fit_u).all(axis=1)
             fit_u, true = fit_u[ok], true[ok]
@@ -406,7 +402,7 @@ class SOMJacobian(Method):
         test_ok = np.isfinite(test_u).all(axis=1)
         kt = lat.winners(test_u[test_ok])
         q = theta[kt] + np.einsum("nij,nj->ni", A[kt], test_u[test_ok] - lat.w[kt])
-        if _has_history(plant):  # the map's own procedure: gross move, then fine move
+        if plant.traits.history:  # the map's own procedure: gross move, then fine move
             hands, _ = _reach_in_turn(plant, theta[kt], q, A[kt], test_u[test_ok], 0)
         else:
             hands = plant.hand(q)
@@ -414,21 +410,10 @@ class SOMJacobian(Method):
         return float(err.mean() / (10.0 * self.L_))
 
 
-def _has_history(plant) -> bool:
-    """Whether where the arm comes to rest depends on where it was (the muscle arm's friction):
-    then reaches are made one after the other, on a copy of the arm (``plant.hands``)."""
-    return hasattr(plant, "hands")
-
-
-def _kinematics(plant):
-    """The arm's kinematics: a workcell's arm, or the muscle arm's (commanded with pressures)."""
-    return getattr(plant, "arm", None) or plant.kinematics
-
-
 def _true(plant, targets: np.ndarray) -> np.ndarray:
     """The exact inverse in the plant's command unit: postures (elbow up), or for the muscle
     arm the pressures that hold them without friction."""
-    return plant.true_commands(targets) if hasattr(plant, "true_commands") else true_inverse(plant, targets, "elbow-up")
+    return plant.true_commands(targets) if plant.traits.muscles else true_inverse(plant, targets, "elbow-up")
 
 
 def _reach_in_turn(
@@ -440,16 +425,15 @@ def _reach_in_turn(
     cmd += A_k (x - x_f). Training makes the same gross-then-fine moves, so what the map learned
     about the arm's hysteresis is used the way it was learned. Returns the hands after the fine
     move and after the last extra move. Not counted."""
-    arm = copy.deepcopy(plant)
-    arm.pending = []
+    arm = plant.measuring_copy()
     first, last = np.empty((len(fine), 3)), np.empty((len(fine), 3))
     for i in range(len(fine)):
-        arm.move(gross[i])
+        arm.act(gross[i])
         cmd = fine[i]
-        first[i] = hand = arm.move(cmd)
+        first[i] = hand = arm.act(cmd)
         for _ in range(extra):
             cmd = cmd + A[i] @ (U[i] - arm.sensor.project(hand[None])[0])
-            hand = arm.move(cmd)
+            hand = arm.act(cmd)
         last[i] = hand
     return first, last
 
@@ -498,6 +482,7 @@ def fit_lockstep(
     """
     if any(p.pending for p in plants):
         raise ValueError("lock-step training does not take perturbations")
+    cells = WorkcellBatch(plants)
     cfg, S = config, len(plants)
     maps = [SOMJacobian(cfg) for _ in plants]
     X = np.stack([m.setup(p, r, trials) for m, p, r in zip(maps, plants, rngs, strict=True)], axis=1)  # (T, S, 4)
@@ -506,13 +491,14 @@ def fit_lockstep(
     A = np.stack([m.lattice_.A for m in maps])
     for s_, m in enumerate(maps):  # the maps keep views into the stacked arrays
         m.lattice_.w, m.lattice_.theta, m.lattice_.A = W[s_], TH[s_], A[s_]
-    arm, cams, grid = plants[0].arm, plants[0].sensor, maps[0].lattice_.grid
+    cams, grid = plants[0].sensor, maps[0].lattice_.grid
     command = plants[0].command
     noise = cams.noise_px
     rows = np.arange(S)
 
-    def look(theta: np.ndarray, pixel_noise: np.ndarray) -> np.ndarray:
-        hands = arm.fk(theta)
+    def move_and_look(theta: np.ndarray, pixel_noise: np.ndarray, live: np.ndarray) -> np.ndarray:
+        """The live maps' arms sent to their postures (a plant call each), the cameras' view."""
+        hands = cells.act(theta, live)
         u = cams.project(hands) + pixel_noise
         u[~cams.in_view(hands)] = np.nan
         return u
@@ -537,13 +523,12 @@ def fit_lockstep(
                 n_f[s_] = r.normal(size=4) * noise
         k = np.argmin(np.sum((W - np.where(live[:, None], x, 0.0)[:, None, :]) ** 2, axis=2), axis=1)
         Ak, wk, thk = A[rows, k], W[rows, k], TH[rows, k]
-        x_g = look(thk, n_g)  # gross moves
+        x_g = move_and_look(thk, n_g, live)  # gross moves
         d_theta = fine_move(Ak, wk, np.where(live[:, None], x, wk), xi)
-        x_f = look(thk + d_theta, n_f)  # fine moves (eq. 8.7)
+        x_f = move_and_look(thk + d_theta, n_f, live)  # fine moves (eq. 8.7)
         ok = live & np.isfinite(x_g).all(axis=1) & np.isfinite(x_f).all(axis=1)
         for s_ in np.flatnonzero(live):
             maps[s_].lattice_.wins[k[s_]] += 1
-            plants[s_].moves += 2
         if not ok.any():
             continue
         x_f_ok = np.where(ok[:, None], x_f, 0.0)  # the maps whose trial failed learn nothing (h = 0)

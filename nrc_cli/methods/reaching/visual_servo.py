@@ -23,8 +23,8 @@ from typing import Literal
 import numpy as np
 from pydantic import Field, PositiveFloat
 
+from nrc_cli.bounds import MAX_SETTING
 from nrc_cli.methods.reaching.eye_in_hand_base import EyeInHandMethod, Outcome, TrialConfig
-from nrc_cli.plants.configs import MAX_SETTING
 from nrc_cli.plants.workcell import Workcell
 from nrc_cli.sensors.hand_camera import base_rotation
 
