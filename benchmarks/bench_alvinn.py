@@ -25,7 +25,7 @@ from rich.console import Console  # noqa: E402
 from rich.table import Table  # noqa: E402
 
 from nrc_cli.methods.driving.alvinn import Alvinn, AlvinnConfig  # noqa: E402
-from nrc_cli.plants.road_vehicle import RoadVehicleConfig  # noqa: E402
+from nrc_cli.plants.driving.road_vehicle import RoadVehicleConfig  # noqa: E402
 
 
 def per_call_ms(fn, n: int) -> float:

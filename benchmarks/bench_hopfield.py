@@ -27,7 +27,7 @@ from nrc_cli.methods.mobile.base import BOOK_RECALL_S  # noqa: E402
 from nrc_cli.nets.hopfield import DenseHopfield, Hopfield  # noqa: E402
 from nrc_cli.planning import PLANNERS  # noqa: E402
 from nrc_cli.planning.grid import grid_optimum  # noqa: E402
-from nrc_cli.plants.rooms import RoomsConfig  # noqa: E402
+from nrc_cli.plants.mobile.rooms import RoomsConfig  # noqa: E402
 
 
 def median_ms(fn, args_list) -> float:

@@ -27,7 +27,7 @@ import numpy as np  # noqa: E402
 from rich.console import Console  # noqa: E402
 from rich.table import Table  # noqa: E402
 
-from nrc_cli.plants.soft_arm import SoftArmConfig  # noqa: E402
+from nrc_cli.plants.arms.soft_arm import SoftArmConfig  # noqa: E402
 
 
 def main() -> None:

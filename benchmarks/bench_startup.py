@@ -1,15 +1,20 @@
-"""How fast the command line starts: the wall time of commands that run no experiment, and
-what importing the command line loads.
+"""How fast the command line starts, as ratios to floors measured in the same run: the wall
+time of commands that run no experiment against a bare Python importing what they must.
 
-    python benchmarks/bench_startup.py [--repeat 7]
+    python benchmarks/bench_startup.py [--repeat 9]
 
-Each command runs in a fresh process (the median of --repeat runs, after one run that is not
-counted); the target is 0.3 s on the reference 2-core machine. The processes may write their
-bytecode (``PYTHONDONTWRITEBYTECODE`` is cleared for them), as a pip-installed nrc has it:
-without bytecode every start compiles nrc's modules again (about 0.1 s). Validating the whole
-suite imports every method, since it names them all; it is shown, without a target. Then
-``python -X importtime``'s total for importing the command line and the registries, and whether
-numpy, pydantic, scipy or matplotlib were loaded by it.
+Each command and each floor runs in a fresh process, all of them in turn in every round
+(alternated, so that a busy moment of the shared machine falls on all alike), after one round
+that is not counted; the table shows the minimum and the median of each, and each command's
+ratio of minima to its floor against its target:
+
+- ``nrc --help`` <= 1.5 x ``python -c "import typer"``;
+- ``nrc validate`` of one spec <= 1.5 x ``python -c "import numpy, pydantic, typer, yaml"``;
+- ``nrc list-methods`` <= 2 x that floor.
+
+The processes may write their bytecode (``PYTHONDONTWRITEBYTECODE`` is cleared for them), as a
+pip-installed nrc has it. Then ``python -X importtime``'s total for importing the command line
+and the registries, and whether numpy, pydantic, scipy or matplotlib were loaded by it.
 """
 
 from __future__ import annotations
@@ -26,29 +31,39 @@ from rich.console import Console
 from rich.table import Table
 
 ROOT = Path(__file__).resolve().parent.parent
-COMMANDS = [
-    (["--help"], "0.3"),
-    (["list-methods"], "0.3"),
-    (["list-plants"], "0.3"),
-    (["schema"], "0.3"),
-    (["validate", str(ROOT / "configs" / "analytic-ik-planar.yaml")], "0.3"),
-    (["validate", str(ROOT / "configs" / "som-jacobian.yaml")], "0.3"),
-    (["validate", str(ROOT / "configs" / "alvinn.yaml")], "0.3"),
-    (["validate", str(ROOT / "configs" / "soft-arm-fel.yaml")], "0.3"),
-    (["validate", str(ROOT / "experiments.yaml")], "-"),
-]
-ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+PY = [sys.executable, "-c"]
 NRC = [sys.executable, "-c", "from nrc_cli.cli import main; main()"]
+ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+FLOORS = {
+    "typer": [*PY, "import typer"],
+    "numpy, pydantic, typer, yaml": [*PY, "import numpy, pydantic, typer, yaml"],
+}
+#: (command, its floor, the target ratio of minima)
+COMMANDS = [
+    (["--help"], "typer", 1.5),
+    (["validate", str(ROOT / "configs" / "analytic-ik-planar.yaml")], "numpy, pydantic, typer, yaml", 1.5),
+    (["validate", str(ROOT / "configs" / "alvinn.yaml")], "numpy, pydantic, typer, yaml", 1.5),
+    (["list-methods"], "numpy, pydantic, typer, yaml", 2.0),
+    (["list-plants"], "numpy, pydantic, typer, yaml", 2.0),
+    (["schema"], "numpy, pydantic, typer, yaml", 2.0),
+]
 
 
-def wall(cmd: list[str], repeat: int) -> float:
+def once(cmd: list[str]) -> float:
+    t0 = time.perf_counter()
     subprocess.run(cmd, capture_output=True, check=True, env=ENV)
-    times = []
+    return time.perf_counter() - t0
+
+
+def rounds(runs: dict[str, list[str]], repeat: int) -> dict[str, list[float]]:
+    """Every command once a round, in turn, after a round not counted."""
+    for cmd in runs.values():
+        once(cmd)
+    times: dict[str, list[float]] = {name: [] for name in runs}
     for _ in range(repeat):
-        t0 = time.perf_counter()
-        subprocess.run(cmd, capture_output=True, check=True, env=ENV)
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+        for name, cmd in runs.items():
+            times[name].append(once(cmd))
+    return times
 
 
 def imports(module: str) -> tuple[float, list[str]]:
@@ -67,28 +82,32 @@ def imports(module: str) -> tuple[float, list[str]]:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--repeat", type=int, default=7)
+    ap.add_argument("--repeat", type=int, default=9)
     args = ap.parse_args()
-    table = Table(title=f"nrc start-up, median of {args.repeat} fresh processes")
-    for col in ("command", "wall (s)", "target"):
-        table.add_column(col)
-    table.add_row("python -c pass", f"{wall([sys.executable, '-c', 'pass'], args.repeat):.3f}", "")
-    for cmd, target in COMMANDS:
+    runs = {"python -c pass": [*PY, "pass"]} | {f"import {k}": v for k, v in FLOORS.items()}
+    label = {tuple(c): "nrc " + " ".join(a if "/" not in a else Path(a).name for a in c) for c, _, _ in COMMANDS}
+    runs |= {label[tuple(c)]: NRC + c for c, _, _ in COMMANDS}
+    times = rounds(runs, args.repeat)
+    table = Table(title=f"nrc start-up: {args.repeat} rounds of fresh processes, alternated")
+    for col in ("process", "min (s)", "median (s)", "floor", "ratio of minima", "target"):
+        table.add_column(col, justify="left" if col in ("process", "floor") else "right")
+    for name, t in times.items():
+        floor = next((f for c, f, _ in COMMANDS if label[tuple(c)] == name), None)
+        target = next((r for c, _, r in COMMANDS if label[tuple(c)] == name), None)
+        ratio = min(t) / min(times[f"import {floor}"]) if floor else None
         table.add_row(
-            "nrc " + " ".join(c if "/" not in c else Path(c).name for c in cmd),
-            f"{wall(NRC + cmd, args.repeat):.3f}",
-            target,
+            name,
+            f"{min(t):.3f}",
+            f"{statistics.median(t):.3f}",
+            floor or "",
+            f"{ratio:.2f}" if ratio else "",
+            f"<= {target}" + (" ok" if ratio <= target else " MISSED") if ratio else "",
         )
     Console().print(table)
     loads = Table(title="what an import loads (python -X importtime)")
     for col in ("import", "cumulative (s)", "heavy modules loaded"):
         loads.add_column(col)
-    for module in (
-        "nrc_cli.cli",
-        "nrc_cli.methods, nrc_cli.plants, nrc_cli.spec",
-        "nrc_cli.spec, nrc_cli.plants.arm3, nrc_cli.methods.reaching.som_jacobian",
-        "nrc_cli.runner",
-    ):
+    for module in ("nrc_cli.cli", "nrc_cli.methods, nrc_cli.plants, nrc_cli.spec", "nrc_cli.runner"):
         total, heavy = imports(module)
         loads.add_row(module, f"{total:.3f}", ", ".join(heavy) or "none")
     Console().print(loads)

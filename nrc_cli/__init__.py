@@ -1,4 +1,21 @@
-"""nrc: the classic neural robot controllers, runnable, measured and compared."""
+"""nrc: the classic neural robot controllers, runnable, measured and compared.
+
+The package in layers, highest first; a module imports only from the layers below its own,
+and ``.importlinter`` holds the layers as a contract CI checks (docs/architecture.md):
+
+- the faces: ``cli`` (the command line), ``api`` (this package's ``run``, ``sweep``, ...),
+  ``envs`` (Gymnasium), ``pages`` (``nrc report``), ``compare``, ``testing`` (conformance);
+- the application: ``pipeline`` (a suite or a sweep from files to judged, saved results),
+  ``listing``, ``engines`` (where runs execute), ``sweeps``, ``artifacts`` (the run folder);
+- the showing: ``plots``, ``tables``;
+- the core: ``runner`` (one run), ``results`` (claims and their judging), ``spec`` (the spec
+  and suite models);
+- the chapter: ``methods/`` (one file per method, by family: reaching, dynamics, mobile,
+  driving), ``nets/``, ``planning/``, ``plants/`` (by family: arms, driving, mobile),
+  ``sensors/``, ``trajectories``;
+- the ground: ``registry``, ``seeding``, ``bounds``, ``arrays``, ``jsonable``, ``bundled``,
+  ``files``, ``errors``.
+"""
 
 from __future__ import annotations
 
@@ -18,9 +35,8 @@ if "numpy" not in sys.modules:
 
 #: The Python API (``import nrc_cli as nrc``): imported on first use, so that the command line,
 #: which imports this package too, starts at once. See :mod:`nrc_cli.api`.
-_API = ("run", "load", "sweep", "read_run", "Result", "Results", "SweepResult")
-_LISTINGS = ("methods", "plants")  # packages that are also their listing (nrc_cli.lazy.Listing)
-__all__ = ["__version__", *_API, *_LISTINGS]
+_API = ("run", "load", "sweep", "read_run", "list_methods", "list_plants", "Result", "Results", "SweepResult")
+__all__ = ["__version__", *_API]
 
 
 def __getattr__(name: str):
@@ -28,12 +44,8 @@ def __getattr__(name: str):
         from nrc_cli import api
 
         return getattr(api, name)
-    if name in _LISTINGS:
-        import importlib
-
-        return importlib.import_module(f"nrc_cli.{name}")
     raise AttributeError(f"module 'nrc_cli' has no attribute {name!r}")
 
 
 def __dir__() -> list[str]:
-    return sorted([*globals(), *_API, *_LISTINGS])
+    return sorted([*globals(), *_API])

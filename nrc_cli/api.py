@@ -39,7 +39,7 @@ from nrc_cli.spec import ExperimentSpec
 PathLike = str | os.PathLike
 Sets = Mapping[str, Any] | Iterable[str] | str | None
 
-__all__ = ["Result", "Results", "SweepResult", "load", "methods", "plants", "read_run", "run", "sweep"]
+__all__ = ["Result", "Results", "SweepResult", "list_methods", "list_plants", "load", "read_run", "run", "sweep"]
 
 
 # -- specs ---------------------------------------------------------------------------------------
@@ -233,14 +233,14 @@ def read_run(folder: PathLike) -> Result:
     return Result(artifacts.read_run(Path(folder)))
 
 
-def methods() -> list[dict[str, Any]]:
+def list_methods() -> list[dict[str, Any]]:
     """The methods a spec can name, as ``nrc list-methods --format json`` lists them."""
     from nrc_cli import listing
 
     return listing.current()["methods"]
 
 
-def plants() -> list[dict[str, Any]]:
+def list_plants() -> list[dict[str, Any]]:
     """The plants a spec can name, as ``nrc list-plants --format json`` lists them."""
     from nrc_cli import listing
 

@@ -28,23 +28,10 @@ from rich.text import Text
 
 from nrc_cli import __version__
 from nrc_cli.errors import NrcError, SpecError, UsageError, did_you_mean
-from nrc_cli.lazy import LazyModule
 
 if TYPE_CHECKING:
     from nrc_cli.spec import ExperimentSpec
 
-# Imported where a command first uses them (numpy, every method's model, scipy, matplotlib):
-# `nrc --help` starts at once.
-artifacts = LazyModule("nrc_cli.artifacts")
-compare = LazyModule("nrc_cli.compare")
-engines = LazyModule("nrc_cli.engines")
-pipeline = LazyModule("nrc_cli.pipeline")
-tables = LazyModule("nrc_cli.tables")
-runner = LazyModule("nrc_cli.runner")
-results_ = LazyModule("nrc_cli.results")
-spec_ = LazyModule("nrc_cli.spec")
-methods_ = LazyModule("nrc_cli.methods")
-plants_ = LazyModule("nrc_cli.plants")
 
 app = typer.Typer(
     name="nrc",
@@ -52,6 +39,7 @@ app = typer.Typer(
     add_completion=False,
     no_args_is_help=True,
     pretty_exceptions_enable=False,
+    rich_markup_mode=None,  # plain help: rendering it with rich costs more than importing typer
 )
 
 
@@ -346,6 +334,10 @@ def run(
     1: a claim failed or a run diverged; under --quick claims are shown, not judged). With no
     path, the chapter's suite that comes with nrc (its experiments.yaml; `nrc init DIR` copies it
     to edit)."""
+    from nrc_cli import artifacts, engines, pipeline, tables
+    from nrc_cli import results as results_
+    from nrc_cli import spec as spec_
+
     results, unsaved = [], []
     with _guard(debug):
         if not paths:
@@ -456,6 +448,8 @@ def run(
 def _unless_lost(so_far):
     """Runs go on until a worker process dies under them (killed, or out of memory): then one
     line says so and what had finished, and the command exits 1."""
+    from nrc_cli import engines
+
     try:
         yield
     except Exception as exc:
@@ -468,6 +462,8 @@ def _unless_lost(so_far):
 def _exit_code(results: list, strict: bool) -> int:
     """0 when every run passed (a known deviation does not fail it), 1 otherwise; under
     --strict also 1 when a known claim now holds, said on stderr."""
+    from nrc_cli import tables
+
     stale = [(r.spec.name, c) for r in results for c in r.claims if c.status == "now holds"]
     for name, c in stale:
         _say(
@@ -514,6 +510,8 @@ def _engine_flags(engine: Engine, address: str | None) -> list[str]:
 
 def _load(paths: list[Path], sets: list[str] | None, seed: int | None, only: list[str] | None):
     """The experiments to run or check (``pipeline.load``), saying which ``--only`` brought in."""
+    from nrc_cli import pipeline
+
     specs, also = pipeline.load(paths, sets or [], seed, only or [])
     for name in also:
         _say(f"also running {name} (a claim refers to it)")
@@ -534,6 +532,9 @@ def _heartbeat(elapsed: float, running: list[str], total: int, finished: dict) -
 
 def _run_with_progress(spec: ExperimentSpec, quick: bool):
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+
+    from nrc_cli import methods as methods_
+    from nrc_cli import runner
 
     err = _err()
     columns = (
@@ -587,6 +588,9 @@ def validate(
     debug: DebugOpt = False,
 ) -> None:
     """Check specs without running them (exit 0: valid; 2: a problem, one line each on stderr)."""
+    from nrc_cli import spec as spec_
+    from nrc_cli import tables
+
     with _guard(debug):
         specs = _load(paths, set_, seed, only)
         if problems := spec_.reference_problems(specs):
@@ -636,6 +640,8 @@ def sweep_cmd(
 ) -> None:
     """Run one experiment over a grid of settings times several seeds, each run independent and
     recorded as it finishes (exit 0: every run finished; 1: one failed or diverged)."""
+    from nrc_cli import pipeline, tables
+    from nrc_cli import spec as spec_
     from nrc_cli import sweeps as sw
 
     with _guard(debug), ExitStack() as stack:
@@ -791,6 +797,8 @@ def compare_cmd(
 ) -> None:
     """Every metric of two sets of runs side by side, matched by experiment and seed (exit 0: all
     equal within --tolerance; 1: a metric changed, or a run or metric is on one side only)."""
+    from nrc_cli import compare, tables
+
     with _guard(debug):
         rows, runs = compare.compare(a, b)
         statuses = [r.status(tolerance) for r in rows]
@@ -828,7 +836,7 @@ def compare_cmd(
 @app.command("list-methods")
 def list_methods(fmt: FormatOpt = Format.table) -> None:
     """The registered methods, the plants each works on, and their references."""
-    from nrc_cli import listing
+    from nrc_cli import listing, tables
 
     rows = listing.current()["methods"]
     _emit(tables.rows_as_table(rows, "methods") if fmt is Format.table else tables.rows_as_text(rows, fmt.value), fmt)
@@ -837,7 +845,7 @@ def list_methods(fmt: FormatOpt = Format.table) -> None:
 @app.command("list-plants")
 def list_plants(fmt: FormatOpt = Format.table) -> None:
     """The registered plants and the methods that work on each."""
-    from nrc_cli import listing
+    from nrc_cli import listing, tables
 
     rows = listing.current()["plants"]
     _emit(tables.rows_as_table(rows, "plants") if fmt is Format.table else tables.rows_as_text(rows, fmt.value), fmt)

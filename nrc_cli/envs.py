@@ -51,7 +51,7 @@ from pydantic import TypeAdapter, ValidationError
 
 from nrc_cli.errors import SpecError
 from nrc_cli.plants import PLANTS
-from nrc_cli.plants.configs import PerturbConfig
+from nrc_cli.plants.arms.configs import PerturbConfig
 from nrc_cli.spec import format_errors
 
 #: Joint angles and rates past this (rad, rad/s) end a tracking episode: the arm was flung off.
@@ -364,7 +364,7 @@ class RoomsEnv(_NrcEnv):
 
 
 def _soft_reach(**kwargs) -> ReachEnv:
-    from nrc_cli.plants.soft_arm import SOFT_CAMERAS, SOFT_TARGETS
+    from nrc_cli.plants.arms.soft_arm import SOFT_CAMERAS, SOFT_TARGETS
 
     kwargs.setdefault("step", 0.05)
     kwargs.setdefault("tolerance_mm", 5.0)
@@ -372,7 +372,7 @@ def _soft_reach(**kwargs) -> ReachEnv:
 
 
 def _arm3_reach(**kwargs) -> ReachEnv:
-    from nrc_cli.plants.arm3 import ARM3_STEREO  # the map's cameras and targets
+    from nrc_cli.plants.arms.arm3 import ARM3_STEREO  # the map's cameras and targets
 
     return ReachEnv("arm3", defaults=ARM3_STEREO, **kwargs)
 

@@ -15,7 +15,6 @@ from importlib import metadata
 
 import numpy as np
 
-from nrc_cli import __version__
 from nrc_cli.errors import Diverged, Stalled
 from nrc_cli.methods import METHODS
 from nrc_cli.methods.base import Evaluation, Progress
@@ -187,10 +186,12 @@ def after_learning(event, cost: int, unit: str, entry) -> str:
 
 def versions() -> dict[str, str]:
     """The software a run used, for ``versions.json``."""
-    out = {"nrc": __version__, "python": platform.python_version(), "platform": platform.platform()}
-    for dist in ("numpy", "scipy", "pydantic", "pymunk", "matplotlib"):
+
+    def installed(dist: str) -> str:
         try:
-            out[dist] = metadata.version(dist)
+            return metadata.version(dist)
         except metadata.PackageNotFoundError:
-            out[dist] = "not installed"
-    return out
+            return "not installed"
+
+    out = {"nrc": installed("nrc"), "python": platform.python_version(), "platform": platform.platform()}
+    return out | {dist: installed(dist) for dist in ("numpy", "scipy", "pydantic", "pymunk", "matplotlib")}

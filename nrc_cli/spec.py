@@ -27,7 +27,7 @@ from nrc_cli.errors import SpecError, did_you_mean
 from nrc_cli.files import FileProblem, read_text
 from nrc_cli.methods import METHODS
 from nrc_cli.plants import PLANTS
-from nrc_cli.plants.configs import PerturbConfig
+from nrc_cli.plants.arms.configs import PerturbConfig
 from nrc_cli.registry import Config
 
 

@@ -175,7 +175,7 @@ def check_protocol(entry: type[Config]) -> None:
 def check_static_inverse(entry: type[Config], n: int = 200, seed: int = 5) -> None:
     """A muscle plant's static model inverted for a posture (``static_inverse``) is where the
     simulated frictionless arm comes to rest under that command."""
-    from nrc_cli.plants.soft_arm import BAR, settle, static_inverse
+    from nrc_cli.plants.arms.soft_arm import BAR, settle, static_inverse
 
     plant = default_plant(entry)
     m = plant.model

@@ -1,5 +1,5 @@
 """A second derivation of arm3's dynamics, independent of the closed form in
-``nrc_cli/plants/arm3_dynamics.py``: recursive Newton-Euler over the arm's public frames (its
+``nrc_cli/plants/arms/arm3_dynamics.py``: recursive Newton-Euler over the arm's public frames (its
 Denavit-Hartenberg table and joint rotations), for the tests that check one against the other."""
 
 from __future__ import annotations

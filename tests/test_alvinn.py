@@ -16,8 +16,8 @@ from nrc_cli.methods.driving.base import perturbed_views
 from nrc_cli.methods.driving.oracle import PurePursuitOracle, PurePursuitOracleConfig
 from nrc_cli.methods.driving.road_follower import Finder, RoadFollower, RoadFollowerConfig
 from nrc_cli.nets.hill import Hill
-from nrc_cli.plants.road import Road
-from nrc_cli.plants.road_vehicle import RoadVehicleConfig
+from nrc_cli.plants.driving.road import Road
+from nrc_cli.plants.driving.road_vehicle import RoadVehicleConfig
 
 runner = CliRunner()
 

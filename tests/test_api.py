@@ -138,9 +138,9 @@ def test_a_sweep_run_that_raises_is_a_row_that_says_so_and_the_sweep_goes_on(tmp
 
 def test_the_registries_are_listed_as_on_the_command_line():
     r = CliRunner().invoke(app, ["list-methods", "--format", "json"])
-    assert nrc.methods() == json.loads(r.stdout)
-    names = [m["name"] for m in nrc.methods()]
-    assert "soft-arm" in [p["name"] for p in nrc.plants()]
+    assert nrc.list_methods() == json.loads(r.stdout)
+    names = [m["name"] for m in nrc.list_methods()]
+    assert "soft-arm" in [p["name"] for p in nrc.list_plants()]
     from nrc_cli.methods import METHODS  # the package is still the registry's home
 
     assert len(METHODS) == len(names)
@@ -311,7 +311,7 @@ def test_a_fresh_process_lists_from_the_stored_listing_without_the_registries():
         "print(len(json.loads(buf.getvalue())), 'nrc_cli.methods' in sys.modules, 'numpy' in sys.modules)"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
-    assert out == [str(len(nrc.methods())), "False", "False"]
+    assert out == [str(len(nrc.list_methods())), "False", "False"]
 
 
 def test_a_suites_results_go_to_pandas_a_row_per_experiment_and_seed(write):

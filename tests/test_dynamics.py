@@ -7,7 +7,7 @@ from dataclasses import replace
 import numpy as np
 
 from nrc_cli.plants import Arm3
-from nrc_cli.plants.arm3_dynamics import Arm3Dynamics, LinkInertia, default_links, simulate
+from nrc_cli.plants.arms.arm3_dynamics import Arm3Dynamics, LinkInertia, default_links, simulate
 from nrc_cli.testing import toolbox_model
 
 from .newton_euler import rne_inverse_dynamics

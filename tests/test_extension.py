@@ -171,7 +171,7 @@ def test_the_lock_step_trainers_and_the_environments_leave_the_plants_clocks_to_
     from nrc_cli.envs import ENVS, gymnasium
     from nrc_cli.methods.dynamics.feedback_error import FeedbackError, FeedbackErrorConfig
     from nrc_cli.methods.reaching.som_jacobian import fit_lockstep
-    from nrc_cli.plants.arm3_dynamics import Arm3DynamicsConfig
+    from nrc_cli.plants.arms.arm3_dynamics import Arm3DynamicsConfig
     from nrc_cli.spec import validate_spec
     from nrc_cli.testing import watching_plants
 

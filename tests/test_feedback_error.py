@@ -9,7 +9,7 @@ from nrc_cli import runner
 from nrc_cli.errors import SpecError
 from nrc_cli.methods.dynamics.feedback_error import F_BOOK, G_BOOK, GENERAL_ONLY, FeedbackError, TableBasis
 from nrc_cli.plants import Arm3, Arm3Dynamics, LinkInertia
-from nrc_cli.plants.arm3_dynamics import default_links, stepper
+from nrc_cli.plants.arms.arm3_dynamics import default_links, stepper
 from nrc_cli.spec import validate_spec
 
 from .newton_euler import rne_inverse_dynamics
@@ -246,8 +246,8 @@ def test_lockstep_arms_that_diverge_are_let_go_and_reported():
 
 
 def test_the_dynamic_plant_steps_counts_its_seconds_and_meets_its_wear_on_its_own_clock():
-    from nrc_cli.plants.arm3_dynamics import DynamicBatch
-    from nrc_cli.plants.configs import PayloadChange
+    from nrc_cli.plants.arms.arm3_dynamics import DynamicBatch
+    from nrc_cli.plants.arms.configs import PayloadChange
 
     cell = spec({"kind": "pd-feedback"}, 3).plant.build([PayloadChange(kind="payload", at=2, mass=1.0)])
     x0 = (0.0, 0.6, -1.2, 0.0, 0.0, 0.0)
@@ -269,7 +269,7 @@ def test_a_second_acted_on_in_pieces_is_the_second_acted_on_at_once_and_meets_it
     """``act(x, torque, steps=n)``, for a controller faster than a second (an environment's):
     the pieces of a second give the state the whole second gives, the second is counted when it
     completes, and wear due at a second is met as that second starts, changing the dynamics."""
-    from nrc_cli.plants.configs import PayloadChange
+    from nrc_cli.plants.arms.configs import PayloadChange
 
     x0 = (0.0, 0.6, -1.2, 0.3, -0.2, 0.1)
 

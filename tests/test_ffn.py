@@ -115,7 +115,7 @@ def test_the_analytic_baseline_meets_all_wear_before_it_is_measured():
 
 def test_joint_offset_and_camera_move_change_the_real_plant():
     from nrc_cli.plants import Arm3Config
-    from nrc_cli.plants.configs import CameraMove, JointOffset
+    from nrc_cli.plants.arms.configs import CameraMove, JointOffset
 
     cell = Arm3Config(kind="arm3", sensor={"kind": "stereo"}).build(
         [

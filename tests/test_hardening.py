@@ -218,7 +218,7 @@ def test_wear_is_met_on_the_plants_clock_even_by_a_method_that_never_looks(monke
     """The plant owns the clock of its wear: a learning method that never asks whether wear is
     due still meets it while it learns, at the plant call its ``at`` names."""
     from nrc_cli.methods import METHODS
-    from nrc_cli.plants.workcell import Workcell
+    from nrc_cli.plants.arms.workcell import Workcell
     from nrc_cli.seeding import streams
 
     [(_, spec)] = load(CONFIGS / "ffn-specialised-planar-wear.yaml")

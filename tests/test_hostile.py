@@ -575,7 +575,7 @@ def _models():
 
     from nrc_cli.methods import METHODS
     from nrc_cli.plants import PLANTS
-    from nrc_cli.plants.configs import PerturbConfig
+    from nrc_cli.plants.arms.configs import PerturbConfig
     from nrc_cli.spec import Budget, Evaluate
 
     seen: dict[type, None] = {}

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pymunk
 
-from nrc_cli.plants.vehicle import Car, CarParams
+from nrc_cli.plants.driving.vehicle import Car, CarParams
 from nrc_cli.sensors.laser import Laser
 
 

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from nrc_cli.plants.road import Road
+from nrc_cli.plants.driving.road import Road
 from nrc_cli.sensors.retina import Camera, Scene, light
 
 

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from nrc_cli.plants.road import Road, pure_pursuit
+from nrc_cli.plants.driving.road import Road, pure_pursuit
 
 
 @pytest.mark.parametrize("radius", [25.0, 40.0, 120.0])

@@ -7,7 +7,7 @@ import pytest
 from typer.testing import CliRunner
 
 from nrc_cli.cli import app
-from nrc_cli.plants.road_vehicle import RoadVehicleConfig
+from nrc_cli.plants.driving.road_vehicle import RoadVehicleConfig
 
 runner = CliRunner()
 

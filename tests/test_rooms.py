@@ -16,7 +16,7 @@ from nrc_cli.nets.hopfield import DenseHopfield, Hopfield
 from nrc_cli.planning import PLANNERS
 from nrc_cli.planning.distance_transform import distance_field
 from nrc_cli.planning.grid import grid_optimum, path_length
-from nrc_cli.plants.rooms import RoomsConfig, reachable_from
+from nrc_cli.plants.mobile.rooms import RoomsConfig, reachable_from
 from nrc_cli.sensors.sonar import Sonar, fuse, traverse
 
 from .conftest import ROOT

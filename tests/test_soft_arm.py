@@ -11,7 +11,7 @@ import pytest
 from typer.testing import CliRunner
 
 from nrc_cli.cli import app
-from nrc_cli.plants.soft_arm import BAR, Muscles, SoftArmConfig, muscle_torque, settle, static_inverse
+from nrc_cli.plants.arms.soft_arm import BAR, Muscles, SoftArmConfig, muscle_torque, settle, static_inverse
 
 runner = CliRunner()
 
@@ -62,7 +62,7 @@ def test_a_command_inside_the_friction_band_does_not_move_the_arm():
 
 def test_warming_drifts_the_arm_and_the_wear_is_met_on_the_plants_clock():
     spec = SoftArmConfig(kind="soft-arm")
-    from nrc_cli.plants.configs import TemperatureChange
+    from nrc_cli.plants.arms.configs import TemperatureChange
 
     p = spec.build([TemperatureChange(kind="temperature", at=3, delta_c=10.0)])
     dp = np.array([0.4, 0.2, -0.5])
@@ -121,7 +121,7 @@ def test_bad_soft_arm_settings_are_one_line_naming_the_key(write, setting, messa
 
 
 def test_kinematic_wear_is_not_modelled_on_the_soft_arm():
-    from nrc_cli.plants.configs import JointOffset, LinkLengthChange
+    from nrc_cli.plants.arms.configs import JointOffset, LinkLengthChange
 
     plant = SoftArmConfig(kind="soft-arm")
     for wear in (LinkLengthChange(kind="link-length"), JointOffset(kind="joint-offset")):
@@ -199,7 +199,7 @@ def test_the_joint_in_motion_comes_to_rest_where_the_static_model_says():
 
 
 def test_a_temperature_ramp_is_met_in_twenty_steps():
-    from nrc_cli.plants.configs import TemperatureChange
+    from nrc_cli.plants.arms.configs import TemperatureChange
 
     plant = SoftArmConfig(kind="soft-arm").build([TemperatureChange(kind="temperature", at=10, delta_c=10.0, over=100)])
     assert len(plant.pending) == 20 and plant.pending[0].at == 10 and plant.pending[-1].at == 110

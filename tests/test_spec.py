@@ -187,7 +187,7 @@ def test_every_field_is_documented_and_defaulted():
 
     from nrc_cli.methods import METHODS
     from nrc_cli.plants import PLANTS
-    from nrc_cli.plants.configs import BoxConfig, JointBoxConfig
+    from nrc_cli.plants.arms.configs import BoxConfig, JointBoxConfig
     from nrc_cli.sensors.camera import CameraConfig, DirectSensorConfig, StereoConfig
     from nrc_cli.spec import Bound, Budget, Evaluate, Suite, SuiteRef
 

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from nrc_cli.plants.vehicle import Car, CarParams
+from nrc_cli.plants.driving.vehicle import Car, CarParams
 
 
 def circle_radius(points: np.ndarray) -> float:

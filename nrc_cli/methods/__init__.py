@@ -6,10 +6,8 @@ plants it works on, its metrics and budget, ...) is declared on its class: see
 
 from __future__ import annotations
 
-import sys
 from typing import TYPE_CHECKING
 
-from nrc_cli.lazy import Listing
 from nrc_cli.registry import Registry
 
 if TYPE_CHECKING:
@@ -58,7 +56,3 @@ def __getattr__(name: str):
 
 def __dir__() -> list[str]:
     return sorted([*globals(), "Method"])
-
-
-# nrc_cli.methods() lists them (the Python API's nrc.methods(); see nrc_cli.lazy.Listing)
-sys.modules[__name__].__class__ = Listing

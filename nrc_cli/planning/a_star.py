@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from nrc_cli.planning.grid import SQRT2, STEPS, Cell, Plan, at_endpoints, can_step
+from nrc_cli.planning.grid import SQRT2, STEPS, Cell, Plan, at_endpoints, can_step, line_of_sight, path_length_smoothed
 
 
 def octile(a: Cell, b: Cell) -> float:
@@ -49,3 +49,16 @@ def a_star(free: np.ndarray, start: Cell, goal: Cell, rng=None, **_) -> Plan:
 
 
 plan = a_star
+
+
+def euclidean_optimum(free: np.ndarray, start: Cell, goal: Cell) -> float:
+    """The any-angle shortest path between cell centres over the visibility graph of the free
+    cells' centres and the obstacle corners nearby: approximated by the straight line when it
+    is clear, else by the grid optimum shortened by line-of-sight smoothing of its path."""
+    centre = (start[0] + 0.5, start[1] + 0.5), (goal[0] + 0.5, goal[1] + 0.5)
+    if line_of_sight(free, *centre):
+        return math.hypot(goal[0] - start[0], goal[1] - start[1])
+    plan = a_star(free, start, goal)
+    if plan.path is None:
+        return math.inf
+    return path_length_smoothed(free, plan.path)

@@ -204,21 +204,6 @@ def line_of_sight(free: np.ndarray, a: tuple[float, float], b: tuple[float, floa
     return all(0 <= r < h and 0 <= c < w and free[r, c] for r, c in cross(a, b).cells)
 
 
-def euclidean_optimum(free: np.ndarray, start: Cell, goal: Cell) -> float:
-    """The any-angle shortest path between cell centres over the visibility graph of the free
-    cells' centres and the obstacle corners nearby: approximated by the straight line when it
-    is clear, else by the grid optimum shortened by line-of-sight smoothing of its path."""
-    from nrc_cli.planning.a_star import a_star
-
-    centre = (start[0] + 0.5, start[1] + 0.5), (goal[0] + 0.5, goal[1] + 0.5)
-    if line_of_sight(free, *centre):
-        return math.hypot(goal[0] - start[0], goal[1] - start[1])
-    plan = a_star(free, start, goal)
-    if plan.path is None:
-        return math.inf
-    return path_length_smoothed(free, plan.path)
-
-
 def path_length_smoothed(free: np.ndarray, path: list[Cell]) -> float:
     """A path's length after string pulling: from each kept cell, jump to the farthest later
     cell in line of sight (centre to centre)."""

@@ -9,46 +9,44 @@ imported when a spec first names it (as are the names below, on first use).
 from __future__ import annotations
 
 import importlib
-import sys
 
-from nrc_cli.lazy import Listing
 from nrc_cli.registry import Registry
 
 PLANTS = Registry(
     "plant",
     {
-        "planar-arm": "planar_arm:PlanarArmConfig",
-        "arm3": "arm3:Arm3Config",
-        "arm3-dynamics": "arm3_dynamics:Arm3DynamicsConfig",
-        "rooms": "rooms:RoomsConfig",
-        "road-vehicle": "road_vehicle:RoadVehicleConfig",
-        "soft-arm": "soft_arm:SoftArmConfig",
+        "planar-arm": "arms.planar_arm:PlanarArmConfig",
+        "arm3": "arms.arm3:Arm3Config",
+        "arm3-dynamics": "arms.arm3_dynamics:Arm3DynamicsConfig",
+        "rooms": "mobile.rooms:RoomsConfig",
+        "road-vehicle": "driving.road_vehicle:RoadVehicleConfig",
+        "soft-arm": "arms.soft_arm:SoftArmConfig",
     },
     package=__name__,
 )
 
 #: What ``from nrc_cli.plants import X`` finds, and the module it is in.
 _EXPORTS = {
-    "SOLUTION_NAMES": "arm3",
+    "SOLUTION_NAMES": "arms.arm3",
     "Arm": "base",
-    "Arm3": "arm3",
-    "Arm3Config": "arm3",
-    "Arm3Dynamics": "arm3_dynamics",
-    "Arm3DynamicsConfig": "arm3_dynamics",
+    "Arm3": "arms.arm3",
+    "Arm3Config": "arms.arm3",
+    "Arm3Dynamics": "arms.arm3_dynamics",
+    "Arm3DynamicsConfig": "arms.arm3_dynamics",
     "Command": "base",
-    "LinkInertia": "arm3_dynamics",
-    "PlanarArm": "planar_arm",
-    "PlanarArmConfig": "planar_arm",
+    "LinkInertia": "arms.arm3_dynamics",
+    "PlanarArm": "arms.planar_arm",
+    "PlanarArmConfig": "arms.planar_arm",
     "Plant": "base",
-    "RoadVehicle": "road_vehicle",
-    "RoadVehicleConfig": "road_vehicle",
-    "Rooms": "rooms",
-    "RoomsConfig": "rooms",
-    "SoftArm": "soft_arm",
-    "SoftArmConfig": "soft_arm",
-    "Workcell": "workcell",
-    "simulate": "arm3_dynamics",
-    "stepper": "arm3_dynamics",
+    "RoadVehicle": "driving.road_vehicle",
+    "RoadVehicleConfig": "driving.road_vehicle",
+    "Rooms": "mobile.rooms",
+    "RoomsConfig": "mobile.rooms",
+    "SoftArm": "arms.soft_arm",
+    "SoftArmConfig": "arms.soft_arm",
+    "Workcell": "arms.workcell",
+    "simulate": "arms.arm3_dynamics",
+    "stepper": "arms.arm3_dynamics",
 }
 
 __all__ = ["PLANTS", *_EXPORTS]
@@ -62,7 +60,3 @@ def __getattr__(name: str):
 
 def __dir__() -> list[str]:
     return sorted([*globals(), *_EXPORTS])
-
-
-# nrc_cli.plants() lists them (the Python API's nrc.plants(); see nrc_cli.lazy.Listing)
-sys.modules[__name__].__class__ = Listing

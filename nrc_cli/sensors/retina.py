@@ -17,10 +17,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from nrc_cli.plants.road import Road
+if TYPE_CHECKING:  # the geometry the retina draws; only the plant builds one
+    from nrc_cli.plants.driving.road import Road
 
 
 @dataclass

@@ -43,7 +43,7 @@ from nrc_cli.methods.driving.base import (
 )
 from nrc_cli.nets.mlp import MLP
 from nrc_cli.nets.optim import SGD, Adam
-from nrc_cli.plants.road_vehicle import RoadVehicle, View
+from nrc_cli.plants.driving.road_vehicle import RoadVehicle, View
 
 TRAINING_METRICS = ("train_within_2_units", "final_loss", "saturated_fraction")
 

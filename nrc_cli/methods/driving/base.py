@@ -28,7 +28,7 @@ from pydantic import Field, PositiveFloat
 from nrc_cli.errors import Stalled
 from nrc_cli.methods.base import Evaluation, Method
 from nrc_cli.nets.hill import Hill
-from nrc_cli.plants.road_vehicle import RoadVehicle, View
+from nrc_cli.plants.driving.road_vehicle import RoadVehicle, View
 from nrc_cli.registry import Config
 
 #: The perturbations of the open-loop test views (and of ALVINN's training views).

@@ -10,7 +10,7 @@ from typing import ClassVar, Literal
 import numpy as np
 
 from nrc_cli.methods.driving.base import DrivingConfig, DrivingMethod, Oracle
-from nrc_cli.plants.road_vehicle import RoadVehicle
+from nrc_cli.plants.driving.road_vehicle import RoadVehicle
 
 
 class PurePursuitOracleConfig(DrivingConfig):

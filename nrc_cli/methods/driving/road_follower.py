@@ -24,7 +24,7 @@ from typing import Literal
 import numpy as np
 
 from nrc_cli.methods.driving.base import OPEN_METRICS, DrivingConfig, DrivingMethod, check_driving
-from nrc_cli.plants.road_vehicle import RoadVehicle, View
+from nrc_cli.plants.driving.road_vehicle import RoadVehicle, View
 from nrc_cli.sensors.retina import Camera
 
 

@@ -24,7 +24,7 @@ from pydantic import Field
 from nrc_cli.methods.base import Evaluation
 from nrc_cli.methods.dynamics.pd_feedback import steady_and_tests
 from nrc_cli.methods.dynamics.tracking_base import Controller, Step, TrackingConfig, TrackingMethod
-from nrc_cli.plants.arm3_dynamics import DynamicWorkcell, Lumped, bias_entries, mass_entries, torques
+from nrc_cli.plants.arms.arm3_dynamics import DynamicWorkcell, Lumped, bias_entries, mass_entries, torques
 
 #: The grouped parameters a model can get wrong (not the upper-arm length or gravity).
 MODEL_PARAMETERS = tuple(name for name in Lumped._fields if name not in ("l2", "g"))

@@ -48,7 +48,7 @@ from nrc_cli.methods.dynamics.tracking_base import (
     track,
     tracking_memory,
 )
-from nrc_cli.plants.arm3_dynamics import DynamicBatch, DynamicWorkcell, Lumped
+from nrc_cli.plants.arms.arm3_dynamics import DynamicBatch, DynamicWorkcell, Lumped
 
 
 class Motion:
@@ -67,7 +67,7 @@ W = Callable[[Lumped], float]
 
 # -- table 8.1, corrected ----------------------------------------------------------------------------
 # The weights are the true values in terms of the grouped parameters of the closed form
-# (nrc_cli.plants.arm3_dynamics.Lumped; l2 the upper arm, g gravity); a test checks that these
+# (nrc_cli.plants.arms.arm3_dynamics.Lumped; l2 the upper arm, g gravity); a test checks that these
 # weights times these subsystems are the inverse dynamics to 1e-9 N m.
 #
 # f_l, joint 1 (the base). Deviations from the printed table:

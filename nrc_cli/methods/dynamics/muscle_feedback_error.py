@@ -37,7 +37,7 @@ from pydantic import Field, PositiveFloat
 
 from nrc_cli.errors import Diverged
 from nrc_cli.methods.base import Evaluation, Method, Progress
-from nrc_cli.plants.soft_arm import SoftArm
+from nrc_cli.plants.arms.soft_arm import SoftArm
 from nrc_cli.registry import Config
 
 MUSCLE_FEL_METRICS = (

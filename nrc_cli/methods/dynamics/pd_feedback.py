@@ -20,7 +20,7 @@ from nrc_cli.methods.dynamics.tracking_base import (
     test_trajectories,
     track,
 )
-from nrc_cli.plants.arm3_dynamics import DynamicWorkcell
+from nrc_cli.plants.arms.arm3_dynamics import DynamicWorkcell
 
 
 class PDFeedbackConfig(TrackingConfig):

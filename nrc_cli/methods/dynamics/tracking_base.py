@@ -29,7 +29,7 @@ from pydantic import Field, PositiveFloat
 from nrc_cli.bounds import MAX_SETTING, Vec3
 from nrc_cli.errors import Diverged
 from nrc_cli.methods.base import Method
-from nrc_cli.plants.arm3_dynamics import DynamicWorkcell
+from nrc_cli.plants.arms.arm3_dynamics import DynamicWorkcell
 from nrc_cli.registry import Config
 from nrc_cli.trajectories import FAST, POINT_TO_POINT, KawatoPatternConfig, MovesConfig, TrajectoryConfig
 

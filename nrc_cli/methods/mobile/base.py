@@ -24,7 +24,7 @@ from pydantic import Field
 from nrc_cli.methods.base import Evaluation, Method
 from nrc_cli.planning import PLANNERS
 from nrc_cli.planning.grid import grid_optimum, path_length
-from nrc_cli.plants.rooms import GridIndex, Layout, Rooms, door_of
+from nrc_cli.plants.mobile.rooms import GridIndex, Layout, Rooms, door_of
 from nrc_cli.registry import Config
 from nrc_cli.sensors.sonar import fuse
 

@@ -25,8 +25,9 @@ from nrc_cli.errors import Stalled
 from nrc_cli.methods.base import Evaluation, Method
 from nrc_cli.methods.mobile.base import ANNEALING_S, CELL_S, check_goal, trial_goal
 from nrc_cli.planning import PLANNERS
-from nrc_cli.planning.grid import euclidean_optimum, grid_optimum, line_of_sight, path_length
-from nrc_cli.plants.rooms import GridIndex, Rooms
+from nrc_cli.planning.a_star import euclidean_optimum
+from nrc_cli.planning.grid import grid_optimum, line_of_sight, path_length
+from nrc_cli.plants.mobile.rooms import GridIndex, Rooms
 from nrc_cli.registry import Config
 
 PLANNING_METRICS = (

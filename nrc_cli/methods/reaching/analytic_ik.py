@@ -27,7 +27,7 @@ from nrc_cli.methods.reaching.base import (
     needs_closed_form,
     positioning_metrics,
 )
-from nrc_cli.plants.workcell import Workcell
+from nrc_cli.plants.arms.workcell import Workcell
 from nrc_cli.registry import Config
 
 

@@ -10,7 +10,7 @@ import numpy as np
 
 from nrc_cli.arrays import project_into_limits
 from nrc_cli.methods.base import Method, targets_memory
-from nrc_cli.plants.workcell import Workcell
+from nrc_cli.plants.arms.workcell import Workcell
 
 
 def needs_closed_form(plant_config: Any, method_config: Any) -> str | None:

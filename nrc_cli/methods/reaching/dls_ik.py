@@ -30,7 +30,7 @@ from nrc_cli.arrays import project_into_limits
 from nrc_cli.bounds import MAX_SETTING
 from nrc_cli.methods.base import Evaluation, Progress
 from nrc_cli.methods.reaching.base import POSITIONING_METRICS, IKMethod, drawn_arms, positioning_metrics
-from nrc_cli.plants.workcell import Workcell
+from nrc_cli.plants.arms.workcell import Workcell
 from nrc_cli.registry import Config
 
 LAMBDA_MIN, LAMBDA_STALL = 1e-9, 1e3

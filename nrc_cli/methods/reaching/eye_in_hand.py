@@ -45,7 +45,7 @@ from nrc_cli.methods.base import Evaluation, collapse_reason
 from nrc_cli.methods.reaching.eye_in_hand_base import EyeInHandMethod, Outcome, TrialConfig
 from nrc_cli.methods.reaching.ffn_base import Width
 from nrc_cli.nets import MLP, Adam
-from nrc_cli.plants.workcell import Workcell
+from nrc_cli.plants.arms.workcell import Workcell
 from nrc_cli.sensors.hand_camera import axis_rotation
 
 

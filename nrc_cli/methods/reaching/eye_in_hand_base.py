@@ -26,7 +26,7 @@ from pydantic import Field, PositiveFloat
 from nrc_cli.bounds import MAX_SETTING, Position
 from nrc_cli.errors import Stalled
 from nrc_cli.methods.base import Evaluation, Method, Progress
-from nrc_cli.plants.workcell import Workcell
+from nrc_cli.plants.arms.workcell import Workcell
 from nrc_cli.registry import Config
 from nrc_cli.sensors.hand_camera import HandCamera
 

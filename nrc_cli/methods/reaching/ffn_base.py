@@ -32,7 +32,7 @@ from nrc_cli.methods.reaching.base import (
     recovery_metrics,
 )
 from nrc_cli.nets import MLP, make_optimizer
-from nrc_cli.plants.workcell import Workcell
+from nrc_cli.plants.arms.workcell import Workcell
 from nrc_cli.registry import Config
 
 #: Updates in a row without a single plant call after which training is stopped as stalled.

@@ -26,7 +26,7 @@ from nrc_cli.bounds import Radians
 from nrc_cli.errors import SpecError
 from nrc_cli.methods.base import Evaluation
 from nrc_cli.methods.reaching.ffn_base import FFNConfig, FFNMethod
-from nrc_cli.plants.workcell import Workcell
+from nrc_cli.plants.arms.workcell import Workcell
 from nrc_cli.registry import Config
 
 

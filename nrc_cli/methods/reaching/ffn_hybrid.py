@@ -22,7 +22,7 @@ from nrc_cli.methods.base import Progress
 from nrc_cli.methods.reaching.ffn_general import Sampling, general_step, sample_box
 from nrc_cli.methods.reaching.ffn_specialised import FFNSpecialised, FFNSpecialisedConfig
 from nrc_cli.nets import make_optimizer
-from nrc_cli.plants.workcell import Workcell
+from nrc_cli.plants.arms.workcell import Workcell
 
 
 class FFNHybridConfig(FFNSpecialisedConfig, Sampling):

@@ -21,7 +21,7 @@ from typing import Literal
 import numpy as np
 
 from nrc_cli.methods.reaching.ffn_base import FFNConfig, FFNMethod
-from nrc_cli.plants.workcell import Workcell
+from nrc_cli.plants.arms.workcell import Workcell
 
 
 class FFNIndirectConfig(FFNConfig):

@@ -24,7 +24,7 @@ from pydantic import Field, PositiveFloat
 
 from nrc_cli.bounds import MAX_SETTING
 from nrc_cli.methods.reaching.ffn_base import FFNConfig, FFNMethod
-from nrc_cli.plants.workcell import Workcell
+from nrc_cli.plants.arms.workcell import Workcell
 
 
 class FFNSpecialisedConfig(FFNConfig):

@@ -19,7 +19,7 @@ import numpy as np
 from pydantic import Field
 
 from nrc_cli.methods.base import Evaluation, Method
-from nrc_cli.plants.soft_arm import SoftArm, static_inverse
+from nrc_cli.plants.arms.soft_arm import SoftArm, static_inverse
 from nrc_cli.registry import Config
 
 NOMINAL_METRICS = (

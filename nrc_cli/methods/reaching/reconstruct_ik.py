@@ -15,7 +15,7 @@ from typing import Literal
 import numpy as np
 
 from nrc_cli.methods.reaching.eye_in_hand_base import EyeInHandMethod, Outcome, TrialConfig
-from nrc_cli.plants.workcell import Workcell
+from nrc_cli.plants.arms.workcell import Workcell
 from nrc_cli.sensors.hand_camera import base_rotation
 
 

@@ -47,8 +47,8 @@ from nrc_cli.methods.base import Evaluation, Method, Progress, collapse_reason, 
 from nrc_cli.methods.reaching.base import PERTURB_METRICS, recovery_metrics
 from nrc_cli.methods.reaching.ffn_base import collapse_spread_ratio, true_inverse
 from nrc_cli.nets.som import JacobianLattice, exponential, learn_input, learn_output
-from nrc_cli.plants.arm3 import ARM3_STEREO
-from nrc_cli.plants.workcell import Workcell, WorkcellBatch
+from nrc_cli.plants.arms.arm3 import ARM3_STEREO
+from nrc_cli.plants.arms.workcell import Workcell, WorkcellBatch
 from nrc_cli.registry import Config
 
 #: A side of the lattice: 1 to 100 neurons (the usual 7 x 12 x 4 has 336).

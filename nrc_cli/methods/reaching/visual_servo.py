@@ -25,7 +25,7 @@ from pydantic import Field, PositiveFloat
 
 from nrc_cli.bounds import MAX_SETTING
 from nrc_cli.methods.reaching.eye_in_hand_base import EyeInHandMethod, Outcome, TrialConfig
-from nrc_cli.plants.workcell import Workcell
+from nrc_cli.plants.arms.workcell import Workcell
 from nrc_cli.sensors.hand_camera import base_rotation
 
 

@@ -1,7 +1,7 @@
 """The spec sections the arm plants share: their sensors, their target workspaces, their wear
 and tear, and the checks of an arm's limits and workspace. Each plant kind's own config is in
 its file (``planar_arm.py``, ``arm3.py``, ``arm3_dynamics.py``); ``build()`` of those makes the
-runtime :class:`~nrc_cli.plants.workcell.Workcell`. Units are SI: metres and radians."""
+runtime :class:`~nrc_cli.plants.arms.workcell.Workcell`. Units are SI: metres and radians."""
 
 from __future__ import annotations
 
@@ -12,8 +12,8 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from nrc_cli.bounds import Point3, Position, Radians, Vec3
+from nrc_cli.plants.arms.workcell import CartesianBox, JointBox, Ring, Workcell
 from nrc_cli.plants.base import Arm
-from nrc_cli.plants.workcell import CartesianBox, JointBox, Ring, Workcell
 from nrc_cli.registry import Config
 
 #: Targets drawn from a workspace when a spec is validated, to see that some are reachable and seen.

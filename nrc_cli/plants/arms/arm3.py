@@ -22,7 +22,7 @@ from pydantic import Field, model_validator
 
 from nrc_cli.arrays import as_batch, assemble_solutions, cos_sin, unbatch
 from nrc_cli.bounds import MAX_METRES, Metres, Radians
-from nrc_cli.plants.configs import (
+from nrc_cli.plants.arms.configs import (
     JOINT_BOX,
     PerturbConfig,
     WorkspaceConfig,
@@ -30,7 +30,7 @@ from nrc_cli.plants.configs import (
     _check_workspace,
     workspace_problems,
 )
-from nrc_cli.plants.workcell import Workcell
+from nrc_cli.plants.arms.workcell import Workcell
 from nrc_cli.registry import Config
 from nrc_cli.sensors.camera import DirectSensorConfig, StereoConfig
 from nrc_cli.sensors.hand_camera import HandCameraConfig

@@ -52,10 +52,10 @@ from pydantic import Field, field_validator, model_validator
 
 from nrc_cli.bounds import MAX_METRES, Metres, Radians
 from nrc_cli.errors import Diverged
-from nrc_cli.plants.arm3 import Arm3
+from nrc_cli.plants.arms.arm3 import Arm3
+from nrc_cli.plants.arms.configs import BoxConfig
+from nrc_cli.plants.arms.workcell import Sensor, Workspace
 from nrc_cli.plants.base import Command, Perturbation, Traits, WearAndTear
-from nrc_cli.plants.configs import BoxConfig
-from nrc_cli.plants.workcell import Sensor, Workspace
 from nrc_cli.registry import Config
 from nrc_cli.sensors.camera import StereoConfig
 

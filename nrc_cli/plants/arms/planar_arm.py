@@ -20,7 +20,7 @@ from pydantic import Field, model_validator
 from nrc_cli.arrays import as_batch, assemble_solutions, cos_sin, unbatch
 from nrc_cli.bounds import Metres, Radians
 from nrc_cli.errors import NoClosedForm
-from nrc_cli.plants.configs import (
+from nrc_cli.plants.arms.configs import (
     JOINT_BOX,
     PerturbConfig,
     PlanarWorkspaceConfig,
@@ -28,7 +28,7 @@ from nrc_cli.plants.configs import (
     _check_workspace,
     workspace_problems,
 )
-from nrc_cli.plants.workcell import Workcell
+from nrc_cli.plants.arms.workcell import Workcell
 from nrc_cli.registry import Config
 from nrc_cli.sensors.camera import DirectSensorConfig
 

@@ -35,10 +35,10 @@ from pydantic import Field, model_validator
 
 from nrc_cli.arrays import as_batch, unbatch
 from nrc_cli.bounds import MAX_METRES, Metres, Setting, Vec3
-from nrc_cli.plants.arm3 import Arm3
+from nrc_cli.plants.arms.arm3 import Arm3
+from nrc_cli.plants.arms.configs import JOINT_BOX, PerturbConfig
+from nrc_cli.plants.arms.workcell import Workcell
 from nrc_cli.plants.base import Command, Traits
-from nrc_cli.plants.configs import JOINT_BOX, PerturbConfig
-from nrc_cli.plants.workcell import Workcell
 from nrc_cli.registry import Config
 from nrc_cli.sensors.camera import DirectSensorConfig
 
@@ -505,7 +505,7 @@ class DynamicWorkcell(Workcell):
         """Simulate one second from the state x = (q1, q2, q3, v1, v2, v3) (rad, rad/s, plain
         floats): first the wear due now is met (the plant's clock), then at every step i of dt the
         arm gets the torque ``torque(i, *x)`` (N m, three floats, held over the step) and is
-        integrated (:func:`~nrc_cli.plants.arm3_dynamics.stepper`); the second is counted.
+        integrated (:func:`~nrc_cli.plants.arms.arm3_dynamics.stepper`); the second is counted.
         Returns the state at its end. A controller drives the arm by calling this once a second
         with its law for that second.
 

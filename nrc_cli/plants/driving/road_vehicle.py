@@ -30,8 +30,8 @@ import pymunk
 from pydantic import Field, PositiveFloat, model_validator
 
 from nrc_cli.plants.base import Command, Perturbation, Traits, WearAndTear
-from nrc_cli.plants.road import Road, pure_pursuit
-from nrc_cli.plants.vehicle import Car, CarParams
+from nrc_cli.plants.driving.road import Road, pure_pursuit
+from nrc_cli.plants.driving.vehicle import Car, CarParams
 from nrc_cli.registry import Config
 from nrc_cli.sensors.laser import Laser
 from nrc_cli.sensors.retina import LIGHTING, Camera, Look, Scene, light
