@@ -17,12 +17,18 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 
-if TYPE_CHECKING:  # the geometry the retina draws; only the plant builds one
-    from nrc_cli.plants.driving.road import Road
+
+class CentreLine(Protocol):
+    """What the retina needs of a road (the plant's :class:`~nrc_cli.plants.driving.road.Road`):
+    its centre line, sampled along it."""
+
+    xy: np.ndarray  # (n, 2) positions, m
+    heading: np.ndarray  # (n,) rad
+    width: np.ndarray  # (n,) m
 
 
 @dataclass
@@ -76,7 +82,7 @@ class Scene:
     """What the camera can see: the road (and a KD-tree of its centre line), the trees (centres
     (T, 2), radii, heights), how the road looks, and the sky's brightness."""
 
-    road: Road
+    road: CentreLine
     trees: np.ndarray
     tree_radius: np.ndarray
     tree_height: np.ndarray
