@@ -23,13 +23,13 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
 import typer
-from rich.console import Console
-from rich.text import Text
 
 from nrc_cli import __version__
 from nrc_cli.errors import NrcError, SpecError, UsageError, did_you_mean
 
 if TYPE_CHECKING:
+    from rich.console import Console
+
     from nrc_cli.spec import ExperimentSpec
 
 
@@ -69,21 +69,16 @@ AddressOpt = Annotated[
 DebugOpt = Annotated[bool, typer.Option("--debug", help="Show tracebacks instead of one-line errors.")]
 
 
-class _Stdout(Console):
-    """stdout's console: a closed pipe is left to :func:`_write_out` (rich would exit 1)."""
-
-    def on_broken_pipe(self) -> None:
-        raise BrokenPipeError
-
-
 def _out() -> Console:
-    console = _Stdout(soft_wrap=False)
-    if not console.is_terminal:
-        console.width = 160
-    return console
+    """stdout's console (rich is imported by the commands that print, not by ``nrc --help``)."""
+    from nrc_cli.tables import stdout_console
+
+    return stdout_console()
 
 
 def _err() -> Console:
+    from rich.console import Console
+
     return Console(stderr=True)
 
 
@@ -93,6 +88,8 @@ _LIVE: list[Console] = []
 
 def _say(message: str, style: str | None = None) -> None:
     """One line on stderr, never wrapped, never read as markup."""
+    from rich.text import Text
+
     (_LIVE[-1] if _LIVE else _err()).print(Text(message, style=style or ""), soft_wrap=True, highlight=False)
 
 
@@ -822,6 +819,8 @@ def compare_cmd(
             table = tables.compare_table(shown, f"{a}  vs  {b}")
 
             def write() -> None:
+                from rich.text import Text
+
                 console = _out()
                 if shown:
                     console.print(table)

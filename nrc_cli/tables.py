@@ -13,7 +13,7 @@ import math
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
-from rich.console import Group
+from rich.console import Console, Group
 from rich.table import Table
 from rich.text import Text
 
@@ -21,6 +21,21 @@ from nrc_cli.jsonable import jsonable
 
 if TYPE_CHECKING:  # a listing's table needs neither the runs nor the registries behind them
     from nrc_cli.results import Experiment, RunResult
+
+
+class _Stdout(Console):
+    """stdout's console: a closed pipe is left to the command line (rich would exit 1)."""
+
+    def on_broken_pipe(self) -> None:
+        raise BrokenPipeError
+
+
+def stdout_console() -> Console:
+    """The console the command line prints its tables on: 160 columns off a terminal."""
+    console = _Stdout(soft_wrap=False)
+    if not console.is_terminal:
+        console.width = 160
+    return console
 
 
 def fmt_number(v: float | None) -> str:

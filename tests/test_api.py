@@ -147,7 +147,7 @@ def test_the_registries_are_listed_as_on_the_command_line():
 
 
 def test_importing_the_command_line_loads_neither_matplotlib_nor_scipy():
-    code = "import sys, nrc_cli.cli; print(sorted(m for m in ('matplotlib', 'scipy', 'numpy', 'pydantic') if m in sys.modules))"  # noqa: E501
+    code = "import sys, nrc_cli.cli; print(sorted(m for m in ('matplotlib', 'scipy', 'numpy', 'pydantic', 'rich') if m in sys.modules))"  # noqa: E501
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert json.loads(out.replace("'", '"')) == []
     code = "import sys, nrc_cli.methods, nrc_cli.spec; print(sorted(m for m in ('matplotlib', 'scipy') if m in sys.modules))"  # noqa: E501
