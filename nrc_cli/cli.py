@@ -506,10 +506,10 @@ def _engine_flags(engine: Engine, address: str | None) -> list[str]:
 
 
 def _load(paths: list[Path], sets: list[str] | None, seed: int | None, only: list[str] | None):
-    """The experiments to run or check (``pipeline.load``), saying which ``--only`` brought in."""
-    from nrc_cli import pipeline
+    """The experiments to run or check (``spec.load_files``), saying which ``--only`` brought in."""
+    from nrc_cli import spec as spec_
 
-    specs, also = pipeline.load(paths, sets or [], seed, only or [])
+    specs, also = spec_.load_files(paths, sets or [], seed, only or [])
     for name in also:
         _say(f"also running {name} (a claim refers to it)")
     return specs

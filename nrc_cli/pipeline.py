@@ -4,7 +4,8 @@ Every face goes through it and only parses and presents: ``nrc run`` and ``nrc_c
 suite), ``nrc sweep`` and ``nrc_cli.sweep`` (a sweep), ``nrc report`` (saved runs, judged again
 as a suite judges them). The steps:
 
-- **plan** (:func:`plan`, :func:`plan_sweep`): the runs, one per seed (and grid point), each
+- **plan** (:func:`plan`, :func:`plan_sweep`), of the specs ``spec.load_files`` read (the
+  files, ``--set``, ``--only`` and what its claims refer to): the runs, one per seed (and grid point), each
   resolved once (seed drawn, budget filled in); refused before anything runs if one would need
   more memory or time than can be given; on resuming, the runs already finished are found.
 - **execute** (:func:`execute`, :func:`execute_sweep`): on an engine (``engines``: in this
@@ -28,8 +29,7 @@ from typing import Any
 
 from nrc_cli import artifacts, engines, runner
 from nrc_cli import results as results_
-from nrc_cli import spec as spec_mod
-from nrc_cli.errors import NrcError, RunFolderError, SpecError, UsageError, did_you_mean
+from nrc_cli.errors import NrcError, RunFolderError, SpecError, UsageError
 from nrc_cli.results import Experiment, RunResult
 from nrc_cli.spec import ExperimentSpec, reference_problems
 
@@ -91,38 +91,6 @@ def _saved_run(result: RunResult, out: Path, command: str, hooks: Hooks, figures
 
 
 # -- a suite -------------------------------------------------------------------------------------
-def load(
-    paths: list[Path], sets: list[str], seed: int | None = None, only: list[str] = ()
-) -> tuple[list[tuple[str, ExperimentSpec]], list[str]]:
-    """Every experiment of every file, (source, spec), with ``sets`` applied (to those named in
-    ``only`` if given, which are then the ones returned, with the experiments their claims refer
-    to); and the names that ``only`` brought in that way. Every problem in every file is one
-    SpecError, each said once."""
-    specs, problems = [], []
-    for path in paths:
-        try:
-            specs.extend(spec_mod.load(path, sets, seed, list(only) or None))
-        except NrcError as exc:
-            problems.extend(str(exc).splitlines())
-    if problems:
-        raise SpecError(list(dict.fromkeys(problems)))
-    if not only:
-        return specs, []
-    by_name = {s.name: s for _, s in specs}
-    if missing := [o for o in only if o not in by_name]:
-        raise UsageError(
-            "\n".join(f"--only {m!r}: no experiment of that name{did_you_mean(m, by_name)}" for m in missing)
-        )
-    wanted, todo, also = set(only), list(only), []
-    while todo:
-        for _, ref in by_name[todo.pop()].refs():
-            if ref.of in by_name and ref.of not in wanted:
-                wanted.add(ref.of)
-                todo.append(ref.of)
-                also.append(ref.of)
-    return [(src, s) for src, s in specs if s.name in wanted], also
-
-
 @dataclass
 class Plan:
     """A suite's runs. ``runs[i]`` (resolved) is a run of ``experiments[owner[i]]``;

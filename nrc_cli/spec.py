@@ -23,7 +23,7 @@ from typing import Annotated, Any, ClassVar, Literal, Union, get_args, get_origi
 import yaml
 from pydantic import BaseModel, ConfigDict, Discriminator, Field, ValidationError, field_validator, model_validator
 
-from nrc_cli.errors import SpecError, did_you_mean
+from nrc_cli.errors import NrcError, SpecError, UsageError, did_you_mean
 from nrc_cli.files import FileProblem, read_text
 from nrc_cli.methods import METHODS
 from nrc_cli.plants import PLANTS
@@ -673,6 +673,38 @@ def load(
     if "experiments" not in data:
         return [(str(path), _one(data, default_name(path), overrides, str(path), picked))]
     return _suite(data, path, overrides, picked)
+
+
+def load_files(
+    paths: list[Path], sets: list[str], seed: int | None = None, only: list[str] = ()
+) -> tuple[list[tuple[str, ExperimentSpec]], list[str]]:
+    """Every experiment of every file, (source, spec), with ``sets`` applied (to those named in
+    ``only`` if given, which are then the ones returned, with the experiments their claims refer
+    to); and the names that ``only`` brought in that way. Every problem in every file is one
+    SpecError, each said once."""
+    specs, problems = [], []
+    for path in paths:
+        try:
+            specs.extend(load(path, sets, seed, list(only) or None))
+        except NrcError as exc:
+            problems.extend(str(exc).splitlines())
+    if problems:
+        raise SpecError(list(dict.fromkeys(problems)))
+    if not only:
+        return specs, []
+    by_name = {s.name: s for _, s in specs}
+    if missing := [o for o in only if o not in by_name]:
+        raise UsageError(
+            "\n".join(f"--only {m!r}: no experiment of that name{did_you_mean(m, by_name)}" for m in missing)
+        )
+    wanted, todo, also = set(only), list(only), []
+    while todo:
+        for _, ref in by_name[todo.pop()].refs():
+            if ref.of in by_name and ref.of not in wanted:
+                wanted.add(ref.of)
+                todo.append(ref.of)
+                also.append(ref.of)
+    return [(src, s) for src, s in specs if s.name in wanted], also
 
 
 def default_name(path: Path) -> str:
