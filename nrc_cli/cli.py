@@ -312,8 +312,8 @@ def run(
         typer.Option(
             "--metric",
             "-m",
-            help="For several experiments, also a table of this metric for each (repeatable): a method and its "
-            "baselines side by side.",
+            help="Also a table of this metric for each experiment (repeatable): a method and its baselines "
+            "side by side.",
         ),
     ] = None,
     jobs: Annotated[
@@ -429,8 +429,8 @@ def run(
                     console.print()
             if len(results) > 1:
                 console.print(tables.suite_table(results) if verbose else tables.claims_table(results))
-                if metric:
-                    console.print(tables.metrics_table(results, metric))
+            if metric:
+                console.print(tables.metrics_table(results, metric))
 
         _write_out(write)
     else:

@@ -235,6 +235,8 @@ def test_a_suite_shows_the_metrics_asked_for_side_by_side(write):
     assert r.exit_code == 0, r.stderr
     table = r.stdout[r.stdout.index("metrics") :]
     assert "pos_err_max_mm" in table and "base" in table and "noisy" in table
+    one = nrc("run", write(REF_SUITE, name="refs.yaml"), "--only", "base", "--no-save", "-m", "pos_err_max_mm")
+    assert one.exit_code == 0 and "pos_err_max_mm" in one.stdout[one.stdout.index("metrics (") :]  # one experiment too
     r = nrc("run", write(REF_SUITE, name="refs.yaml"), "--no-save", "-m", "pos_err_mean")
     assert r.exit_code == 2 and "no experiment here reports it" in r.stderr and "pos_err_mean_mm" in r.stderr
 
