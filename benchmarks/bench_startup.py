@@ -12,6 +12,13 @@ ratio of minima to its floor against its target:
 - ``nrc validate`` of one spec <= 1.5 x ``python -c "import numpy, pydantic, typer, yaml"``;
 - ``nrc list-methods`` <= 2 x that floor.
 
+A third floor says what typer itself costs a command: a bare typer application whose one
+command has ``nrc validate``'s parameters and does nothing, invoked on the same file. Typer
+(0.29) coerces a command's parameters through pydantic ``TypeAdapter``s, so invoking any
+command with parameters loads pydantic's model machinery and builds an adapter per parameter,
+which ``import numpy, pydantic, typer, yaml`` (pydantic's lazy top level) does not. The table
+gives each ``validate`` row's ratio to that floor too: what nrc adds to typer's own cost.
+
 The processes may write their bytecode (``PYTHONDONTWRITEBYTECODE`` is cleared for them), as a
 pip-installed nrc has it. Then ``python -X importtime``'s total for importing the command line
 and the registries, and whether numpy, pydantic, scipy or matplotlib were loaded by it.
@@ -34,18 +41,51 @@ ROOT = Path(__file__).resolve().parent.parent
 PY = [sys.executable, "-c"]
 NRC = [sys.executable, "-c", "from nrc_cli.cli import main; main()"]
 ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+#: A typer application with nrc validate's parameters whose command does nothing.
+BARE_TYPER_COMMAND = """
+import sys
+from enum import Enum
+from pathlib import Path
+from typing import Annotated
+import numpy, pydantic, typer, yaml
+
+class Format(str, Enum):
+    table = "table"
+    json = "json"
+
+app = typer.Typer(rich_markup_mode=None)
+
+@app.command()
+def validate(
+    paths: Annotated[list[Path], typer.Argument()],
+    only: Annotated[list[str] | None, typer.Option("--only")] = None,
+    set_: Annotated[list[str] | None, typer.Option("--set")] = None,
+    seed: Annotated[int | None, typer.Option("--seed", min=0)] = None,
+    fmt: Annotated[Format, typer.Option("--format", "-f")] = Format.table,
+    debug: Annotated[bool, typer.Option("--debug")] = False,
+) -> None:
+    pass
+
+@app.command()
+def other() -> None:
+    pass
+
+app(sys.argv[1:])
+"""
+BARE = "a bare typer command"
 FLOORS = {
-    "typer": [*PY, "import typer"],
-    "numpy, pydantic, typer, yaml": [*PY, "import numpy, pydantic, typer, yaml"],
+    "import typer": [*PY, "import typer"],
+    "import numpy, pydantic, typer, yaml": [*PY, "import numpy, pydantic, typer, yaml"],
+    BARE: [*PY, BARE_TYPER_COMMAND, "validate", str(ROOT / "configs" / "analytic-ik-planar.yaml")],
 }
 #: (command, its floor, the target ratio of minima)
 COMMANDS = [
-    (["--help"], "typer", 1.5),
-    (["validate", str(ROOT / "configs" / "analytic-ik-planar.yaml")], "numpy, pydantic, typer, yaml", 1.5),
-    (["validate", str(ROOT / "configs" / "alvinn.yaml")], "numpy, pydantic, typer, yaml", 1.5),
-    (["list-methods"], "numpy, pydantic, typer, yaml", 2.0),
-    (["list-plants"], "numpy, pydantic, typer, yaml", 2.0),
-    (["schema"], "numpy, pydantic, typer, yaml", 2.0),
+    (["--help"], "import typer", 1.5),
+    (["validate", str(ROOT / "configs" / "analytic-ik-planar.yaml")], "import numpy, pydantic, typer, yaml", 1.5),
+    (["validate", str(ROOT / "configs" / "alvinn.yaml")], "import numpy, pydantic, typer, yaml", 1.5),
+    (["list-methods"], "import numpy, pydantic, typer, yaml", 2.0),
+    (["list-plants"], "import numpy, pydantic, typer, yaml", 2.0),
+    (["schema"], "import numpy, pydantic, typer, yaml", 2.0),
 ]
 
 
@@ -84,17 +124,18 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--repeat", type=int, default=9)
     args = ap.parse_args()
-    runs = {"python -c pass": [*PY, "pass"]} | {f"import {k}": v for k, v in FLOORS.items()}
+    runs = {"python -c pass": [*PY, "pass"]} | FLOORS
     label = {tuple(c): "nrc " + " ".join(a if "/" not in a else Path(a).name for a in c) for c, _, _ in COMMANDS}
     runs |= {label[tuple(c)]: NRC + c for c, _, _ in COMMANDS}
     times = rounds(runs, args.repeat)
     table = Table(title=f"nrc start-up: {args.repeat} rounds of fresh processes, alternated")
-    for col in ("process", "min (s)", "median (s)", "floor", "ratio of minima", "target"):
+    columns = ("process", "min (s)", "median (s)", "floor", "ratio of minima", "target", f"ratio to {BARE}")
+    for col in columns:
         table.add_column(col, justify="left" if col in ("process", "floor") else "right")
     for name, t in times.items():
         floor = next((f for c, f, _ in COMMANDS if label[tuple(c)] == name), None)
         target = next((r for c, _, r in COMMANDS if label[tuple(c)] == name), None)
-        ratio = min(t) / min(times[f"import {floor}"]) if floor else None
+        ratio = min(t) / min(times[floor]) if floor else None
         table.add_row(
             name,
             f"{min(t):.3f}",
@@ -102,15 +143,16 @@ def main() -> None:
             floor or "",
             f"{ratio:.2f}" if ratio else "",
             f"<= {target}" + (" ok" if ratio <= target else " MISSED") if ratio else "",
+            f"{min(t) / min(times[BARE]):.2f}" if "validate" in name else "",
         )
-    Console().print(table)
+    Console(width=150).print(table)
     loads = Table(title="what an import loads (python -X importtime)")
     for col in ("import", "cumulative (s)", "heavy modules loaded"):
         loads.add_column(col)
     for module in ("nrc_cli.cli", "nrc_cli.methods, nrc_cli.plants, nrc_cli.spec", "nrc_cli.runner"):
         total, heavy = imports(module)
         loads.add_row(module, f"{total:.3f}", ", ".join(heavy) or "none")
-    Console().print(loads)
+    Console(width=150).print(loads)
 
 
 if __name__ == "__main__":
