@@ -358,7 +358,7 @@ class Result:
             parts.append(f"<div style='color:#cf222e'>{html.escape(self.error)}</div>")
         if self._outcome.claims:
             rows = "".join(
-                f"<tr><td>{html.escape(str(c))}</td><td>{_num(c.measured)}</td><td>{html.escape(c.status)}</td></tr>"
+                f"<tr><td>{html.escape(str(c))}</td><td>{_num(c.estimate)}</td><td>{html.escape(c.status)}</td></tr>"
                 for c in self._outcome.claims
             )
             parts.append(f"<table><tr><th>claim</th><th>measured</th><th>status</th></tr>{rows}</table>")
@@ -426,7 +426,7 @@ class Results(list):
 
     def _repr_html_(self) -> str:
         rows = "".join(
-            f"<tr><td>{html.escape(r.name)}</td><td>{html.escape(str(c))}</td><td>{_num(c.measured)}</td>"
+            f"<tr><td>{html.escape(r.name)}</td><td>{html.escape(str(c))}</td><td>{_num(c.estimate)}</td>"
             f"<td>{html.escape(c.status)}</td></tr>"
             for r in self
             for c in r._outcome.claims

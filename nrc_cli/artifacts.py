@@ -25,11 +25,22 @@ from typing import Annotated, Any, Literal
 
 import numpy as np
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, RootModel, Strict, StrictBool, StrictInt, StrictStr, ValidationError
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    RootModel,
+    Strict,
+    StrictBool,
+    StrictInt,
+    StrictStr,
+    ValidationError,
+    model_validator,
+)
 
 from nrc_cli.errors import RunFolderError, UsageError
 from nrc_cli.files import FileProblem, folder_inside, read_bytes, read_text
-from nrc_cli.results import Claim, RunResult, jsonable
+from nrc_cli.results import Claim, RunResult, jsonable, upgrade_claim
 from nrc_cli.spec import ExperimentSpec, format_errors
 
 #: A hidden temporary folder older than this is a leftover of a killed run, not one under way.
@@ -112,6 +123,14 @@ class ResultFile(BaseModel):
     timings: dict[str, Number | None] = Field(default_factory=dict)
     run_dir: StrictStr | None
     wall_s: Number
+
+    @model_validator(mode="before")
+    @classmethod
+    def _schema_2(cls, data: Any) -> Any:
+        """A run saved before schema 3 names a claim's threshold ``value`` and its estimate ``measured``."""
+        if isinstance(data, dict) and isinstance(data.get("claims"), list):
+            return {**data, "claims": [upgrade_claim(c) for c in data["claims"]]}
+        return data
 
 
 def _checked(model, data: Any, path: Path):

@@ -302,7 +302,11 @@ def run(
     ] = None,
     strict: Annotated[
         bool,
-        typer.Option("--strict", help="Also exit 1 when a claim marked known now holds (time to remove the mark)."),
+        typer.Option(
+            "--strict",
+            help="Also exit 1 when a claim is unresolved (its estimate holds, its confidence bound does not) "
+            "or a claim marked known now holds (time to remove the mark).",
+        ),
     ] = False,
     verbose: Annotated[
         bool, typer.Option("--verbose", "-v", help="For several experiments, each one's metric table too.")
@@ -457,18 +461,23 @@ def _unless_lost(so_far):
 
 
 def _exit_code(results: list, strict: bool) -> int:
-    """0 when every run passed (a known deviation does not fail it), 1 otherwise; under
-    --strict also 1 when a known claim now holds, said on stderr."""
+    """0 when every run passed (a known deviation or an unresolved claim does not fail it), 1
+    otherwise; under --strict also 1 when a known claim now holds or a claim is unresolved,
+    each said on stderr."""
     from nrc_cli import tables
 
     stale = [(r.spec.name, c) for r in results for c in r.claims if c.status == "now holds"]
     for name, c in stale:
         _say(
-            f"{name}: the claim {c} is marked known but now holds (measured {tables.fmt_number(c.measured)}): "
+            f"{name}: the claim {c} is marked known but now holds (estimate {tables.fmt_number(c.estimate)}): "
             "remove the mark",
             "magenta",
         )
-    return 0 if all(r.passed for r in results) and not (strict and stale) else 1
+    unsure = [(r.spec.name, c) for r in results for c in r.claims if c.status == "unresolved"]
+    if strict:
+        for name, c in unsure:
+            _say(f"{name}: the claim {c} is {c.sureness()}", "cyan")
+    return 0 if all(r.passed for r in results) and not (strict and (stale or unsure)) else 1
 
 
 def _saved(result, folder: Path) -> None:

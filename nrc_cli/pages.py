@@ -28,6 +28,7 @@ SYMBOL = {op: text.replace("<=", "≤").replace(">=", "≥") for op, text in OPS
 #: How a claim's status reads in the summary (results.STATUSES).
 VERDICT = {
     "holds": "yes",
+    "unresolved": "unresolved",
     "failed": "**no**",
     "known": "known",
     "now holds": "now holds",
@@ -102,23 +103,25 @@ def _sweep(folder: Path) -> SweepEntry:
 
 # -- Markdown ---------------------------------------------------------------------------------------
 def claim_text(c: Claim) -> str:
-    value = "pending" if c.value is None else fmt_number(c.value)
+    value = "pending" if c.threshold is None else fmt_number(c.threshold)
     text = f"{c.metric} {SYMBOL[c.op]} {value}" + (f" ({c.against})" if c.against else "")
     if c.seeds > 1:
-        text += f", {'every one' if c.over == 'all' else c.over} of {c.seeds} seeds"
+        text += f", {c.statistic}"
     return text
 
 
-def summary_rows(entries: list[Entry]) -> list[tuple[str, str, str, str]]:
-    """(experiment, claim, measured, verdict) for every claim, and the outcome of runs that
-    claim one (a divergence or a collapse shown on purpose)."""
+def summary_rows(entries: list[Entry]) -> list[tuple[str, str, str, str, str]]:
+    """(experiment, claim, estimate, confidence, verdict) for every claim, and the outcome of
+    runs that claim one (a divergence or a collapse shown on purpose)."""
     rows = []
     for e in entries:
         if e.spec.expect_status != "ok" or e.item.status != "ok":
             held = e.item.status == e.spec.expect_status
-            rows.append((e.name, f"status = {e.spec.expect_status}", f"{e.item.status}", "yes" if held else "**no**"))
+            rows.append(
+                (e.name, f"status = {e.spec.expect_status}", f"{e.item.status}", "exact", "yes" if held else "**no**")
+            )
         for c in e.claims:
-            rows.append((e.name, claim_text(c), fmt_number(c.measured), VERDICT[c.status]))
+            rows.append((e.name, claim_text(c), fmt_number(c.estimate), c.sureness(), VERDICT[c.status]))
     return rows
 
 
@@ -129,13 +132,14 @@ def markdown(entries: list[Entry], sweeps: list[SweepEntry]) -> str:
     counts = {s: sum(c.status == s for c in claims) for s in VERDICT}
     head = (
         f"{len(claims)} claims over {len(entries)} experiments: {counts['holds']} hold"
+        + (f", {counts['unresolved']} unresolved" if counts["unresolved"] else "")
         + (f", {counts['known']} known deviations" if counts["known"] else "")
         + (f", {counts['failed']} fail" if counts["failed"] else "")
         + (f", {counts['now holds']} marked known now hold" if counts["now holds"] else "")
         + ".\n\n"
     )
-    lines = ["| experiment | claim | measured | held |", "| --- | --- | --- | --- |"]
-    lines += [f"| `{n}` | {_md(c)} | {_md(m)} | {v} |" for n, c, m, v in rows]
+    lines = ["| experiment | claim | estimate | confidence | held |", "| --- | --- | --- | --- | --- |"]
+    lines += [f"| `{n}` | {_md(c)} | {_md(m)} | {_md(k)} | {v} |" for n, c, m, k, v in rows]
     out = head + "\n".join(lines) + "\n"
     for s in sweeps:
         out += f"\nSweep {_md(s.folder)}: {len(s.rows)} points x {len(s.ident['seeds'])} seeds.\n"
@@ -154,7 +158,8 @@ table { border-collapse: collapse; margin: 0.6rem 0 1.2rem; font-size: 13px; }
 th, td { border: 1px solid #ccc; padding: 0.2rem 0.5rem; text-align: left; vertical-align: top; }
 td.num { text-align: right; font-variant-numeric: tabular-nums; }
 .holds, .yes { color: #176f2c; } .failed, .no { color: #b00020; font-weight: bold; }
-.known { color: #9a6700; } .now-holds { color: #8250df; } .pending, .not-judged { color: #666; }
+.known { color: #9a6700; } .unresolved { color: #0a6c80; } .now-holds { color: #8250df; }
+.pending, .not-judged { color: #666; }
 section { border-top: 2px solid #eee; margin-top: 2rem; }
 img { max-width: 100%; border: 1px solid #eee; margin: 0.3rem 0; }
 code { background: #f4f4f4; padding: 0 0.2rem; }
@@ -188,20 +193,22 @@ def html_page(entries: list[Entry], sweeps: list[SweepEntry], title: str = "nrc 
         + "</p>"
     )
     out.append(
-        "<h2 id='summary'>Summary</h2><table><tr><th>experiment</th><th>claim</th><th>measured</th><th>status</th></tr>"
+        "<h2 id='summary'>Summary</h2><p>Each claim's confidence is its own (a one-sided bound over its seeds, "
+        "trials or km), not the suite's as a whole.</p><table><tr><th>experiment</th><th>claim</th>"
+        "<th>estimate</th><th>confidence</th><th>status</th></tr>"
     )
     for e in entries:
         for c in e.claims:
             known = f" title='{esc(c.known)}'" if c.known else ""
             out.append(
                 f"<tr><td><a href='#{_id(e.name)}'>{esc(e.name)}</a></td><td>{esc(claim_text(c))}</td>"
-                f"<td class='num'>{esc(fmt_number(c.measured))}</td>"
+                f"<td class='num'>{esc(fmt_number(c.estimate))}</td><td>{esc(c.sureness())}</td>"
                 f"<td class='{_cls(c.status)}'{known}>{esc(c.status)}</td></tr>"
             )
         if not e.claims:
             out.append(
                 f"<tr><td><a href='#{_id(e.name)}'>{esc(e.name)}</a></td><td>status = {esc(e.spec.expect_status)}</td>"
-                f"<td>{esc(e.item.status)}</td><td class='{'holds' if e.item.passed else 'failed'}'>"
+                f"<td>{esc(e.item.status)}</td><td>exact</td><td class='{'holds' if e.item.passed else 'failed'}'>"
                 f"{'holds' if e.item.passed else 'failed'}</td></tr>"
             )
     out.append("</table>")
@@ -230,10 +237,11 @@ def _experiment(e: Entry, entries: list[Entry], names: set[str]) -> str:
     if spec.description:
         parts.append(f"<p>{esc(spec.description)}</p>")
     if e.claims:
-        parts.append("<table><tr><th>claim</th><th>measured</th><th>status</th><th>note</th></tr>")
+        parts.append("<table><tr><th>claim</th><th>estimate</th><th>confidence</th><th>status</th><th>note</th></tr>")
         for c in e.claims:
             parts.append(
-                f"<tr><td>{esc(claim_text(c))}</td><td class='num'>{esc(fmt_number(c.measured))}</td>"
+                f"<tr><td>{esc(claim_text(c))}</td><td class='num'>{esc(fmt_number(c.estimate))}</td>"
+                f"<td>{esc(c.sureness())}</td>"
                 f"<td class='{_cls(c.status)}'>{esc(c.status)}</td><td>{esc(c.known or '')}</td></tr>"
             )
         parts.append("</table>")

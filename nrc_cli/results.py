@@ -4,35 +4,36 @@ spec's claims checked against the measured values."""
 from __future__ import annotations
 
 import math
-import operator
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
 import numpy as np
 from pydantic import ConfigDict, StrictBool, StrictFloat, StrictInt, StrictStr
 
+from nrc_cli import confidence
 from nrc_cli.jsonable import jsonable
 from nrc_cli.spec import OPS, ExperimentSpec, Ref
 
-_COMPARE = {"lt": operator.lt, "le": operator.le, "gt": operator.gt, "ge": operator.ge}
-
-
 #: The version of the JSON shape of a run (``nrc run --format json``, ``result.json``): raised
-#: when a field changes meaning or goes away (adding one does not).
-SCHEMA_VERSION = 2
+#: when a field changes meaning or goes away (adding one does not). 3: a claim's ``value`` and
+#: ``measured`` are its ``threshold`` and ``estimate``, beside its confidence ``bound``.
+SCHEMA_VERSION = 3
 
-#: What a claim's outcome means for the exit code: only "failed" fails a run ("now holds" too
-#: under --strict).
-STATUSES = ("holds", "failed", "known", "now holds", "pending", "not judged")
+#: What a claim's outcome means for the exit code: only "failed" fails a run ("now holds" and
+#: "unresolved" too under --strict).
+STATUSES = ("holds", "unresolved", "failed", "known", "now holds", "pending", "not judged")
 
 
 @dataclass(frozen=True)
 class Claim:
-    """One bound of ``expect`` with the value measured for it. ``against`` names the
-    measurement a referenced bound came from (None for a plain number). ``passed`` is None while
-    the claim is pending: its bound refers to a run of the suite that has not finished yet.
-    ``known`` is the spec's sentence for a documented deviation; ``judged`` is False under
-    ``--quick`` (a smoke run's budget cannot meet a full-budget claim: shown, not judged)."""
+    """One bound of ``expect`` with the estimate measured for it and how sure that is.
+    ``threshold`` is the claim's number (``against`` names the measurement a referenced one came
+    from); ``estimate`` the statistic measured; ``passed`` whether the estimate is on the
+    claim's side (None while the claim is pending: it refers to a run of the suite that has not
+    finished). ``method``, ``confidence``, ``bound``, ``n`` (in ``unit``), ``needed_n``,
+    ``scale``, ``resolved`` and ``why`` are its :class:`~nrc_cli.confidence.Verdict`. ``known``
+    is the spec's sentence for a documented deviation; ``judged`` is False under ``--quick``
+    (a smoke run's budget cannot meet a full-budget claim: shown, not judged)."""
 
     #: How result.json is read back into it (``artifacts.ResultFile``): types as written, the
     #: derived ``status`` ignored.
@@ -40,8 +41,8 @@ class Claim:
 
     metric: StrictStr
     op: Literal["lt", "le", "gt", "ge"]
-    value: StrictFloat | None
-    measured: StrictFloat | None
+    threshold: StrictFloat | None
+    estimate: StrictFloat | None
     passed: StrictBool | None
     against: StrictStr | None = None
     known: StrictStr | None = None
@@ -49,6 +50,15 @@ class Claim:
     #: For a multi-seed experiment: the statistic over the seeds, and how many seeds.
     over: StrictStr | None = None
     seeds: StrictInt = 1
+    method: Literal["t", "binomial", "poisson", "exact", "none"] = "none"
+    confidence: StrictFloat | None = None
+    bound: StrictFloat | None = None
+    n: StrictFloat | StrictInt = 1
+    unit: StrictStr = "seeds"
+    needed_n: StrictFloat | StrictInt | None = None
+    scale: StrictStr = "linear"
+    resolved: StrictBool | None = True
+    why: StrictStr | None = None
 
     @property
     def pending(self) -> bool:
@@ -56,22 +66,25 @@ class Claim:
 
     @property
     def status(self) -> str:
-        """holds, failed, known (a documented deviation that still misses), now holds (a known
-        one that holds: remove the mark), pending, or not judged."""
+        """holds (its bound on its side), unresolved (only its estimate), failed, known (a
+        documented deviation that still misses), now holds (a known one that holds: remove the
+        mark), pending, or not judged."""
         if not self.judged:
             return "not judged"
         if self.passed is None:
             return "pending"
         if self.known is not None:
-            return "now holds" if self.passed else "known"
-        return "holds" if self.passed else "failed"
+            return "now holds" if self.passed and self.resolved else "known"
+        if not self.passed:
+            return "failed"
+        return "holds" if self.resolved else "unresolved"
 
     def as_dict(self) -> dict[str, Any]:
         return {
             "metric": self.metric,
             "op": self.op,
-            "value": self.value,
-            "measured": self.measured,
+            "threshold": self.threshold,
+            "estimate": self.estimate,
             "passed": self.passed,
             "against": self.against,
             "status": self.status,
@@ -79,20 +92,129 @@ class Claim:
             "judged": self.judged,
             "over": self.over,
             "seeds": self.seeds,
+            "method": self.method,
+            "confidence": self.confidence,
+            "bound": self.bound,
+            "n": self.n,
+            "unit": self.unit,
+            "needed_n": self.needed_n,
+            "scale": self.scale,
+            "resolved": self.resolved,
+            "why": self.why,
         }
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> Claim:
-        """A claim as ``as_dict`` wrote it (``status`` is derived, not read)."""
-        return cls(**{k: v for k, v in data.items() if k != "status"})
+        """A claim as ``as_dict`` wrote it (``status`` is derived, not read; schema 2's ``value``
+        and ``measured`` are the threshold and the estimate)."""
+        return cls(**{k: v for k, v in upgrade_claim(data).items() if k in cls.__dataclass_fields__})
+
+    @property
+    def statistic(self) -> str:
+        """What the estimate is: the mean (geometric, logit) of N seeds, the median, every seed."""
+        if self.seeds <= 1 or self.over is None:
+            return "the value"
+        if self.over == "all":
+            return f"every one of {self.seeds} seeds"
+        prefix = {"log": "geometric ", "logit": "logit "}.get(self.scale, "") if self.over == "mean" else ""
+        return f"{prefix}{self.over} of {self.seeds} seeds"
 
     def __str__(self) -> str:
         symbol = OPS[self.op]
-        value = ("pending" if self.pending else "?") if self.value is None else f"{self.value:.4g}"
+        value = ("pending" if self.pending else "?") if self.threshold is None else f"{self.threshold:.4g}"
         text = f"{self.metric} {symbol} {value}" + (f" ({self.against})" if self.against else "")
         if self.seeds > 1:
-            text += f" ({'every one' if self.over == 'all' else self.over} of {self.seeds} seeds)"
+            text += f" ({self.statistic})"
         return text
+
+    def sureness(self) -> str:
+        """How sure the verdict is, in a phrase: ``95% >= 0.842 · 3 seeds``, ``exact: every
+        seed``, ``1 seed: no confidence statement``, or for an unresolved claim its estimate,
+        its bound and about how many seeds (trials, km) would resolve it."""
+        if not self.judged or self.passed is None:
+            return ""
+        side = "≤" if self.op in ("lt", "le") else "≥"
+        n = f"{self.n:g} {self.unit}" if self.unit != "seeds" else f"{self.seeds} seed{'s' * (self.seeds != 1)}"
+        if self.method == "exact":
+            return f"exact: {self.why or 'every seed'}"
+        if self.method == "none":
+            text = f"{self.why or '1 seed'}: no confidence statement"
+        elif self.bound is None:
+            text = f"{n}: too few for a bound"
+        else:
+            text = f"{self.confidence:.0%} {side} {self.bound:.4g} · {n}"
+        if self.passed and self.resolved is False:
+            symbol = OPS[self.op]
+            head = f"unresolved: {self.statistic} {self.estimate:.4g} {symbol} {self.threshold:.4g}"
+            if self.method in ("none", "exact") or self.bound is None or self.why:
+                return f"{head}, but {self.why or 'too few for a bound'}"
+            tail = f"; about {_count(self.needed_n)} {self.unit} would resolve it" if self.needed_n else ""
+            return f"{head}, but its {self.confidence:.0%} bound is {self.bound:.4g}{tail}"
+        return text
+
+
+def _count(n: float) -> str:
+    return f"{math.ceil(n):,}" if n >= 10 else f"{n:.2g}" if n < 1 else f"{math.ceil(n)}"
+
+
+def upgrade_claim(data: dict[str, Any]) -> dict[str, Any]:
+    """A claim of result.json's schema 2 in schema 3's names (``value``: ``threshold``,
+    ``measured``: ``estimate``); a schema-3 claim as it is."""
+    if "threshold" in data or not isinstance(data, dict):
+        return data
+    renamed = {"value": "threshold", "measured": "estimate"}
+    return {renamed.get(k, k): v for k, v in data.items()}
+
+
+def _claim(metric: str, op: str, passed_verdict, against, mark) -> Claim:
+    estimate, threshold, passed, v = passed_verdict
+    return Claim(
+        metric,
+        op,
+        threshold,
+        estimate,
+        passed,
+        against,
+        **mark,
+        method=v.method,
+        confidence=v.confidence,
+        bound=v.bound,
+        n=v.n,
+        unit=v.unit,
+        needed_n=v.needed_n,
+        scale=v.scale,
+        resolved=v.resolved,
+        why=v.why,
+    )
+
+
+def _learns(spec: ExperimentSpec) -> bool:
+    from nrc_cli.methods import METHODS
+
+    return bool(getattr(METHODS.get(spec.method.kind), "learns", True))
+
+
+def _judged(metric: str, op: str, bound, spec, m: list, b: list, paired: bool, exposure: list | None):
+    """(estimate, threshold, passed, verdict) of one bound, or None when a value is missing
+    or not finite (the claim then fails, its estimate the statistic of the finite values)."""
+    if any(x is None or not math.isfinite(x) for x in [*m, *b]):
+        return None
+    km = None
+    if exposure is not None and all(x is not None and math.isfinite(x) for x in exposure):
+        km = np.asarray(exposure, float)
+    return confidence.judge(
+        metric,
+        op,
+        bound.over,
+        np.asarray(m, float),
+        np.asarray(b, float),
+        paired,
+        confidence=bound.confidence or confidence.DEFAULT_CONFIDENCE,
+        scale=bound.scale,
+        exposure=km,
+        trials=bound.trials,
+        learns=_learns(spec),
+    )
 
 
 def check_claims(
@@ -101,15 +223,17 @@ def check_claims(
     others: dict[str, dict[str, float]] | None = None,
     judged: bool = True,
 ) -> list[Claim]:
-    """Every bound of every claim. A referenced bound is looked up in this run's metrics or in
-    ``others`` (name -> metrics of the suite's runs that have finished); a bound that refers to
-    a run not among them is pending (``passed`` None), never failed; a missing or non-finite
-    value fails its claim. ``judged`` False (``--quick``) marks every claim as shown only."""
+    """Every bound of every claim of a one-seed run. A referenced bound is looked up in this
+    run's metrics or in ``others`` (name -> metrics of the suite's runs that have finished); a
+    bound that refers to a run not among them is pending (``passed`` None), never failed; a
+    missing or non-finite value fails its claim. ``judged`` False (``--quick``) marks every
+    claim as shown only."""
     others = others or {}
     claims = []
     for metric, bound in spec.expect.items():
         measured = metrics.get(metric)
         mark = {"known": bound.known, "judged": judged}
+        exposure = [metrics.get(e)] if (e := confidence.exposure_of(metric)) else None
         for op, raw in bound.items():
             against = None
             if isinstance(raw, Ref):
@@ -118,18 +242,14 @@ def check_claims(
                 if not own and raw.of not in others:
                     claims.append(Claim(metric, op, None, measured, None, against, **mark))
                     continue
-                ref_value = (metrics if own else others[raw.of]).get(raw.metric or metric)
-                value = raw.bound(ref_value)
+                value = raw.bound((metrics if own else others[raw.of]).get(raw.metric or metric))
             else:
                 value = float(raw)
-            ok = (
-                measured is not None
-                and value is not None
-                and math.isfinite(measured)
-                and math.isfinite(value)
-                and _COMPARE[op](measured, value)
-            )
-            claims.append(Claim(metric, op, value, measured, bool(ok), against, **mark))
+            judged_ = _judged(metric, op, bound, spec, [measured], [value], False, exposure)
+            if judged_ is None:
+                claims.append(Claim(metric, op, value, measured, False, against, **mark, resolved=None))
+            else:
+                claims.append(_claim(metric, op, judged_, against, mark))
     return claims
 
 
@@ -189,50 +309,25 @@ class RunResult:
 
 
 # -- experiments over several seeds ----------------------------------------------------------------
-#: The statistics a claim over seeds may name (besides ``all``: every seed must hold).
-STATISTICS = {"mean": np.mean, "median": np.median, "min": np.min, "max": np.max}
-
-
-def over_seeds(over: str, op: str, m: list, b: list, paired: bool) -> tuple[float | None, float | None, bool]:
-    """(measured, bound, held) of one bound over the seeds: ``m`` the per-seed measurements,
-    ``b`` the per-seed bounds. ``all``: every seed holds; measured and bound are the worst seed's.
-    A statistic with one bound for every seed: the statistic of the measurements against it.
-    Paired per-seed bounds (a claim against another multi-seed run or another metric of this
-    one): the statistic of the per-seed margins m - b against zero, shown as the statistic of
-    the measurements against the bound that makes the two the same test."""
-    finite = [x for x in m if x is not None and math.isfinite(x)]
-    if len(finite) < len(m) or any(x is None or not math.isfinite(x) for x in b):
-        return (float(STATISTICS.get(over, np.median)(finite)) if finite else None), None, False
-    mm, bb = np.asarray(m, float), np.asarray(b, float)
-    cmp = _COMPARE[op]
-    if over == "all":
-        margin = mm - bb
-        w = int(np.argmax(margin) if op in ("lt", "le") else np.argmin(margin))
-        return float(mm[w]), float(bb[w]), bool(all(cmp(x, y) for x, y in zip(mm, bb, strict=True)))
-    f = STATISTICS[over]
-    measured = float(f(mm))
-    if not paired:
-        return measured, float(bb[0]), bool(cmp(measured, float(bb[0])))
-    d = float(f(mm - bb))
-    return measured, measured - d, bool(cmp(d, 0.0))
-
-
 def check_seed_claims(
     spec: ExperimentSpec,
     per_seed: dict[int, dict[str, float]],
     others: dict[str, dict[int, dict[str, float]]] | None = None,
     judged: bool = True,
 ) -> list[Claim]:
-    """The claims of a multi-seed experiment, each over its statistic (:func:`over_seeds`).
-    ``per_seed``: seed -> metrics of this experiment's runs; ``others``: name -> (seed -> metrics)
-    of the suite's experiments that have finished. A reference to another multi-seed experiment
-    pairs the runs by seed; to a single-seed one, its one value bounds every seed."""
+    """The claims of a multi-seed experiment, each over its statistic
+    (:func:`nrc_cli.confidence.judge`). ``per_seed``: seed -> metrics of this experiment's runs;
+    ``others``: name -> (seed -> metrics) of the suite's experiments that have finished. A
+    reference to another multi-seed experiment pairs the runs by seed; to a single-seed one, its
+    one value bounds every seed."""
     others = others or {}
     seeds = list(per_seed)
     claims = []
     for metric, bound in spec.expect.items():
         m = [per_seed[s].get(metric) for s in seeds]
         mark = {"known": bound.known, "judged": judged, "over": bound.over, "seeds": len(seeds)}
+        e = confidence.exposure_of(metric)
+        exposure = [per_seed[s].get(e) for s in seeds] if e else None
         for op, raw in bound.items():
             against, paired = None, False
             if isinstance(raw, Ref):
@@ -252,8 +347,11 @@ def check_seed_claims(
                     b = [raw.bound(next(iter(ref.values())).get(name))] * len(seeds)
             else:
                 b = [float(raw)] * len(seeds)
-            measured, value, ok = over_seeds(bound.over or "all", op, m, b, paired)
-            claims.append(Claim(metric, op, value, measured, ok, against, **mark))
+            judged_ = _judged(metric, op, bound, spec, m, b, paired, exposure)
+            if judged_ is None:
+                claims.append(Claim(metric, op, None, _stat(bound.over, m), False, against, **mark, resolved=None))
+            else:
+                claims.append(_claim(metric, op, judged_, against, mark))
     return claims
 
 
@@ -265,8 +363,11 @@ def check_run_claims(run: RunResult, by_seed: dict[str, dict[int, dict[str, floa
 
 
 def _stat(over: str | None, m: list) -> float | None:
+    """The claim's statistic of the finite values (median for every seed), for a claim that
+    cannot be judged."""
     finite = [x for x in m if x is not None and math.isfinite(x)]
-    return float(STATISTICS.get(over or "median", np.median)(finite)) if finite else None
+    f = {"mean": np.mean, "min": np.min, "max": np.max}.get(over or "median", np.median)
+    return float(f(finite)) if finite else None
 
 
 @dataclass

@@ -120,6 +120,25 @@ class Bound(Config):
         "(all: every seed must hold). A claim against another multi-seed experiment pairs the runs by seed and "
         "applies the statistic to the per-seed comparison.",
     )
+    confidence: float | None = Field(
+        None,
+        gt=0.5,
+        lt=1.0,
+        description="The one-sided confidence of the claim's bound over seeds, trials or km (0.5 < c < 1); "
+        "default the suite's confidence:, else 0.95. A claim holds when its bound is on its side, is unresolved "
+        "when only its estimate is, and fails when the estimate is not.",
+    )
+    scale: Literal["auto", "linear", "log", "logit"] = Field(
+        "auto",
+        description="For over: mean, the scale on which the per-seed values are near-normal and the t-bound is "
+        "taken: auto is logit for a rate (rate, fraction, autonomy, within_ in the name), log for anything else "
+        "positive (an error: its geometric mean), linear when a value is at or beyond the scale's edge.",
+    )
+    trials: int | None = Field(
+        None,
+        ge=1,
+        description="For a rate measured on one seed: how many trials it is over, for its exact binomial bound.",
+    )
     known: str | None = Field(
         None,
         max_length=1000,
@@ -292,6 +311,9 @@ class Suite(Config):
 
     suite: str = Field("suite", description="Name of the suite.")
     description: str = Field("", description="What the suite reproduces.")
+    confidence: float = Field(
+        0.95, gt=0.5, lt=1.0, description="The confidence of every claim of the suite that does not state its own."
+    )
     experiments: list[SuiteRef | ExperimentSpec] = Field(
         default_factory=list, description="Entries: inline experiments or {config: path, name, set}."
     )
@@ -756,12 +778,30 @@ def _suite(
                 out.append((where, _one(entry, f"{default_name(path)}-{i}", overrides, where, picked)))
         except SpecError as exc:
             problems.extend(exc.problems)
+    confidence = data.get("confidence", Suite.model_fields["confidence"].default)
+    if isinstance(confidence, bool) or not isinstance(confidence, int | float) or not 0.5 < confidence < 1:
+        problems.append(
+            f"{source}: confidence: expected a number between 0.5 and 1 (both excluded), got {confidence!r}"
+        )
+    else:
+        out = [(where, with_confidence(spec, float(confidence))) for where, spec in out]
     names = [spec.name for _, spec in out]
     for name in sorted({n for n in names if names.count(n) > 1}):
         problems.append(f"{source}: experiment name {name!r} is used more than once; give entries distinct names")
     if problems:
         raise SpecError(problems)
     return out
+
+
+def with_confidence(spec: ExperimentSpec, confidence: float) -> ExperimentSpec:
+    """``spec`` with ``confidence`` on every claim that states none (a suite's default)."""
+    if all(b.confidence is not None for b in spec.expect.values()):
+        return spec
+    expect = {
+        m: b if b.confidence is not None else b.model_copy(update={"confidence": confidence})
+        for m, b in spec.expect.items()
+    }
+    return spec.model_copy(update={"expect": expect})
 
 
 def _suite_ref(

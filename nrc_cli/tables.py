@@ -117,6 +117,7 @@ def run_table(result: RunResult) -> Group:
     table.add_column("metric")
     table.add_column("value", justify="right")
     table.add_column("claim")
+    table.add_column("confidence")
     table.add_column("", justify="center")
     claims: dict[str, list] = {}
     for c in result.claims:
@@ -124,13 +125,17 @@ def run_table(result: RunResult) -> Group:
     for name, value in result.metrics.items():
         cs = claims.get(name, [])
         mark = "" if not cs else _mark(cs)
-        table.add_row(name, fmt_number(value), Text("  and  ".join(map(str, cs))), mark)
+        table.add_row(name, fmt_number(value), Text("  and  ".join(map(str, cs))), _sureness(cs), mark)
     for name, cs in claims.items():
         if name not in result.metrics:
-            table.add_row(name, "-", "  and  ".join(map(str, cs)), "[red]FAILED[/]")
+            table.add_row(name, "-", "  and  ".join(map(str, cs)), "", "[red]FAILED[/]")
     for name, value in result.timings.items():
         table.add_row(
-            Text(name, style="dim"), Text(fmt_number(value), style="dim"), Text("timing, not a metric", style="dim"), ""
+            Text(name, style="dim"),
+            Text(fmt_number(value), style="dim"),
+            Text("timing, not a metric", style="dim"),
+            "",
+            "",
         )
     if result.status != "ok":
         colour, note = ("green", " (as the spec expects)") if result.status == s.expect_status else ("red", "")
@@ -144,7 +149,8 @@ def seeds_table(exp: Experiment) -> Group:
     s = exp.spec
     header = _header(exp, f"seeds {seed_text(exp.seeds)}")
     table = Table()
-    for col, just in (("metric", "left"), ("mean ± std", "right"), ("[min, max]", "right"), ("claim", "left")):
+    columns = (("metric", "left"), ("mean ± std", "right"), ("[min, max]", "right"), ("claim", "left"))
+    for col, just in (*columns, ("confidence", "left")):
         table.add_column(Text(col), justify=just)
     table.add_column("", justify="center")
     claims: dict[str, list] = {}
@@ -157,12 +163,13 @@ def seeds_table(exp: Experiment) -> Group:
             name,
             f"{fmt_number(a['mean'])} ± {fmt_number(a['std'])}",
             Text(f"[{fmt_number(a['min'])}, {fmt_number(a['max'])}]"),
-            Text("  and  ".join(f"{c}, measured {fmt_number(c.measured)}" for c in cs)),
+            Text("  and  ".join(f"{c}, estimate {fmt_number(c.estimate)}" for c in cs)),
+            _sureness(cs),
             _mark(cs) if cs else "",
         )
     for name, cs in claims.items():
         if name not in agg:
-            table.add_row(name, "-", "-", "  and  ".join(map(str, cs)), "[red]FAILED[/]")
+            table.add_row(name, "-", "-", "  and  ".join(map(str, cs)), "", "[red]FAILED[/]")
     odd = [r for r in exp.runs if r.status != s.expect_status]
     if odd:
         table.caption = "[red]" + "; ".join(f"seed {r.spec.seed}: {r.status}: {r.error}" for r in odd) + "[/]"
@@ -180,6 +187,7 @@ def seed_text(seeds: Sequence[int]) -> str:
 #: How each claim status shows in a table (results.STATUSES).
 STATUS_STYLE = {
     "holds": "[green]ok[/]",
+    "unresolved": "[cyan]unresolved[/]",
     "failed": "[red]FAILED[/]",
     "known": "[yellow]known[/]",
     "now holds": "[magenta]now holds[/]",
@@ -188,9 +196,14 @@ STATUS_STYLE = {
 }
 
 
+def _sureness(claims: Sequence) -> Text:
+    """How sure each of a metric's claims is (``Claim.sureness``), one per line."""
+    return Text("\n".join(c.sureness() for c in claims))
+
+
 def _mark(claims: Sequence) -> str:
     """The worst status of a metric's claims, styled."""
-    order = ("failed", "now holds", "known", "pending", "not judged", "holds")
+    order = ("failed", "now holds", "known", "unresolved", "pending", "not judged", "holds")
     return STATUS_STYLE[min((c.status for c in claims), key=order.index)]
 
 
@@ -204,20 +217,28 @@ def run_outcome(result: RunResult) -> str:
 
 
 def claims_table(results: Sequence[RunResult]) -> Table:
-    """The suite's verdict, one line per claim: experiment, claim, measured, status, time (a run
-    that claims nothing but its outcome has one line for that)."""
+    """The suite's verdict, one line per claim: experiment, claim, estimate, how sure it is (its
+    one-sided bound at its confidence over its seeds, trials or km; an unresolved claim's seeds
+    needed), status, time (a run that claims nothing but its outcome has one line for that).
+    The confidence is each claim's own, not the suite's as a whole."""
     table = Table(title="claims", title_justify="left")
-    for col in ("experiment", "claim", "measured", "status", "wall (s)"):
-        table.add_column(col, justify="right" if col in ("measured", "wall (s)") else "left", overflow="fold")
+    for col in ("experiment", "claim", "estimate", "confidence", "status", "wall (s)"):
+        table.add_column(col, justify="right" if col in ("estimate", "wall (s)") else "left", overflow="fold")
     for r in results:
-        rows = [(str(c), fmt_number(c.measured), STATUS_STYLE[c.status]) for c in r.claims]
+        rows = [(str(c), fmt_number(c.estimate), c.sureness(), STATUS_STYLE[c.status]) for c in r.claims]
         if r.status != "ok" or r.spec.expect_status != "ok" or not rows:
             expected = r.status == r.spec.expect_status or (r.quick and r.status == "ok")
             outcome = f"status = {r.spec.expect_status}"
-            rows.insert(0, (outcome, r.status, "[green]ok[/]" if expected else f"[red]{r.status}[/]"))
-        for i, (claim, measured, status) in enumerate(rows):
+            exact = "exact: every seed" if expected and not r.quick else ""
+            rows.insert(0, (outcome, r.status, exact, "[green]ok[/]" if expected else f"[red]{r.status}[/]"))
+        for i, (claim, estimate, sure, status) in enumerate(rows):
             table.add_row(
-                str(r.spec.name) if i == 0 else "", Text(claim), measured, status, f"{r.wall_s:.2f}" if i == 0 else ""
+                str(r.spec.name) if i == 0 else "",
+                Text(claim),
+                estimate,
+                Text(sure),
+                status,
+                f"{r.wall_s:.2f}" if i == 0 else "",
             )
     return table
 
@@ -232,9 +253,9 @@ def suite_table(results: Sequence[RunResult]) -> Table:
     for r in results:
         held = sum(c.status in ("holds", "now holds") for c in r.claims)
         failed = [
-            f"{c} (measured {fmt_number(c.measured)}, {c.status})"
+            f"{c} (estimate {fmt_number(c.estimate)}, {c.status})"
             for c in r.claims
-            if c.status in ("failed", "known", "now holds")
+            if c.status in ("failed", "known", "now holds", "unresolved")
         ]
         status = run_outcome(r)
         if failed:

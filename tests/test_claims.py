@@ -38,7 +38,7 @@ def test_a_known_deviation_is_checked_and_shown_but_does_not_fail_the_exit_code(
     r = nrc("run", spec, "--out", tmp_path, "--format", "json")
     assert r.exit_code == 0, r.stderr
     [c] = claims(r)
-    assert c["status"] == "known" and c["passed"] is False and c["known"] == KNOWN and c["measured"] < 1e-9
+    assert c["status"] == "known" and c["passed"] is False and c["known"] == KNOWN and c["estimate"] < 1e-9
     [folder] = (tmp_path / "exact").iterdir()
     assert read_run(folder).claims[0].status == "known"  # and so it is saved
     table = nrc("run", spec, "--no-save")
@@ -72,7 +72,7 @@ def test_quick_shows_claims_without_judging_them(write):
     assert r.exit_code == 0, r.stderr
     [run] = json.loads(r.stdout)
     assert run["quick"] is True and run["passed"] is True
-    assert run["claims"][0]["status"] == "not judged" and run["claims"][0]["measured"] < 1e-9
+    assert run["claims"][0]["status"] == "not judged" and run["claims"][0]["estimate"] < 1e-9
     assert "not judged" in nrc("run", spec, "--no-save", "--quick").stdout
 
 

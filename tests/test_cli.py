@@ -65,8 +65,8 @@ def test_json_output_shape(tmp_path):
     assert set(claim) == {
         "metric",
         "op",
-        "value",
-        "measured",
+        "threshold",
+        "estimate",
         "passed",
         "against",
         "status",
@@ -74,6 +74,15 @@ def test_json_output_shape(tmp_path):
         "judged",
         "over",
         "seeds",
+        "method",
+        "confidence",
+        "bound",
+        "n",
+        "unit",
+        "needed_n",
+        "scale",
+        "resolved",
+        "why",
     }
     assert claim["status"] == "holds" and claim["known"] is None and claim["judged"] is True
 
@@ -224,7 +233,9 @@ def test_claims_can_refer_to_other_runs_and_to_own_metrics(write, tmp_path):
     assert r.exit_code == 0, r.stdout + r.stderr
     base, noisy = json.loads(r.stdout)
     le, gt = noisy["claims"]  # in the order lt, le, gt, ge
-    assert gt["against"] == "1000 x base.pos_err_mean_mm" and gt["value"] == 1000 * base["metrics"]["pos_err_mean_mm"]
+    assert (
+        gt["against"] == "1000 x base.pos_err_mean_mm" and gt["threshold"] == 1000 * base["metrics"]["pos_err_mean_mm"]
+    )
     assert le["against"] == "pos_err_max_mm" and le["passed"]
     saved = json.loads((Path(noisy["run_dir"]) / "result.json").read_text())
     assert saved["claims"] == noisy["claims"]  # the saved result was brought up to date

@@ -135,7 +135,7 @@ def test_a_run_that_refers_to_another_is_written_once_after_it_with_its_verdict(
     assert sorted(saved) == ["analytic-ik-planar", "ffn-specialised-planar"]
     [folder] = (tmp_path / "out" / "ffn-specialised-planar").iterdir()
     [claim] = json.loads((folder / "result.json").read_text())["claims"]
-    assert claim["measured"] is not None and claim["value"] is not None, claim
+    assert claim["estimate"] is not None and claim["threshold"] is not None, claim
 
 
 @pytest.mark.parametrize("command", ["run", "sweep"])
