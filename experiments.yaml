@@ -142,6 +142,7 @@ experiments:
   - config: configs/ffn-specialised-planar-wear.yaml
   - name: analytic-ik-planar-wear
     description: The analytic controller keeps its factory model when the forearm grows 5%.
+    section: "8.1.1"
     seed: 1
     plant:
       kind: planar-arm

@@ -4,6 +4,7 @@
 # roads of 2 km closed loop at 8 m/s. The non-neural road follower and the geometric oracle,
 # on the same roads, are methods of their own: configs/alvinn-baselines.yaml runs all three.
 name: alvinn
+section: "8.3.2"
 description: >-
   ALVINN's network trained on 1,200 perturbed views x 40 epochs, driving 10 km of held-out
   wooded roads at 8 m/s.

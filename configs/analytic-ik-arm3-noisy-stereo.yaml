@@ -1,6 +1,7 @@
 # The same controller when each camera's pixels carry 1 px of Gaussian noise: the error is now
 # the triangulation error, which the analytic controller cannot do anything about.
 name: analytic-ik-arm3-noisy-stereo
+section: "8.1"
 description: Closed-form IK through stereo triangulation with 1 px camera noise.
 seed: 2
 plant:

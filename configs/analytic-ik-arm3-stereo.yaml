@@ -2,6 +2,7 @@
 # by the fixed stereo pair of section 8.1.1 and triangulated: with noise-free cameras and an
 # exact model the hand lands on the target to rounding error.
 name: analytic-ik-arm3-stereo
+section: "8.1"
 description: Closed-form IK through stereo triangulation; sub-micrometre with noise-free cameras.
 seed: 1
 plant:

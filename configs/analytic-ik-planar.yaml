@@ -1,6 +1,7 @@
 # Psaltis et al.'s 2-D task: a two-link planar arm of 2 x 0.5 m, targets from a box that
 # overhangs the reachable disc, so some targets cannot be reached and must be reported so.
 name: analytic-ik-planar
+section: "8.1"
 description: Closed-form IK of the 2-link planar arm; unreachable targets are declined, not faked.
 seed: 3
 plant:

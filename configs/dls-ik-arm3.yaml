@@ -1,6 +1,7 @@
 # Damped-least-squares iterative IK on arm3 over its whole reachable workspace (targets are the
 # hand positions of random postures), from the bent home posture with random restarts.
 name: dls-ik-arm3
+section: "8.1"
 description: Levenberg-Marquardt IK on arm3 over the whole workspace.
 seed: 4
 plant:

@@ -1,6 +1,7 @@
 # A redundant 3-link planar arm has no closed-form IK for a 2-D target; damped least squares
 # finds one of the infinitely many postures.
 name: dls-ik-planar3
+section: "8.1"
 description: Levenberg-Marquardt IK on a redundant 3-link planar arm.
 seed: 5
 plant:

@@ -4,6 +4,7 @@
 # size it has from 20 cm (within 0.5 px), after 20 steps, or when it is lost from view. The
 # network learns online from its own moves (the book's six steps), no teacher.
 name: eye-in-hand
+section: "8.1.1"
 description: The eye-in-hand learner, 100 reaches from scratch.
 seed: 1
 plant:

@@ -3,6 +3,7 @@
 # functions of the joint angles. The frozen neurons are then tested on a different, faster
 # pattern and on point-to-point moves, and the learned weights compared with the true ones.
 name: feedback-error-exciting
+section: "8.2"
 description: Feedback-error learning on two sinusoids per joint, tested frozen on novel trajectories.
 seed: 1
 plant: {kind: arm3-dynamics}

@@ -3,6 +3,7 @@
 # pattern sin(omega_k t), omega_1 : omega_2 : omega_3 = 1 : sqrt 2 : sqrt 3, with the feedback
 # torque as the error of the delta rule (eq. 8.11) at every 1 ms step.
 name: feedback-error
+section: "8.2"
 description: "Feedback-error learning on the 1 : sqrt 2 : sqrt 3 pattern, 20 simulated minutes."
 seed: 1
 plant: {kind: arm3-dynamics}

@@ -2,6 +2,7 @@
 # arm moves there, the network learns (x, theta). Here the box just covers the elbow-up inverse
 # of the quarter-ring operating region: the "correct choice of theta" the book warns about.
 name: ffn-general-planar
+section: "8.1.1"
 description: General learning, sampling a joint box that just covers the inverse of the region.
 seed: 1
 plant:

@@ -1,6 +1,7 @@
 # General learning for the first 10% of the plant calls (sampling the box that covers the
 # inverse of the region), then specialised learning with a fresh optimiser that warms up.
 name: ffn-hybrid-planar
+section: "8.1.1"
 description: General then specialised learning, 500,000 plant calls.
 seed: 1
 plant:

@@ -3,6 +3,7 @@
 # ordinary scale its outputs start spread over the joint box and it learns the inverse; with a
 # small initial output gain (set init_gain: 0.01) it starts nearly constant and collapses.
 name: ffn-indirect-planar
+section: "8.1.1"
 description: Indirect learning from an ordinary initialisation (healthy).
 seed: 1
 plant:

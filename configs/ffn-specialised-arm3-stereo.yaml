@@ -1,6 +1,7 @@
 # Specialised learning on the elbow manipulator of figure 8.1, targets and hand seen by the
 # fixed stereo pair and triangulated; the workspace is a block in front of the robot.
 name: ffn-specialised-arm3-stereo
+section: "8.1.1"
 description: Specialised learning on arm3 through the stereo pair, 300,000 plant calls.
 seed: 1
 plant:

@@ -4,6 +4,7 @@
 # splits between the branches, with a seam of large errors between them (see reach.png).
 # branch: elbow-up cuts the box's elbow range to one half and the tanh outputs keep to it.
 name: ffn-specialised-planar-half-ring
+section: "8.1.1"
 description: Specialised learning over a half ring with both elbow branches allowed.
 seed: 1
 plant:

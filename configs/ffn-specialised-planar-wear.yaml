@@ -4,6 +4,7 @@
 # controller measured is the raw network (average: 0): an averaged copy of the weights is more
 # precise when nothing changes but lags a change by about 1/(1 - average) updates.
 name: ffn-specialised-planar-wear
+section: "8.1.1"
 description: Specialised learning meets a 5% longer forearm after 150,000 plant calls.
 seed: 1
 plant:

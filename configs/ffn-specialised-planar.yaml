@@ -5,6 +5,7 @@
 # gradient J^T eps; `through: damped-inverse` sends the damped least-squares joint correction
 # back instead (nrc's variant; see the suite).
 name: ffn-specialised-planar
+section: "8.1.1"
 description: Specialised learning on the 2-link planar arm, analytic Jacobian, 500,000 plant calls.
 seed: 1
 plant:

@@ -4,6 +4,7 @@
 # distance transform plans a path on the recalled map, executed on the true room. Its baselines
 # are methods of their own, on the same scans and goals: configs/hopfield-map-baselines.yaml.
 name: hopfield-map
+section: "8.3.1"
 description: >-
   Five rooms stored in a pseudo-inverse Hopfield network of 1024 units; one 45-beam door scan
   recalls the room, and a path planned on the recall is executed on the true room.

@@ -2,6 +2,7 @@
 # grid optimum, the potential field's local minima, and annealing's settling trials (Jorgensen's
 # "more than 1000") on a pinned 5,000-trial schedule, T0 = 5 to 0.02.
 name: path-planning
+section: "8.3.1"
 description: Distance transform, A*, potential field and annealing path relaxation from the door of five rooms.
 seed: 1
 plant: {kind: rooms, count: 5}

@@ -6,6 +6,7 @@
 # 300 random cosine features of the desired state; `--set method.learn=false` is the PD loop
 # alone (the suite runs both and compares them).
 name: soft-arm-fel
+section: "8.2"
 description: >-
   Feedback-error learning of a feed-forward pressure command for the soft arm's elbow (4-degree
   loop, 50 ms pressure lag, 0.5 Hz swing, K_p 3 bar/rad).

@@ -3,6 +3,7 @@
 # muscle model (frictionless, at the nominal temperature), send the pressure differences; here
 # with a 1-degree hysteresis loop (friction 0.075) and one corrective move.
 name: soft-arm-nominal
+section: "8.2"
 description: >-
   The nominal-model controller of the soft arm with a 1-degree hysteresis loop, one corrective
   move, 500 targets reached one after the other.

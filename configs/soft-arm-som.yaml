@@ -10,6 +10,7 @@
 # 44,000) and the map learns on at its floors for 1,000 trials. The nominal-model controller is
 # a method of its own (configs/soft-arm-nominal.yaml; experiments.yaml runs it on the warm arm).
 name: soft-arm-som
+section: "8.2"
 description: >-
   The Ritter-Martinetz-Schulten map with pressures in place of joint angles on the soft arm with
   a 1-degree hysteresis loop, 23,000 trials (20,000 annealed, then at the floors; +10 degrees C

@@ -4,6 +4,7 @@
 # (eqs. 8.7-8.9). The workspace is a block in front of the robot, reachable elbow up, whose
 # sides (0.35 x 0.6 x 0.2 m) follow the lattice's 7 : 12 : 4; its linear size L is 0.6 m.
 name: som-jacobian
+section: "8.1.1"
 description: Kohonen lattice with per-neuron postures and Jacobians, 30,000 trials.
 seed: 1
 plant:

@@ -1,6 +1,7 @@
 # Image-based visual servoing with the analytic interaction matrix on the same reaching task as
 # configs/eye-in-hand.yaml: the classical baseline, with the factory models of arm and camera.
 name: visual-servo
+section: "8.1.1"
 description: Image-based visual servo, gain 1, on the eye-in-hand task.
 seed: 1
 plant:

@@ -433,6 +433,8 @@ def run(
                     console.print()
             if len(results) > 1:
                 console.print(tables.suite_table(results) if verbose else tables.claims_table(results))
+                if not quick:
+                    console.print(tables.sections_table(results))
             if metric:
                 console.print(tables.metrics_table(results, metric))
 

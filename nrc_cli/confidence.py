@@ -334,3 +334,35 @@ def _rounded(estimate, threshold, passed, verdict: Verdict, learns: bool):
 
 def _replace(verdict: Verdict, **changes) -> Verdict:
     return replace(verdict, **changes)
+
+
+# -- how sure a suite is ---------------------------------------------------------------------------
+def normalised_margin(op: str, estimate: float, threshold: float) -> float:
+    """How far a claim's estimate is on its side of its threshold, per unit of the threshold
+    (of the estimate when the threshold is 0), negative on the wrong side, clipped to [-1, 1]:
+    a claim more than its threshold away counts as one threshold."""
+    scale = abs(threshold) or abs(estimate)
+    if scale == 0:
+        return 0.0
+    margin = (estimate - threshold) / scale * (1 if side_of(op) == "lower" else -1)
+    return float(np.clip(margin, -1.0, 1.0))
+
+
+def iqm_interval(values: np.ndarray, confidence: float = DEFAULT_CONFIDENCE, resamples: int = 2000):
+    """The interquartile mean of ``values`` (the mean of their middle half, rliable's statistic)
+    and its percentile-bootstrap interval at ``confidence`` (``scipy.stats.bootstrap``, a fixed
+    seed: the same values give the same interval): (iqm, low, high), low and high None for
+    fewer than two values or no spread."""
+    values = np.asarray(values, float)
+    iqm = float(stats.trim_mean(values, 0.25))
+    if values.size < 2 or np.ptp(values) == 0:
+        return iqm, None, None
+    ci = stats.bootstrap(
+        (values,),
+        lambda x, axis: stats.trim_mean(x, 0.25, axis=axis),
+        confidence_level=confidence,
+        n_resamples=resamples,
+        method="percentile",
+        rng=np.random.default_rng(0),
+    ).confidence_interval
+    return iqm, float(ci.low), float(ci.high)

@@ -11,15 +11,16 @@ from __future__ import annotations
 
 import base64
 import html
+import io
 import math
 import re
 from dataclasses import dataclass, field
 from itertools import product
 from pathlib import Path
 
-from nrc_cli import artifacts
+from nrc_cli import artifacts, plots
 from nrc_cli.pipeline import judge_saved
-from nrc_cli.results import Claim, Experiment, RunResult
+from nrc_cli.results import Claim, Experiment, RunResult, sections
 from nrc_cli.spec import OPS
 from nrc_cli.tables import fmt_number
 
@@ -212,6 +213,7 @@ def html_page(entries: list[Entry], sweeps: list[SweepEntry], title: str = "nrc 
                 f"{'holds' if e.item.passed else 'failed'}</td></tr>"
             )
     out.append("</table>")
+    out.append(_sections_html(entries))
     if sweeps:
         out.append(
             "<p>Sweeps: "
@@ -224,6 +226,44 @@ def html_page(entries: list[Entry], sweeps: list[SweepEntry], title: str = "nrc 
         out.append(_sweep_html(i, s))
     out.append("</body></html>")
     return "\n".join(out)
+
+
+def _sections_html(entries: list[Entry]) -> str:
+    """How sure the suite is, per chapter section: its claims by status, the interquartile
+    mean of its experiments' normalised margins with its bootstrap interval, and a figure of
+    each claim's estimate and confidence bound beside its threshold."""
+    esc = html.escape
+    order = ("holds", "unresolved", "failed", "known", "now holds")
+    parts = [
+        "<h2 id='sections'>How sure, per section</h2><p>Margins: how far each claim's estimate is on its side "
+        "of its threshold, per unit of threshold, clipped to ±1; per experiment the median of its claims', per "
+        "section their interquartile mean with a 95% bootstrap interval over the experiments.</p><table><tr>"
+        "<th>section</th><th>experiments</th>"
+        + "".join(f"<th>{s}</th>" for s in order)
+        + "<th>IQM of margins</th></tr>"
+    ]
+    summary = sections([e.item for e in entries])
+    for s in summary:
+        interval = "" if s.low is None else f" [{s.low:+.2f}, {s.high:+.2f}]"
+        iqm = "" if s.iqm is None else f"{s.iqm:+.2f}{interval}"
+        cells = "".join(f"<td class='num'>{s.counts.get(k, 0)}</td>" for k in order)
+        parts.append(f"<tr><td>{esc(s.name)}</td><td class='num'>{s.experiments}</td>{cells}<td>{esc(iqm)}</td></tr>")
+    parts.append("</table>")
+    for s in summary:
+        rows = [
+            (f"{e.name}: {c.metric}", c)
+            for e in entries
+            if (e.spec.section or "-") == s.name
+            for c in e.claims
+            if c.judged and c.estimate is not None and c.threshold is not None and math.isfinite(c.estimate)
+        ]
+        if rows:
+            fig = plots.claims_figure(rows, f"section {s.name}: estimates and their confidence bounds")
+            buffer = io.BytesIO()
+            fig.savefig(buffer, format="png", dpi=90)
+            data = "data:image/png;base64," + base64.b64encode(buffer.getvalue()).decode("ascii")
+            parts.append(f"<figure><img src='{data}' alt='section {esc(s.name)}'></figure>")
+    return "\n".join(parts)
 
 
 def _experiment(e: Entry, entries: list[Entry], names: set[str]) -> str:

@@ -8,12 +8,14 @@ is not drawn). The reach figure draws the real arm as it stood (wear included) f
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 
 from nrc_cli.methods import METHODS
-from nrc_cli.results import RunResult
+from nrc_cli.results import Claim, RunResult
 
 
 def figures(result: RunResult) -> dict[str, Figure]:
@@ -353,4 +355,35 @@ def curve_figure(result: RunResult) -> Figure:
                                  color="tab:red", ha="left", va="top")  # fmt: skip
     axes[-1].set_xlabel(x_name)
     fig.suptitle(_title(result), fontsize=10)
+    return fig
+
+
+def claims_figure(rows: list[tuple[str, Claim]], title: str) -> Figure:
+    """A section's claims, a row each, in units of each claim's threshold (0, the dashed line;
+    the claim's side to the right): its estimate (a dot) and the one-sided confidence bound
+    beside it (a bar from the estimate to the bound; none for a claim without one). Positions
+    are clipped to ±1.5 thresholds (an arrowhead marks a clipped one)."""
+    from nrc_cli.confidence import side_of
+
+    def at(c: Claim, v: float) -> float:
+        scale = abs(c.threshold) or abs(c.estimate) or 1.0
+        return (v - c.threshold) / scale * (1 if side_of(c.op) == "lower" else -1)
+
+    colours = {"holds": "#176f2c", "unresolved": "#0a6c80", "failed": "#b00020", "now holds": "#8250df"}
+    fig = Figure(figsize=(6.4, 0.32 * len(rows) + 1.0))
+    ax = fig.add_subplot()
+    for y, (_, c) in enumerate(rows):
+        colour = colours.get(c.status, "#9a6700")
+        x = at(c, c.estimate)
+        if c.bound is not None and math.isfinite(c.bound):
+            b = at(c, c.bound)
+            ax.plot(np.clip([x, b], -1.5, 1.5), [y, y], color=colour, lw=2.5, alpha=0.6)
+        ax.plot(np.clip(x, -1.5, 1.5), y, "o" if abs(x) <= 1.5 else ">" if x > 0 else "<", color=colour)
+    ax.axvline(0.0, color="k", ls="--", lw=0.8)
+    ax.set_yticks(range(len(rows)), [label for label, _ in rows], fontsize=7)
+    ax.set_ylim(len(rows) - 0.5, -0.5)
+    ax.set_xlim(-1.6, 1.6)
+    ax.set_xlabel("(estimate or bound - threshold) / |threshold|, on the claim's side to the right")
+    ax.set_title(title, fontsize=9)
+    fig.tight_layout()
     return fig

@@ -500,3 +500,43 @@ def resolve_references(results: list) -> None:
             r.claims = check_run_claims(r, by_seed)
         if isinstance(item, Experiment):
             item.claims = check_seed_claims(item.spec, item.per_seed(), by_seed, judged=not item.quick)
+
+
+# -- how sure a suite is, per chapter section -----------------------------------------------------
+@dataclass(frozen=True)
+class Section:
+    """A chapter section's verdict: its experiments, how many of their claims have each status,
+    and the interquartile mean of its experiments' normalised margins with its bootstrap
+    interval (``iqm``, ``low``, ``high``; :func:`nrc_cli.confidence.iqm_interval`)."""
+
+    name: str
+    experiments: int
+    counts: dict[str, int]
+    iqm: float | None
+    low: float | None
+    high: float | None
+
+
+def sections(results: list) -> list[Section]:
+    """Each section's verdict (``section:`` of the suite's entries, in the order they first
+    appear; "-" for entries without one). An experiment's margin is the median of its judged
+    claims' normalised margins (:func:`nrc_cli.confidence.normalised_margin`)."""
+    grouped: dict[str, list] = {}
+    for r in results:
+        grouped.setdefault(r.spec.section or "-", []).append(r)
+    out = []
+    for name, items in grouped.items():
+        claims = [c for r in items for c in r.claims]
+        counts = {s: sum(c.status == s for c in claims) for s in STATUSES if any(c.status == s for c in claims)}
+        margins = []
+        for r in items:
+            m = [
+                confidence.normalised_margin(c.op, c.estimate, c.threshold)
+                for c in r.claims
+                if c.judged and c.estimate is not None and c.threshold is not None and math.isfinite(c.estimate)
+            ]
+            if m:
+                margins.append(float(np.median(m)))
+        iqm, low, high = confidence.iqm_interval(np.array(margins)) if margins else (None, None, None)
+        out.append(Section(name, len(items), counts, iqm, low, high))
+    return out

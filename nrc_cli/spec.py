@@ -176,6 +176,12 @@ class ExperimentSpec(Config):
         description="Name of the run (letters, digits, . _ -); default the file's stem.",
     )
     description: str = Field("", description="What the experiment shows, in a sentence or two.")
+    section: str | None = Field(
+        None,
+        pattern=r"^[0-9A-Za-z]+(\.[0-9A-Za-z]+)*$",
+        max_length=40,
+        description="The chapter section it reproduces (8.1.1): the suite's verdict is summed up per section.",
+    )
     seed: int | None = Field(None, ge=0, lt=2**63, description="Random seed; drawn and recorded if absent.")
     seeds: (
         Annotated[int, Field(ge=1, le=1000)]

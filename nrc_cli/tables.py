@@ -243,6 +243,32 @@ def claims_table(results: Sequence[RunResult]) -> Table:
     return table
 
 
+def sections_table(results: Sequence[RunResult]) -> Table:
+    """How sure the suite is, a line per chapter section: its claims by status, and the
+    interquartile mean of its experiments' normalised margins (how far on their side of their
+    thresholds, per unit of threshold, clipped to ±1) with its 95% bootstrap interval over the
+    experiments. Each claim's confidence is its own: twenty claims that hold at 95% may hold one
+    by luck."""
+    from nrc_cli.results import sections
+
+    table = Table(title="how sure, per section", title_justify="left")
+    for col in ("section", "experiments", *STATUS_ORDER, "IQM of margins [95%]"):
+        table.add_column(col, justify="left" if col == "section" else "right")
+    for s in sections(list(results)):
+        interval = "" if s.low is None else f" [{s.low:+.2f}, {s.high:+.2f}]"
+        table.add_row(
+            s.name,
+            str(s.experiments),
+            *(str(s.counts.get(k, 0)) for k in STATUS_ORDER),
+            "" if s.iqm is None else f"{s.iqm:+.2f}{interval}",
+        )
+    return table
+
+
+#: The statuses a section's line counts, in its columns' order.
+STATUS_ORDER = ("holds", "unresolved", "failed", "known", "now holds")
+
+
 def suite_table(results: Sequence[RunResult]) -> Table:
     """One line per run: what held and what did not."""
     table = Table(title="summary", title_justify="left")

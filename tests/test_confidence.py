@@ -143,3 +143,20 @@ def test_no_learned_verdict_rests_on_a_margin_rounding_could_undo():
     # a method that does not learn is not amplifying its last bits
     _, _, passed, v = judge("pos_err_mean_mm", "le", "all", seeds(0.996, 0.99), seeds(1, 1), False, learns=False)
     assert passed and v.resolved
+
+
+# -- how sure a suite is ---------------------------------------------------------------------------
+def test_normalised_margins_are_on_the_claims_side_and_clipped():
+    assert confidence.normalised_margin("le", 0.5, 1.0) == pytest.approx(0.5)
+    assert confidence.normalised_margin("ge", 0.5, 1.0) == pytest.approx(-0.5)
+    assert confidence.normalised_margin("le", 1e-12, 1e-3) == pytest.approx(1.0)
+    assert confidence.normalised_margin("gt", 768.0, 2.0) == 1.0  # clipped
+    assert confidence.normalised_margin("le", 0.0, 0.0) == 0.0
+
+
+def test_the_interquartile_mean_and_its_bootstrap_interval():
+    values = np.array([-0.2, 0.1, 0.3, 0.4, 0.5, 0.9, 1.0, 1.0])
+    iqm, low, high = confidence.iqm_interval(values)
+    assert iqm == pytest.approx(np.mean(np.sort(values)[2:6]))  # the middle half
+    assert low < iqm < high and (iqm, low, high) == confidence.iqm_interval(values)  # seeded: the same
+    assert confidence.iqm_interval(np.array([0.3]))[1:] == (None, None)

@@ -109,6 +109,11 @@ def test_the_report_shows_the_verdicts_the_suite_printed(outputs):
     assert known and "a rate cannot exceed one" in text
     assert "baseline" in text  # eye-in-hand beside the servo its claim refers to
     assert "Sweep" in text and "pos_err_mean_mm mean [min, max]" in text
+    # how sure: each claim's confidence beside it, and the suite per section (the configs' sections)
+    assert "How sure, per section" in text and "<td>8.1.1</td>" in text
+    for c in (c for r in runs for c in r["claims"] if c["method"] != "none"):
+        assert c["status"] in ("holds", "unresolved", "failed", "known")
+    assert "no confidence statement" in text and "alt='section 8.1.1'" in text
 
 
 def test_the_markdown_summary_is_the_suites_claims(outputs):
