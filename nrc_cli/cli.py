@@ -836,6 +836,13 @@ def compare_cmd(
                 if shown:
                     console.print(table)
                 console.print(Text(line))
+                judged = compare.verdicts(a, b)
+                moved = [v for v in judged if v.changed]
+                if moved or show_all:
+                    title = f"claims: {len(moved)} of {len(judged)} changed verdict"
+                    console.print(tables.verdicts_table(judged if show_all else moved, title))
+                else:
+                    console.print(Text(f"{len(judged)} claim{'s' * (len(judged) != 1)}: every verdict the same"))
 
             _write_out(write)
         else:

@@ -1,5 +1,5 @@
 """Two sets of results side by side, metric by metric: the tool for checking that a refactor
-changed nothing (``nrc compare A B``).
+changed nothing (``nrc compare A B``), and which claims changed verdict between them.
 
 A side is a run folder, a folder of run folders (a suite's ``--out``: one folder per
 experiment, one run folder per seed inside), or a sweep folder (its ``runs/`` are compared).
@@ -12,10 +12,15 @@ line naming it.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
+import numpy as np
+
 from nrc_cli.artifacts import find_runs, read_metrics
+from nrc_cli.confidence import t_bound
+from nrc_cli.pipeline import judge_folders
+from nrc_cli.results import Experiment, RunResult
 
 
 @dataclass(frozen=True)
@@ -77,3 +82,65 @@ def compare(a: Path, b: Path) -> tuple[list[Row], int]:
         if not ma and not mb and (key in runs_a) != (key in runs_b):
             rows.append(Row(key[0], key[1], "(no metrics)", None, None, (key in runs_a, key in runs_b)))
     return rows, len(keys)
+
+
+# -- the verdicts of two suites ---------------------------------------------------------------------
+@dataclass(frozen=True)
+class VerdictRow:
+    """One claim of one experiment on both sides: its status on each (None: not on that side),
+    and where both sides ran the same seeds, the mean paired difference B - A of the claim's
+    metric over them with its two-sided 95% t-interval (``low``/``high`` None for one seed)."""
+
+    experiment: str
+    claim: str
+    a: str | None
+    b: str | None
+    seeds: int = 0
+    diff: float | None = None
+    low: float | None = None
+    high: float | None = None
+
+    @property
+    def changed(self) -> bool:
+        return self.a != self.b
+
+
+def verdicts(a: Path, b: Path) -> list[VerdictRow]:
+    """Every claim of either side, judged as the suite that made it judges it (each side read
+    back by :func:`nrc_cli.pipeline.judge_folders`), matched by experiment and claim."""
+    side_a = {name: item for name, item, _ in judge_folders([a])}
+    side_b = {name: item for name, item, _ in judge_folders([b])}
+    rows = []
+    for name in dict.fromkeys([*side_a, *side_b]):
+        ia, ib = side_a.get(name), side_b.get(name)
+        claims_a = {(c.metric, c.op, i): c for i, c in enumerate(ia.claims)} if ia else {}
+        claims_b = {(c.metric, c.op, i): c for i, c in enumerate(ib.claims)} if ib else {}
+        same_seeds = ia is not None and ib is not None and _seeds(ia) == _seeds(ib)
+        for key in dict.fromkeys([*claims_a, *claims_b]):
+            ca, cb = claims_a.get(key), claims_b.get(key)
+            row = VerdictRow(name, str(ca or cb), ca.status if ca else None, cb.status if cb else None)
+            if same_seeds and ca and cb:
+                row = _paired(row, ia, ib, key[0])
+            rows.append(row)
+    return rows
+
+
+def _seeds(item: RunResult | Experiment) -> list[int]:
+    return list(item.seeds) if isinstance(item, Experiment) else [item.spec.seed]
+
+
+def _per_seed(item: RunResult | Experiment, metric: str) -> list[float | None]:
+    if isinstance(item, Experiment):
+        return [m.get(metric) for m in item.per_seed().values()]
+    return [item.metrics.get(metric)]
+
+
+def _paired(row: VerdictRow, ia, ib, metric: str) -> VerdictRow:
+    """``row`` with the paired difference B - A of ``metric`` over the seeds both sides ran."""
+    va, vb = _per_seed(ia, metric), _per_seed(ib, metric)
+    if any(x is None or not math.isfinite(x) for x in [*va, *vb]):
+        return row
+    d = np.array(vb, float) - np.array(va, float)
+    low = t_bound(d, "lower", 0.975) if d.size > 1 else None
+    high = t_bound(d, "upper", 0.975) if d.size > 1 else None
+    return replace(row, seeds=d.size, diff=float(d.mean()), low=low, high=high)

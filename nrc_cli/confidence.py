@@ -114,6 +114,18 @@ def t_bound(values: np.ndarray, side: str, confidence: float, scale: str = "line
     return float(bound) if np.ndim(bound) == 0 else bound
 
 
+def mean_interval(metric: str, values: np.ndarray, confidence: float = DEFAULT_CONFIDENCE) -> tuple[float, float]:
+    """The two-sided t-interval at ``confidence`` of the mean of ``values`` on the metric's scale
+    (:func:`scale_for`: the geometric mean of a positive quantity, the logit mean of a rate), as a
+    sweep shows it beside each point's mean ± std; NaN for fewer than two values."""
+    values = np.asarray(values, float)
+    if values.size < 2:
+        return math.nan, math.nan
+    scale = scale_for(metric, values)
+    tail = (1 + confidence) / 2
+    return t_bound(values, "lower", tail, scale), t_bound(values, "upper", tail, scale)
+
+
 def binomial_bound(k: int, n: int, side: str, confidence: float) -> float:
     """The one-sided Clopper-Pearson bound at ``confidence`` on a rate of ``k`` in ``n`` trials."""
     ci = stats.binomtest(k, n).proportion_ci(confidence_level=2 * confidence - 1, method="exact")

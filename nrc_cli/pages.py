@@ -18,8 +18,8 @@ from dataclasses import dataclass, field
 from itertools import product
 from pathlib import Path
 
-from nrc_cli import artifacts, plots
-from nrc_cli.pipeline import judge_saved
+from nrc_cli import plots
+from nrc_cli.pipeline import judge_folders
 from nrc_cli.results import Claim, Experiment, RunResult, sections
 from nrc_cli.spec import OPS
 from nrc_cli.tables import fmt_number
@@ -67,20 +67,9 @@ class SweepEntry:
 def collect(paths: list[Path], notes: list[str] | None = None) -> tuple[list[Entry], list[SweepEntry]]:
     """The experiments and sweeps under ``paths`` (run folders, suite outputs, sweep folders);
     what is left out (a folder that is not a finished run) is said in ``notes``."""
-    runs: dict[tuple[str, int | None], Path] = {}
-    sweeps = []
-    for path in paths:
-        if (path / "sweep.json").is_file():
-            sweeps.append(_sweep(path))
-            continue
-        runs |= artifacts.find_runs(path, skipped=notes)  # says in one line what a path that holds no runs is
-    by_name: dict[str, list[tuple[int | None, Path]]] = {}
-    for (name, seed), folder in runs.items():
-        by_name.setdefault(name, []).append((seed, folder))
-    read = {name: sorted(v, key=lambda x: x[0] or 0) for name, v in by_name.items()}
-    order = sorted(read, key=lambda name: min(f.name for _, f in read[name]))
-    judged = judge_saved({name: [artifacts.read_run(f) for _, f in read[name]] for name in order})
-    entries = [Entry(name, item, [f for _, f in read[name]]) for name, item in zip(order, judged, strict=True)]
+    sweeps = [_sweep(path) for path in paths if (path / "sweep.json").is_file()]
+    runs = [path for path in paths if not (path / "sweep.json").is_file()]
+    entries = [Entry(name, item, folders) for name, item, folders in judge_folders(runs, notes)] if runs else []
     return entries, sweeps
 
 

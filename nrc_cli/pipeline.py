@@ -255,6 +255,23 @@ def judge_saved(saved: dict[str, list[RunResult]]) -> list[RunResult | Experimen
     return judge(p)
 
 
+def judge_folders(paths: list[Path], notes: list[str] | None = None) -> list[tuple[str, Any, list[Path]]]:
+    """The runs saved under ``paths`` (run folders, suite outputs, a sweep's runs), read back and
+    judged (:func:`judge_saved`): (experiment, its outcome, its run folders in the order of their
+    seeds) in the order the experiments were first saved; what is left out (a folder that is
+    not a finished run) is said in ``notes``."""
+    runs: dict[tuple[str, int | None], Path] = {}
+    for path in paths:
+        runs |= artifacts.find_runs(path, skipped=notes)  # says in one line what a path that holds no runs is
+    by_name: dict[str, list[tuple[int | None, Path]]] = {}
+    for (name, seed), folder in runs.items():
+        by_name.setdefault(name, []).append((seed, folder))
+    read = {name: sorted(v, key=lambda x: x[0] or 0) for name, v in by_name.items()}
+    order = sorted(read, key=lambda name: min(f.name for _, f in read[name]))
+    judged = judge_saved({name: [artifacts.read_run(f) for _, f in read[name]] for name in order})
+    return [(name, item, [f for _, f in read[name]]) for name, item in zip(order, judged, strict=True)]
+
+
 # -- a sweep -------------------------------------------------------------------------------------
 @dataclass
 class SweepPlan:

@@ -30,6 +30,7 @@ from pydantic import BaseModel, ConfigDict, ValidationError
 from pydantic import Field as PydField
 
 from nrc_cli.artifacts import Metrics, Number
+from nrc_cli.confidence import mean_interval
 from nrc_cli.errors import SpecError, SweepFolderError, UsageError
 from nrc_cli.files import FileProblem, folder_inside, read_text, write_inside
 from nrc_cli.results import RunResult, jsonable
@@ -416,7 +417,9 @@ def aggregate_points(
     points: list[dict[str, Any]], seeds: list[int], records: dict[str, dict], metrics: list[str]
 ) -> list[dict[str, Any]]:
     """:func:`aggregate` over grid points given by their settings (a sweep read back from its
-    folder has no specs): NaN where no seed of a point finished ok."""
+    folder has no specs): each metric's mean, std, min and max over the seeds that finished ok,
+    and ``low``/``high``, the 95% interval of its mean (:func:`nrc_cli.confidence.mean_interval`);
+    NaN where no seed of a point finished ok (the interval: where fewer than two did)."""
     rows = []
     for params in points:
         recs = [records.get(run_key(params, s)) for s in seeds]
@@ -425,8 +428,8 @@ def aggregate_points(
         row["seeds_ok"], row["seeds"] = len(ok), len(seeds)
         for m in metrics:
             v = np.array([r["metrics"].get(m) for r in ok if r["metrics"].get(m) is not None], float)
-            stats = (v.mean(), v.std(), v.min(), v.max()) if v.size else (math.nan,) * 4
-            for name, x in zip(("mean", "std", "min", "max"), stats, strict=True):
+            stats = (v.mean(), v.std(), v.min(), v.max(), *mean_interval(m, v)) if v.size else (math.nan,) * 6
+            for name, x in zip(("mean", "std", "min", "max", "low", "high"), stats, strict=True):
                 row[f"{m}_{name}"] = float(x)
         rows.append(row)
     return rows

@@ -337,18 +337,41 @@ def compare_table(rows: Sequence[dict[str, Any]], title: str) -> Table:
     return table
 
 
+def verdicts_table(rows: Sequence[Any], title: str) -> Table:
+    """``nrc compare``: claims whose verdict differs between the two sides (or every claim), with
+    the mean paired difference B - A of the claim's metric over the seeds both ran and its 95%
+    t-interval."""
+    table = Table(title=Text(title), title_justify="left")
+    for col in ("experiment", "claim", "A", "B", "B - A over the same seeds [95%]"):
+        table.add_column(col, justify="left", overflow="fold")
+    for r in rows:
+        if r.diff is None:
+            paired = ""
+        elif r.low is None:
+            paired = f"{fmt_number(r.diff)} (1 seed)"
+        else:
+            paired = f"{fmt_number(r.diff)} [{fmt_number(r.low)}, {fmt_number(r.high)}] ({r.seeds} seeds)"
+        table.add_row(r.experiment, Text(r.claim), r.a or "-", r.b or "-", paired)
+    return table
+
+
 def sweep_table(sweep, rows: Sequence[dict[str, Any]], metrics: Sequence[str]) -> Table:
-    """``nrc sweep``: a line per grid point, each metric over its seeds as mean ± std [min, max]."""
+    """``nrc sweep``: a line per grid point, each metric over its seeds as mean ± std [min, max]
+    and the 95% interval of its mean (on the metric's scale: geometric for a positive quantity,
+    logit for a rate)."""
     table = Table(title=Text(f"{sweep.base.name}: {len(rows)} points x {len(sweep.seeds)} seeds"), title_justify="left")
     for a in sweep.axes:
         table.add_column(a.key, justify="right")
     table.add_column("seeds ok", justify="right")
     for m in metrics:
         table.add_column(Text(f"{m}\nmean ± std [min, max]"), justify="right")
+        table.add_column(Text(f"{m}\n95% interval"), justify="right")
     for r in rows:
         cells = [str(r[a.key]) for a in sweep.axes] + [f"{r['seeds_ok']}/{r['seeds']}"]
         for m in metrics:
             mean, std, lo, hi = (r[f"{m}_{k}"] for k in ("mean", "std", "min", "max"))
             cells.append(Text(f"{fmt_number(mean)} ± {fmt_number(std)} [{fmt_number(lo)}, {fmt_number(hi)}]"))
+            low, high = r.get(f"{m}_low", math.nan), r.get(f"{m}_high", math.nan)
+            cells.append(Text("" if math.isnan(low) else f"[{fmt_number(low)}, {fmt_number(high)}]"))
         table.add_row(*cells)
     return table

@@ -51,3 +51,23 @@ def test_compare_refuses_what_is_not_runs_in_one_line(tmp_path):
     for bad in (tmp_path / "empty", tmp_path / "missing"):
         r = nrc("compare", bad, bad)
         assert r.exit_code == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
+
+
+def test_compare_says_which_claims_changed_verdict_and_the_paired_difference(tmp_path):
+    """The same seeds measured alike, judged against a threshold that one side's spec moved: the
+    claim's verdict changed, and its paired difference over the seeds is exactly zero."""
+    for side, le in (("a", 100.0), ("b", 1e-6)):
+        spec = tmp_path / f"{side}.yaml"
+        spec.write_text(
+            "name: noisy\nseeds: 3\nplant: {kind: planar-arm, sensor: {kind: direct, noise_m: 0.001}}\n"
+            f"method: {{kind: analytic-ik}}\nevaluate: {{n_targets: 100}}\n"
+            f"expect: {{pos_err_mean_mm: {{le: {le}, over: mean}}}}\n"
+        )
+        nrc("run", spec, "--out", tmp_path / side)
+    r = runner.invoke(app, ["compare", str(tmp_path / "a"), str(tmp_path / "b")], env={"COLUMNS": "200"})
+    assert r.exit_code == 0, r.stdout  # the metrics are equal
+    text = " ".join(r.stdout.split())
+    assert "claims: 1 of 1 changed verdict" in text and "holds" in text and "failed" in text
+    assert "0 [0, 0] (3 seeds)" in text
+    same = nrc("compare", tmp_path / "a", tmp_path / "a")
+    assert "1 claim: every verdict the same" in same.stdout

@@ -3,6 +3,8 @@ resumable after a crash."""
 
 from __future__ import annotations
 
+import csv
+import io
 import json
 import os
 import signal
@@ -40,6 +42,10 @@ def test_a_3x3x5_sweep_is_the_same_on_every_engine(tmp_path):
     assert local == sweep_csv(tmp_path, "dask", "--engine", "dask", "--jobs", "2")  # a LocalCluster
     lines = (tmp_path / "local" / "sweep.jsonl").read_text().splitlines()
     assert len(lines) == 45 and all(json.loads(line)["status"] == "ok" for line in lines)
+    # each point's 95% interval of its mean over its 5 seeds (an error: on the log scale)
+    for row in csv.DictReader(io.StringIO(local)):
+        low, mean, high = (float(row[f"pos_err_mean_mm_{k}"]) for k in ("low", "mean", "high"))
+        assert low < mean < high and float(row["pos_err_mean_mm_min"]) < high
 
 
 def test_a_sweep_on_a_scheduler_and_a_worker_started_on_loopback(tmp_path):
