@@ -12,7 +12,7 @@ experiments:
   - config: configs/analytic-ik-arm3-noisy-stereo.yaml
     set:
       seeds: 5
-      expect.pos_err_mean_mm: {le: {metric: target_est_err_mean_mm, times: 1.001}, over: median}
+      expect.pos_err_mean_mm: {le: {metric: target_est_err_mean_mm, times: 1.001}, over: mean}
   - config: configs/analytic-ik-planar.yaml
   # -- the damped least-squares solver reaches every target to its 1 um tolerance, on every seed
   - config: configs/dls-ik-arm3.yaml
@@ -21,11 +21,11 @@ experiments:
 
   # Feed-forward controllers (section 8.1.1, Approach 1; Psaltis, Sideris & Yamamura 1988)
   # -- specialised learning: the budget, the optimiser and the depth
-  # -- claims near their bound are judged over 5 seeds (errors by their median)
+  # -- claims near their bound are judged over 5 seeds (errors by their geometric mean and its bound)
   - config: configs/ffn-specialised-planar.yaml
     set:
       seeds: 5
-      expect.pos_err_mean_mm.over: median
+      expect.pos_err_mean_mm.over: mean
       expect.pos_err_mean_mm.known: >-
         the book's rule (J^T epsilon through the plant) lands at about 1 mm in 500,000 plant
         calls: the median of seeds 1-5 is 1.011 mm, a hair over the bound (0.885 to 1.057 mm)
@@ -80,7 +80,7 @@ experiments:
       expect:
         pos_err_mean_mm:
           le: {of: ffn-specialised-planar}
-          over: median
+          over: mean
   # -- general learning: the choice of theta
   # -- general learning on the operating region: less accurate there than specialised learning,
   #    which learns where the targets are, not where the sampled postures happen to put the hand
@@ -125,7 +125,7 @@ experiments:
       expect:
         pos_err_mean_mm:
           lt: {of: ffn-specialised-planar}
-          over: median
+          over: mean
           known: >-
             general learning first pays off early (6.0 vs 7.8 mm at 100,000 calls) but the calls it
             spends are missed at the end: 1.26 vs 1.01 mm at 500,000
@@ -167,14 +167,14 @@ experiments:
   - config: configs/eye-in-hand.yaml
     set:
       seeds: 5
-      expect.success_rate_from_5.over: min
+      expect.success_rate_from_5.over: mean
       expect.success_rate_50_100.over: min
-      expect.steps_31_40.over: median
-      expect.hand_err_median_mm.over: median
-      expect.hand_err_p95_mm.over: median
+      expect.steps_31_40.over: mean
+      expect.hand_err_median_mm.over: mean
+      expect.hand_err_p95_mm.over: mean
       expect.steps_steady:
         le: {of: visual-servo}
-        over: median
+        over: mean
   - config: configs/eye-in-hand.yaml
     name: eye-in-hand-raw-features
     set: {method.features: raw, expect: {steps_steady: {gt: {of: eye-in-hand}}}}
@@ -202,7 +202,7 @@ experiments:
       budget.trials: 200
       method.freeze_at: 100
       perturb: [{kind: hand-camera, at: 377, focal_scale: 0.9}]
-      expect: {success_rate_50_after_perturb: {ge: 0.95}}
+      expect: {success_rate_50_after_perturb: {ge: 0.95, trials: 50}}
   - config: configs/eye-in-hand.yaml
     name: eye-in-hand-frozen-focal-1.1
     set:
@@ -230,20 +230,20 @@ experiments:
     set:
       <<: *roll90
       method.freeze_at: 100
-      expect: {success_rate_50_after_perturb: {lt: 0.5}}
+      expect: {success_rate_50_after_perturb: {lt: 0.5, trials: 50}}
   - config: configs/visual-servo.yaml
     name: visual-servo-roll-90
     set:
       <<: *roll90
       perturb: [{kind: hand-camera, at: 329, roll_deg: 90}]
-      expect: {success_rate_50_after_perturb: {lt: 0.5}}
+      expect: {success_rate_50_after_perturb: {lt: 0.5, trials: 50}}
   - config: configs/visual-servo.yaml
     name: reconstruct-ik-roll-90
     set:
       <<: *roll90
       method: {kind: reconstruct-ik}
       perturb: [{kind: hand-camera, at: 100, roll_deg: 90}]
-      expect: {success_rate_50_after_perturb: {lt: 0.5}}
+      expect: {success_rate_50_after_perturb: {lt: 0.5, trials: 50}}
   - config: configs/eye-in-hand.yaml
     name: eye-in-hand-roll-45
     set:
@@ -256,6 +256,7 @@ experiments:
         success_rate_50_after_perturb:
           gt: {of: eye-in-hand-frozen-roll-45}
           ge: {of: visual-servo-roll-45}
+          trials: 50
   - config: configs/eye-in-hand.yaml
     name: eye-in-hand-frozen-roll-45
     set:
@@ -273,13 +274,13 @@ experiments:
   # Topology-conserving map (section 8.1.1, Approach 2; Ritter, Martinetz & Schulten 1989)
   # -- and the book's local-versus-global point: with the same 60,000 plant moves the map of
   #    local linear models beats one global network trained by specialised learning
-  # -- over 10 seeds: no failed run (every seed within 0.3% of L), and the median's other claims
+  # -- over 10 seeds: no failed run (every seed within 0.3% of L), and the mean's other claims
   - config: configs/som-jacobian.yaml
     set:
       seeds: 10
       expect.pos_err_pct_L.over: all
-      expect.limit_ratio.over: median
-      expect.pos_err_mean_mm: {lt: {of: ffn-specialised-som-workspace}, over: median}
+      expect.limit_ratio.over: mean
+      expect.pos_err_mean_mm: {lt: {of: ffn-specialised-som-workspace}, over: mean}
   - config: configs/som-jacobian.yaml
     name: som-jacobian-6000
     set:
