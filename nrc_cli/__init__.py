@@ -9,7 +9,7 @@ and ``.importlinter`` holds the layers as a contract CI checks (docs/architectur
   ``listing``, ``engines`` (where runs execute), ``sweeps``, ``artifacts`` (the run folder);
 - the showing: ``plots``, ``tables``;
 - the core: ``runner`` (one run), ``results`` (claims and their judging), ``spec`` (the spec
-  and suite models);
+  and suite models), ``confidence`` (the bounds a claim is judged on);
 - the chapter: ``methods/`` (one file per method, by family: reaching, dynamics, mobile,
   driving), ``nets/``, ``planning/``, ``plants/`` (by family: arms, driving, mobile),
   ``sensors/``, ``trajectories``;
