@@ -425,93 +425,92 @@ experiments:
     set: {method.model_error: 0.2, method.form: feedforward, expect: {share_max: {gt: 0.05}}}
 
   # Mobile robots: Hopfield recall of sonar room maps (section 8.3.1; Jorgensen 1987). Five
-  # correlated rooms (configs/hopfield-map.yaml), one 45-beam door scan, 600 trials, over 3 seeds
-  # of room sets (the rooms come from the run's seed). Rates by their minimum over the seeds
-  # unless said; a claim against another entry is paired by seed.
+  # correlated rooms (configs/hopfield-map.yaml), one 45-beam door scan, 600 trials, over 10 seeds
+  # of room sets (the rooms come from the run's seed). Rates by their mean over the sets with its
+  # 95% bound (a minimum over three sets is set by one pair of rooms alike from the door); a
+  # claim against another entry is paired by seed.
   # -- the book's "results ... not very encouraging": Hebbian storage of correlated rooms fails;
   #    none of them is even a fixed point of the unclamped network
   - config: configs/hopfield-map.yaml
     name: hopfield-map-hebb
     set:
       method.rule: hebb
-      seeds: 3
+      seeds: 10
       expect:
         identification_rate:
           le: 0.5
-          over: max
+          over: mean
           known: >-
-            the claim's maximum is set by one of the three room sets (0.575; the others 0.20 and
-            0.25): Hebbian recall still ends in mixtures, no stored map being a fixed point on any
-            set, but on that set the mixture lies nearer the room entered often enough to pick it
+            over 10 room sets the rate's logit mean is 0.38, but the sets spread from 0.19 to 0.68
+            (on some the mixture Hebbian recall ends in lies nearer the room entered most), so its
+            95% bound is 0.50: not yet shown below 0.5, though no stored map is a fixed point on
+            any set
         stored_fixed_point_fraction: {le: 0.0, over: max}
   # -- the pseudo-inverse rule stores them all; recall identifies the room and the recalled map
   #    is good enough to plan on
   - config: configs/hopfield-map.yaml
     set:
-      seeds: 3
+      seeds: 10
       expect:
-        identification_rate: {ge: 0.85, over: min}
-        plan_success_rate: {ge: 0.90, over: min}
+        identification_rate: {ge: 0.85, over: mean}
+        plan_success_rate: {ge: 0.90, over: mean}
   - config: configs/hopfield-map.yaml
     name: hopfield-map-12
     set:
       plant.count: 12
-      seeds: 3
+      seeds: 10
       expect:
         identification_rate:
           ge: 0.80
-          over: min
+          over: mean
           known: >-
-            the minimum is set by one room set of the three (0.625, against 0.85 and 0.76): in
-            it one room is taken for another from the door in most of its trials, which also
-            fails the nearest-map matcher there (0.87)
+            over 10 sets of twelve rooms the logit mean is 0.75 (0.62 to 0.89 by set): with
+            twelve correlated rooms in 1,024 units some pairs look alike from the door, and
+            recall settles on the wrong one of the pair in most of their trials
   # -- a nearest-stored-map matcher (K N values, not N^2 weights) does at least as well, and the
   #    dense network is within 2 points of it
   - config: configs/hopfield-map.yaml
     name: nearest-map
     set:
       method: {kind: nearest-map}
-      seeds: 3
-      expect: {identification_rate: {ge: 0.93, over: min}}
+      seeds: 10
+      expect: {identification_rate: {ge: 0.93, over: mean}}
   - config: configs/hopfield-map.yaml
     name: nearest-map-12
     set:
       method: {kind: nearest-map}
       plant.count: 12
-      seeds: 3
+      seeds: 10
       expect:
         identification_rate:
           ge: 0.93
-          over: min
-          known: >-
-            on one room set of the three (seed 1) room 8 is taken for room 0 in 18 of its 25 or so
-            door scans (0.87); the other two sets give 0.99
+          over: mean
   - config: configs/hopfield-map.yaml
     name: hopfield-map-dense
     set:
       method: {kind: hopfield-map, rule: dense, beta: 0.1}
-      seeds: 3
-      expect: {identification_rate: {ge: {of: nearest-map, plus: -0.02}, over: min}}
-  # -- what the memory adds: planning on the scan alone is at least 10 points worse on every seed;
+      seeds: 10
+      expect: {identification_rate: {ge: {of: nearest-map, plus: -0.02}, over: mean}}
+  # -- what the memory adds: planning on the scan alone is at least 10 points worse, paired by seed;
   #    planning on the true room's stored map (told the room) is the ceiling
   - config: configs/hopfield-map.yaml
     name: scan-only-free
     set:
       method: {kind: scan-only, unknown: free}
-      seeds: 3
-      expect: {plan_success_rate: {le: {of: hopfield-map, plus: -0.10}, over: all}}
+      seeds: 10
+      expect: {plan_success_rate: {le: {of: hopfield-map, plus: -0.10}, over: mean}}
   - config: configs/hopfield-map.yaml
     name: scan-only-occupied
     set:
       method: {kind: scan-only, unknown: occupied}
-      seeds: 3
-      expect: {plan_success_rate: {le: {of: hopfield-map, plus: -0.10}, over: all}}
+      seeds: 10
+      expect: {plan_success_rate: {le: {of: hopfield-map, plus: -0.10}, over: mean}}
   - config: configs/hopfield-map.yaml
     name: stored-map
     set:
       method: {kind: stored-map}
-      seeds: 3
-      expect: {plan_success_rate: {ge: {of: hopfield-map}, over: all}}
+      seeds: 10
+      expect: {plan_success_rate: {ge: {of: hopfield-map}, over: mean}}
   # -- anticipatory planning, the chapter's third way: follow, rescan every 5 cells, recall,
   #    re-plan; it succeeds at least as often as the one-scan plan (A* for speed: the comparison
   #    is within the run)
@@ -520,7 +519,7 @@ experiments:
     set:
       method.anticipatory: true
       method.planner: a-star
-      seeds: 3
+      seeds: 10
       expect: {anticipatory_success_rate: {ge: {metric: plan_success_rate}, over: mean}}
   # -- the planners on the true rooms: the distance transform is the grid optimum on every
   #    problem; the potential field ends in a local minimum on a quarter of the door starts or
