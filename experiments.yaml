@@ -588,7 +588,9 @@ experiments:
     set:
       method: {kind: alvinn, closed_loop: false}
       plant.trees_per_km: 0
-      seeds: 3
+      # 5 seeds: over the first 3 its 95% bound was 0.837, and their spread said about 5 would
+      # resolve it (chosen once, before rerunning)
+      seeds: 5
       expect:
         within_2_units: {ge: 0.85, over: mean}
   - config: configs/alvinn.yaml
