@@ -113,7 +113,7 @@ class Claim:
     def statistic(self) -> str:
         """What the estimate is: the mean (geometric, logit) of N seeds, the median, every seed."""
         if self.seeds <= 1 or self.over is None:
-            return "the value"
+            return "its value"
         if self.over == "all":
             return f"every one of {self.seeds} seeds"
         prefix = {"log": "geometric ", "logit": "logit "}.get(self.scale, "") if self.over == "mean" else ""
