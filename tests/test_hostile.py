@@ -171,6 +171,8 @@ def test_a_room_file_too_large_for_a_room_is_refused(tmp_path):
         ("path-planning", "method.goal=[30, 15]", "nothing to plan"),
         ("hopfield-map", "method.goal=[30, 15]", "nothing to plan"),
         ("alvinn", "plant.lookahead_m=1e-300", "plant.lookahead_m"),
+        ("soft-arm-nominal", "plant.workspace.hi.0=-1", "every lower bound must be below its upper bound"),
+        ("soft-arm-nominal", "plant.workspace.hi=[1, 1]", "workspace.hi needs 3 values"),
     ],
 )
 def test_rates_sizes_and_steps_no_experiment_needs_are_refused(config, assignment, needle):

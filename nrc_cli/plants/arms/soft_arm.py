@@ -53,7 +53,7 @@ from pydantic import Field, field_validator, model_validator
 from nrc_cli.bounds import MAX_METRES, Metres, Radians
 from nrc_cli.errors import Diverged
 from nrc_cli.plants.arms.arm3 import Arm3
-from nrc_cli.plants.arms.configs import BoxConfig
+from nrc_cli.plants.arms.configs import BoxConfig, _check_workspace
 from nrc_cli.plants.arms.workcell import Sensor, Workspace
 from nrc_cli.plants.base import Command, Perturbation, Traits, WearAndTear
 from nrc_cli.registry import Config
@@ -544,6 +544,7 @@ class SoftArmConfig(Config):
 
     @model_validator(mode="after")
     def _pressures(self) -> SoftArmConfig:
+        _check_workspace(self.workspace, 2, 3, None, None)  # a box in space: lo below hi, 3 values each
         if self.mean_bar >= self.max_bar:
             raise ValueError(f"mean_bar: {self.mean_bar:g} bar leaves no room below max_bar ({self.max_bar:g} bar)")
         m = self.muscles()
