@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from nrc_cli.planning.grid import SQRT2, STEPS, Cell, Plan, at_endpoints, can_step, line_of_sight, path_length_smoothed
+from nrc_cli.planning.grid import SQRT2, STEPS, Cell, Plan, at_endpoints, line_of_sight, path_length_smoothed
 
 
 def octile(a: Cell, b: Cell) -> float:
@@ -17,35 +17,63 @@ def octile(a: Cell, b: Cell) -> float:
 
 
 def a_star(free: np.ndarray, start: Cell, goal: Cell, rng=None, **_) -> Plan:
+    """A* over the cells by their flat index r * W + c: the steps each cell may take are worked
+    out for the whole grid at once (numpy, :func:`steps_allowed`), so the search itself only pops,
+    relaxes and pushes. Ties on f go to the cell pushed first, and a neighbour is relaxed in
+    the order of ``STEPS``: the path is the one a search over (row, column) cells in that order
+    finds."""
     start, goal = tuple(start), tuple(goal)
     if (answer := at_endpoints(free, start, goal)) is not None:
         answer.info["expanded"] = 0.0
         return answer
-    g = {start: 0.0}
-    came: dict[Cell, Cell] = {}
-    heap = [(octile(start, goal), 0, start)]
+    h, w = free.shape
+    allowed = steps_allowed(free)
+    moves = [(dr * w + dc, length) for dr, dc, length in STEPS]
+    gr, gc = goal
+    s, t = start[0] * w + start[1], gr * w + gc
+    g = [math.inf] * (h * w)
+    came = [-1] * (h * w)
+    g[s] = 0.0
+    heap = [(octile(start, goal), 0, s)]
     tie = 0
     expanded = 0
     while heap:
         _, _, cell = heapq.heappop(heap)
-        if cell == goal:
+        if cell == t:
             path = [cell]
-            while path[-1] in came:
+            while came[path[-1]] >= 0:
                 path.append(came[path[-1]])
-            return Plan(path[::-1], {"expanded": float(expanded)})
+            return Plan([divmod(i, w) for i in reversed(path)], {"expanded": float(expanded)})
         expanded += 1
-        r, c = cell
-        for dr, dc, length in STEPS:
-            if not can_step(free, r, c, dr, dc):
+        base = g[cell]
+        for ok, (offset, length) in zip(allowed[cell].tolist(), moves):  # noqa: B905 (8 and 8)
+            if not ok:
                 continue
-            rr, cc = r + dr, c + dc
-            cost = g[cell] + length
-            if cost < g.get((rr, cc), math.inf) - 1e-12:
-                g[(rr, cc)] = cost
-                came[(rr, cc)] = cell
+            nb = cell + offset
+            cost = base + length
+            if cost < g[nb] - 1e-12:
+                g[nb] = cost
+                came[nb] = cell
                 tie += 1
-                heapq.heappush(heap, (cost + octile((rr, cc), goal), tie, (rr, cc)))
+                r, c = divmod(nb, w)
+                dr, dc = abs(r - gr), abs(c - gc)
+                heapq.heappush(heap, (cost + ((SQRT2 - 1.0) * min(dr, dc) + max(dr, dc)), tie, nb))
     return Plan(None, {"expanded": float(expanded)})
+
+
+def steps_allowed(free: np.ndarray) -> np.ndarray:
+    """(H * W, 8) bool: for each cell (flat index) whether each of the 8 ``STEPS`` is allowed
+    from it (onto a free cell of the grid, without cutting a corner)."""
+    h, w = free.shape
+    out = np.zeros((h, w, len(STEPS)), dtype=bool)
+    for k, (dr, dc, _) in enumerate(STEPS):
+        r0, r1 = max(0, -dr), h - max(0, dr)
+        c0, c1 = max(0, -dc), w - max(0, dc)
+        ok = free[r0:r1, c0:c1] & free[r0 + dr : r1 + dr, c0 + dc : c1 + dc]
+        if dr and dc:
+            ok &= free[r0 + dr : r1 + dr, c0:c1] & free[r0:r1, c0 + dc : c1 + dc]
+        out[r0:r1, c0:c1, k] = ok
+    return out.reshape(h * w, len(STEPS))
 
 
 plan = a_star

@@ -2,43 +2,27 @@
 1985): every free cell gets its path distance to the goal, 8-connected with diagonal steps of
 sqrt 2 and no corner cutting, and the robot descends it.
 
-The distances are relaxed over the whole grid at once (numpy): each pass lowers every cell to
-the smallest neighbour's distance plus the step's length, until nothing changes. That is
-Bellman-Ford on the grid graph, so the field is the exact path distance (a test holds it to
-scipy's Dijkstra), and steepest descent on it follows a shortest path.
+The wavefront is Dijkstra's: from the goal, the cells are settled in the order of their path
+distance, each from its settled neighbour that gives it the shortest (``scipy.sparse.csgraph``
+on the grid's graph, :func:`~nrc_cli.planning.grid.graph`, whose moves go both ways). So the
+field is the exact path distance, and steepest descent on it follows a shortest path.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from nrc_cli.planning.grid import STEPS, Cell, Plan, at_endpoints, can_step
+from nrc_cli.planning.grid import STEPS, Cell, Plan, at_endpoints, can_step, graph
 
 
 def distance_field(free: np.ndarray, goal: Cell) -> tuple[np.ndarray, int]:
     """Path distance to ``goal`` of every cell (inf where it cannot be reached or is occupied),
-    and the relaxation passes it took."""
+    and the cells the wavefront settled (those it reached)."""
+    from scipy.sparse.csgraph import dijkstra  # scipy is imported where it is used, not with nrc
+
     h, w = free.shape
-    d = np.full((h + 2, w + 2), np.inf)
-    f = np.zeros((h + 2, w + 2), dtype=bool)
-    f[1:-1, 1:-1] = free
-    d[goal[0] + 1, goal[1] + 1] = 0.0
-    allowed = []  # per step, the free cells (r, c) whose step to the neighbour (r + dr, c + dc) is allowed
-    for dr, dc, length in STEPS:
-        ok = np.roll(np.roll(f, -dr, axis=0), -dc, axis=1)
-        if dr and dc:
-            ok = ok & np.roll(f, -dr, axis=0) & np.roll(f, -dc, axis=1)
-        allowed.append((dr, dc, length, f & ok))
-    passes = 0
-    while True:
-        passes += 1
-        new = d.copy()
-        for dr, dc, length, ok in allowed:
-            nb = np.roll(np.roll(d, -dr, axis=0), -dc, axis=1)  # the neighbour's distance
-            new = np.where(ok, np.minimum(new, nb + length), new)
-        if np.array_equal(new, d):
-            return d[1:-1, 1:-1], passes
-        d = new
+    d = dijkstra(graph(free), indices=goal[0] * w + goal[1]).reshape(h, w)
+    return d, int(np.isfinite(d).sum())
 
 
 def descend(free: np.ndarray, dist: np.ndarray, start: Cell, goal: Cell) -> list[Cell] | None:
@@ -68,7 +52,7 @@ def descend(free: np.ndarray, dist: np.ndarray, start: Cell, goal: Cell) -> list
 
 def plan(free: np.ndarray, start: Cell, goal: Cell, rng=None, **_) -> Plan:
     if (answer := at_endpoints(free, start, goal)) is not None:
-        answer.info["passes"] = 0.0
+        answer.info["settled"] = 0.0
         return answer
-    dist, passes = distance_field(free, goal)
-    return Plan(descend(free, dist, start, goal), {"passes": float(passes)})
+    dist, settled = distance_field(free, goal)
+    return Plan(descend(free, dist, start, goal), {"settled": float(settled)})
