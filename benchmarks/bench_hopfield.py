@@ -4,8 +4,11 @@
 
 Targets (one core): a synchronous recall of a 1,024-unit network in <= 1 ms per scan and an
 asynchronous one in <= 5 ms, printed with the ratio to the book's 2.5 hours on an IBM AT; the
-dense network and the nearest-map matcher beside them; and each planner's time per problem on
-the true rooms (the distance transform, A*, the potential field, a 5,000-trial annealing).
+synchronous recall within 1.5x of its floor, a plain loop of the same number of products
+``sign(W s + b)`` per scan (alternated with it over ``--repeat`` rounds: minimum and median of
+each, the ratio of the minima); the dense network and the nearest-map matcher beside them; and
+each planner's time per problem on the true rooms (the distance transform, A*, the potential
+field, a 5,000-trial annealing).
 """
 
 from __future__ import annotations
@@ -43,6 +46,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--rooms", type=int, default=5)
     ap.add_argument("--scans", type=int, default=30)
+    ap.add_argument("--repeat", type=int, default=7)
     args = ap.parse_args()
     plant = RoomsConfig(kind="rooms", count=args.rooms).build(rng=np.random.default_rng(1))
     rng = np.random.default_rng(2)
@@ -56,6 +60,24 @@ def main() -> None:
     for x, obs in cues[:3]:  # warm up BLAS
         net.recall_sync(net.start(x, obs), obs)
     sync = median_ms(lambda x, o: net.recall_sync(net.start(x, o), o), cues)
+    iterations = [net.recall_sync(net.start(x, o), o).iterations for x, o in cues]
+
+    def recall_all() -> None:
+        for x, o in cues:
+            net.recall_sync(net.start(x, o), o)
+
+    def floor_all() -> None:  # the same number of products a scan, and nothing else
+        for (x, o), k in zip(cues, iterations, strict=True):
+            s = net.start(x, o)
+            for _ in range(k):
+                s = np.sign(net.W @ s + net.b)
+
+    t_recall, t_floor = [], []
+    for _ in range(args.repeat):
+        for fn, out in ((recall_all, t_recall), (floor_all, t_floor)):
+            t0 = time.perf_counter()
+            fn()
+            out.append(1e3 * (time.perf_counter() - t0) / len(cues))
     asyn = median_ms(lambda x, o: net.recall_async(net.start(x, o), o, np.random.default_rng(0)), cues)
     den = median_ms(lambda x, o: dense.recall(x.astype(np.float32), o), cues)
     mi = maps.astype(np.int32)
@@ -78,6 +100,13 @@ def main() -> None:
         table.add_column(col)
     table.add_row("pseudo-inverse weights, build", f"{build_ms:.2f}", "", f"{net.weight_bytes:,} bytes (float32)")
     table.add_row("recall, synchronous", f"{sync:.3f}", "<= 1", f"{BOOK_RECALL_S / (sync / 1e3):.2g}x the book's 2.5 h")
+    table.add_row(
+        "recall, synchronous, alternated",
+        f"{min(t_recall):.3f} (median {statistics.median(t_recall):.3f})",
+        "<= 1.5x its floor",
+        f"floor {min(t_floor):.3f} (median {statistics.median(t_floor):.3f}): "
+        f"{min(t_recall) / min(t_floor):.2f}x, {np.mean(iterations):.2f} products a scan",
+    )
     table.add_row("recall, asynchronous", f"{asyn:.3f}", "<= 5", f"{asyn / sync:.1f}x synchronous")
     table.add_row(
         "dense network", f"{den:.3f}", "", f"{sync / den:.1f}x faster than synchronous; {dense.weight_bytes:,} B"
@@ -87,7 +116,7 @@ def main() -> None:
     )
     for name, ms in plans.items():
         table.add_row(f"plan: {name}", f"{ms:.2f}", "", f"{ms / plans['a-star']:.1f}x A*")
-    Console().print(table)
+    Console(width=150).print(table)
 
 
 if __name__ == "__main__":

@@ -91,20 +91,27 @@ class Hopfield:
         return s
 
     def recall_sync(self, s: np.ndarray, clamped: np.ndarray, cap: int = 100) -> Recall:
-        """Synchronous updates of the unclamped units until a fixed point, a 2-cycle or ``cap``."""
+        """Synchronous updates of the unclamped units until a fixed point, a 2-cycle or ``cap``.
+        One product with W an iteration: the new state's W s gives both its energy now and its
+        field at the next iteration."""
         free = ~clamped
         prev = None
         energy = []
+        ws = self.W @ s
         for it in range(1, cap + 1):
-            h = self.W @ s + self.b
             new = s.copy()
-            new[free] = np.where(h[free] > 0, 1.0, np.where(h[free] < 0, -1.0, np.where(s[free] == 0, -1.0, s[free])))
-            energy.append(self.energy(new))
+            new[free] = np.sign((ws + self.b)[free])  # a unit whose field is 0 keeps its state (0: -1)
+            tied = free & (new == 0)
+            if tied.any():
+                new[tied] = np.where(s[tied] == 0, -1.0, s[tied])
             if np.array_equal(new, s):
+                energy.append(float(-0.5 * new @ ws - self.b @ new))
                 return Recall(new, it, "fixed", energy)
+            w_new = self.W @ new
+            energy.append(float(-0.5 * new @ w_new - self.b @ new))
             if prev is not None and np.array_equal(new, prev):
                 return Recall(new, it, "cycle", energy)
-            prev, s = s, new
+            prev, s, ws = s, new, w_new
         return Recall(s, cap, "cap", energy)
 
     def recall_async(self, s: np.ndarray, clamped: np.ndarray, rng: np.random.Generator, cap: int = 50) -> Recall:
