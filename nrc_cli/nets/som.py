@@ -31,6 +31,8 @@ class JacobianLattice:
         self.shape = tuple(int(s) for s in shape)
         self.grid = np.indices(self.shape).reshape(len(self.shape), -1).T.astype(float)  # r_j
         n = self.grid.shape[0]
+        #: |r_j - r_k|^2 for every pair, once: the neighbourhoods' distances do not change
+        self.d2 = np.sum((self.grid[:, None, :] - self.grid[None, :, :]) ** 2, axis=2)
         if w.shape[0] != n or theta.shape[0] != n or A.shape[0] != n:
             raise ValueError(f"a {self.shape} lattice has {n} neurons")
         self.w, self.theta, self.A = w, theta, A
@@ -55,8 +57,7 @@ class JacobianLattice:
             g = np.zeros(self.size)
             g[k] = 1.0
             return g
-        d2 = np.sum((self.grid - self.grid[k]) ** 2, axis=1)
-        return np.exp(-d2 / (2.0 * sigma * sigma))
+        return np.exp(-self.d2[k] / (2.0 * sigma * sigma))
 
     def learn_input(self, x: np.ndarray, g: np.ndarray, rate: float) -> None:
         """w_j += gamma g_jk (x - w_j)."""

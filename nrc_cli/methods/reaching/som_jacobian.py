@@ -491,7 +491,7 @@ def fit_lockstep(
     A = np.stack([m.lattice_.A for m in maps])
     for s_, m in enumerate(maps):  # the maps keep views into the stacked arrays
         m.lattice_.w, m.lattice_.theta, m.lattice_.A = W[s_], TH[s_], A[s_]
-    cams, grid = plants[0].sensor, maps[0].lattice_.grid
+    cams, lattice_d2 = plants[0].sensor, maps[0].lattice_.d2
     command = plants[0].command
     noise = cams.noise_px
     rows = np.arange(S)
@@ -534,7 +534,7 @@ def fit_lockstep(
         x_f_ok = np.where(ok[:, None], x_f, 0.0)  # the maps whose trial failed learn nothing (h = 0)
         theta_star = posture_estimate(thk, Ak, np.where(ok[:, None], x, 0.0), x_f_ok, xi)
         A_star = widrow_hoff(Ak, d_theta, x_f_ok - np.where(ok[:, None], x_g, 0.0), config.wh_eps_px)
-        d2 = np.sum((grid[None, :, :] - grid[k][:, None, :]) ** 2, axis=2)  # (S, n)
+        d2 = lattice_d2[k]  # (S, n): each map's winner's lattice distances
         if cfg.neighbourhood:
             g = np.exp(-d2 / (2 * exponential(*cfg.sigma, frac) ** 2))
             g_out = np.exp(-d2 / (2 * exponential(*cfg.sigma_out, frac) ** 2))
