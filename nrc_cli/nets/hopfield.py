@@ -121,13 +121,15 @@ class Hopfield:
         h = self.W @ s + self.b
         free = np.flatnonzero(~clamped)
         energy = []
+        W = self.W
         for sweep in range(1, cap + 1):
             flips = 0
-            for i in rng.permutation(free):
-                new = 1.0 if h[i] > 0 else -1.0 if h[i] < 0 else (s[i] if s[i] != 0 else -1.0)
-                if new != s[i]:
-                    h += self.W[i] * (new - s[i])  # W is symmetric: its row i is the column, contiguous
-                    flips += s[i] != 0
+            for i in rng.permutation(free).tolist():  # Python ints: the cheapest indices
+                hi, si = h[i], float(s[i])
+                new = 1.0 if hi > 0 else -1.0 if hi < 0 else (si if si != 0 else -1.0)
+                if new != si:
+                    h += W[i] * (new - si)  # W is symmetric: its row i is the column, contiguous
+                    flips += si != 0
                     s[i] = new
             energy.append(self.energy(s))
             if not flips and sweep > 1:
