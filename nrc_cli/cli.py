@@ -837,9 +837,13 @@ def compare_cmd(
                     console.print(table)
                 console.print(Text(line))
                 judged = compare.verdicts(a, b)
-                moved = [v for v in judged if v.changed]
+                moved = [v for v in judged if v.changed or v.one_sided]
                 if moved or show_all:
-                    title = f"claims: {len(moved)} of {len(judged)} changed verdict"
+                    changed = sum(v.changed for v in judged)
+                    alone = sum(v.one_sided for v in judged)
+                    title = f"claims: {changed} of {len(judged)} changed verdict" + (
+                        f", {alone} on one side only" if alone else ""
+                    )
                     console.print(tables.verdicts_table(judged if show_all else moved, title))
                 else:
                     console.print(Text(f"{len(judged)} claim{'s' * (len(judged) != 1)}: every verdict the same"))

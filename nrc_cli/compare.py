@@ -102,7 +102,12 @@ class VerdictRow:
 
     @property
     def changed(self) -> bool:
-        return self.a != self.b
+        """Judged on both sides, differently (a claim on one side only is not a change of verdict)."""
+        return self.a is not None and self.b is not None and self.a != self.b
+
+    @property
+    def one_sided(self) -> bool:
+        return (self.a is None) != (self.b is None)
 
 
 def verdicts(a: Path, b: Path) -> list[VerdictRow]:

@@ -278,7 +278,7 @@ def judge(
         bound = threshold + t_bound(margin, side, confidence)
         needed = needed_t(margin, 0.0, confidence, "linear")
         verdict = Verdict("t", n, confidence=confidence, bound=bound, needed_n=needed)
-    elif exposure is not None and exposure_of(metric):
+    elif exposure is not None and exposure_of(metric) and float(np.sum(exposure)) > 0:
         threshold = float(b[0])
         count, km = round(float(np.sum(m * exposure))), float(np.sum(exposure))
         estimate = count / km
@@ -328,24 +328,20 @@ def _inside(threshold: float, scale: str) -> bool:
 def _bounded(op, estimate, threshold, passed, verdict: Verdict, learns: bool):
     """A verdict with a bound: resolved when the bound is on the claim's side too."""
     if not passed:
-        return estimate, threshold, False, _replace(verdict, resolved=None)
+        return estimate, threshold, False, replace(verdict, resolved=None)
     if verdict.bound is None or not clears(op, verdict.bound, threshold):
-        return estimate, threshold, True, _replace(verdict, resolved=False)
+        return estimate, threshold, True, replace(verdict, resolved=False)
     return _rounded(estimate, threshold, True, verdict, learns)
 
 
 def _rounded(estimate, threshold, passed, verdict: Verdict, learns: bool):
     """A learned claim that holds by less than another machine's rounding is unresolved."""
     if not passed:
-        return estimate, threshold, False, _replace(verdict, resolved=None)
+        return estimate, threshold, False, replace(verdict, resolved=None)
     if learns and within_rounding(estimate, threshold):
         why = f"within the {ROUNDING:.0%} that rounding on another machine could move it"
-        return estimate, threshold, True, _replace(verdict, resolved=False, why=why)
+        return estimate, threshold, True, replace(verdict, resolved=False, why=why)
     return estimate, threshold, True, verdict
-
-
-def _replace(verdict: Verdict, **changes) -> Verdict:
-    return replace(verdict, **changes)
 
 
 # -- how sure a suite is ---------------------------------------------------------------------------

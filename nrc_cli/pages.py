@@ -22,7 +22,7 @@ from nrc_cli import plots
 from nrc_cli.pipeline import judge_folders
 from nrc_cli.results import Claim, Experiment, RunResult, sections
 from nrc_cli.spec import OPS
-from nrc_cli.tables import fmt_number
+from nrc_cli.tables import STATUS_ORDER, fmt_number
 
 #: The claim symbols as a page prints them.
 SYMBOL = {op: text.replace("<=", "≤").replace(">=", "≥") for op, text in OPS.items()}
@@ -222,7 +222,7 @@ def _sections_html(entries: list[Entry]) -> str:
     mean of its experiments' normalised margins with its bootstrap interval, and a figure of
     each claim's estimate and confidence bound beside its threshold."""
     esc = html.escape
-    order = ("holds", "unresolved", "failed", "known", "now holds")
+    order = STATUS_ORDER
     parts = [
         "<h2 id='sections'>How sure, per section</h2><p>Margins: how far each claim's estimate is on its side "
         "of its threshold, per unit of threshold, clipped to ±1; per experiment the median of its claims', per "
@@ -244,7 +244,7 @@ def _sections_html(entries: list[Entry]) -> str:
             for e in entries
             if (e.spec.section or "-") == s.name
             for c in e.claims
-            if c.judged and c.estimate is not None and c.threshold is not None and math.isfinite(c.estimate)
+            if c.margin is not None
         ]
         if rows:
             fig = plots.claims_figure(rows, f"section {s.name}: estimates and their confidence bounds")

@@ -110,6 +110,15 @@ class Claim:
         return cls(**{k: v for k, v in upgrade_claim(data).items() if k in cls.__dataclass_fields__})
 
     @property
+    def margin(self) -> float | None:
+        """How far the judged estimate is on the claim's side of its threshold, per unit of
+        threshold (:func:`nrc_cli.confidence.normalised_margin`); None when there is none to
+        measure (not judged, pending, or no finite estimate)."""
+        if not self.judged or self.estimate is None or self.threshold is None or not math.isfinite(self.estimate):
+            return None
+        return confidence.normalised_margin(self.op, self.estimate, self.threshold)
+
+    @property
     def statistic(self) -> str:
         """What the estimate is: the mean (geometric, logit) of N seeds, the median, every seed."""
         if self.seeds <= 1 or self.over is None:
@@ -530,11 +539,7 @@ def sections(results: list) -> list[Section]:
         counts = {s: sum(c.status == s for c in claims) for s in STATUSES if any(c.status == s for c in claims)}
         margins = []
         for r in items:
-            m = [
-                confidence.normalised_margin(c.op, c.estimate, c.threshold)
-                for c in r.claims
-                if c.judged and c.estimate is not None and c.threshold is not None and math.isfinite(c.estimate)
-            ]
+            m = [c.margin for c in r.claims if c.margin is not None]
             if m:
                 margins.append(float(np.median(m)))
         iqm, low, high = confidence.iqm_interval(np.array(margins)) if margins else (None, None, None)

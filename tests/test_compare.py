@@ -71,3 +71,12 @@ def test_compare_says_which_claims_changed_verdict_and_the_paired_difference(tmp
     assert "0 [0, 0] (3 seeds)" in text
     same = nrc("compare", tmp_path / "a", tmp_path / "a")
     assert "1 claim: every verdict the same" in same.stdout
+
+
+def test_a_claim_on_one_side_only_is_not_a_changed_verdict():
+    from nrc_cli.compare import VerdictRow
+
+    only_a = VerdictRow("e", "x <= 1", "holds", None)
+    assert not only_a.changed and only_a.one_sided
+    moved = VerdictRow("e", "x <= 1", "holds", "failed")
+    assert moved.changed and not moved.one_sided
