@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 
 from nrc_cli.planning import PLANNERS
 from nrc_cli.planning.annealing import raster, relax
-from nrc_cli.planning.grid import can_step, cross, line_of_sight, path_length
+from nrc_cli.planning.grid import STEPS, can_step, cross, graph, line_of_sight, path_length, steps_allowed
 
 
 def touches(cell: tuple[int, int], a, b) -> bool:
@@ -31,6 +31,23 @@ def touches(cell: tuple[int, int], a, b) -> bool:
         t_a, t_b = (low - p0) / d, (high - p0) / d
         lo, hi = max(lo, min(t_a, t_b)), min(hi, max(t_a, t_b))
     return lo <= hi
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(1, 9), st.integers(1, 9), st.floats(0.0, 0.6), st.integers(0, 2**32 - 1))
+def test_the_whole_grid_step_rule_is_can_step_at_every_cell(h, w, p, seed):
+    """A*'s step bits and the distance transform's graph both say what ``can_step`` says, cell by
+    cell and step by step (the graph's edge weighs the step's length)."""
+    free = np.random.default_rng(seed).random((h, w)) >= p
+    bits = steps_allowed(free).reshape(h, w)
+    edges = graph(free).todok()
+    for r, c in itertools.product(range(h), range(w)):
+        for k, (dr, dc, length) in enumerate(STEPS):
+            ok = bool(free[r, c]) and can_step(free, r, c, dr, dc)
+            assert bool(bits[r, c] >> k & 1) == ok
+            if 0 <= r + dr < h and 0 <= c + dc < w:  # (a flat index off the grid is another cell's)
+                assert edges.get((r * w + c, (r + dr) * w + c + dc), 0.0) == (length if ok else 0.0)
+        assert edges[r * w + c].nnz == bin(bits[r, c]).count("1")
 
 
 # points on a quarter-cell lattice hit corners, edges and grid lines often; exact in binary

@@ -8,27 +8,44 @@ import math
 
 import numpy as np
 
-from nrc_cli.planning.grid import SQRT2, STEPS, Cell, Plan, at_endpoints, line_of_sight, path_length_smoothed
+from nrc_cli.planning.grid import (
+    SQRT2,
+    STEPS,
+    Cell,
+    Plan,
+    at_endpoints,
+    line_of_sight,
+    path_length_smoothed,
+    steps_allowed,
+)
+
+#: What a diagonal step adds to the octile distance over a straight one.
+OCTILE_DIAGONAL = SQRT2 - 1.0
 
 
 def octile(a: Cell, b: Cell) -> float:
+    """The octile distance: the grid's path length between two cells with no obstacle between."""
     dr, dc = abs(a[0] - b[0]), abs(a[1] - b[1])
-    return (SQRT2 - 1.0) * min(dr, dc) + max(dr, dc)
+    return OCTILE_DIAGONAL * min(dr, dc) + max(dr, dc)
 
 
 def a_star(free: np.ndarray, start: Cell, goal: Cell, rng=None, **_) -> Plan:
     """A* over the cells by their flat index r * W + c: the steps each cell may take are worked
-    out for the whole grid at once (numpy, :func:`steps_allowed`), so the search itself only pops,
-    relaxes and pushes. Ties on f go to the cell pushed first, and a neighbour is relaxed in
-    the order of ``STEPS``: the path is the one a search over (row, column) cells in that order
-    finds."""
+    out for the whole grid at once (numpy, :func:`~nrc_cli.planning.grid.steps_allowed`, a bit
+    per step), so the search itself only pops, relaxes and pushes. Ties on f go to the cell
+    pushed first, and a neighbour is relaxed in the order of ``STEPS``: the path is the one a
+    search over (row, column) cells in that order finds."""
     start, goal = tuple(start), tuple(goal)
     if (answer := at_endpoints(free, start, goal)) is not None:
         answer.info["expanded"] = 0.0
         return answer
     h, w = free.shape
-    allowed = steps_allowed(free)
+    bits = steps_allowed(free)
     moves = [(dr * w + dc, length) for dr, dc, length in STEPS]
+    moves_of = [[]] * (1 << len(STEPS))  # the moves a cell's bits allow, in STEPS's order
+    for b in np.flatnonzero(np.bincount(bits)).tolist():  # the sets of bits the grid has
+        moves_of[b] = [m for k, m in enumerate(moves) if b >> k & 1]
+    bits = bits.tolist()
     gr, gc = goal
     s, t = start[0] * w + start[1], gr * w + gc
     g = [math.inf] * (h * w)
@@ -37,8 +54,9 @@ def a_star(free: np.ndarray, start: Cell, goal: Cell, rng=None, **_) -> Plan:
     heap = [(octile(start, goal), 0, s)]
     tie = 0
     expanded = 0
+    pop, push, diagonal = heapq.heappop, heapq.heappush, OCTILE_DIAGONAL  # looked up once, not per cell
     while heap:
-        _, _, cell = heapq.heappop(heap)
+        _, _, cell = pop(heap)
         if cell == t:
             path = [cell]
             while came[path[-1]] >= 0:
@@ -46,9 +64,7 @@ def a_star(free: np.ndarray, start: Cell, goal: Cell, rng=None, **_) -> Plan:
             return Plan([divmod(i, w) for i in reversed(path)], {"expanded": float(expanded)})
         expanded += 1
         base = g[cell]
-        for ok, (offset, length) in zip(allowed[cell].tolist(), moves):  # noqa: B905 (8 and 8)
-            if not ok:
-                continue
+        for offset, length in moves_of[bits[cell]]:
             nb = cell + offset
             cost = base + length
             if cost < g[nb] - 1e-12:
@@ -56,24 +72,10 @@ def a_star(free: np.ndarray, start: Cell, goal: Cell, rng=None, **_) -> Plan:
                 came[nb] = cell
                 tie += 1
                 r, c = divmod(nb, w)
-                dr, dc = abs(r - gr), abs(c - gc)
-                heapq.heappush(heap, (cost + ((SQRT2 - 1.0) * min(dr, dc) + max(dr, dc)), tie, nb))
+                dr = r - gr if r > gr else gr - r
+                dc = c - gc if c > gc else gc - c  # octile(): the same sum, without the calls
+                push(heap, (cost + (diagonal * dc + dr if dr > dc else diagonal * dr + dc), tie, nb))
     return Plan(None, {"expanded": float(expanded)})
-
-
-def steps_allowed(free: np.ndarray) -> np.ndarray:
-    """(H * W, 8) bool: for each cell (flat index) whether each of the 8 ``STEPS`` is allowed
-    from it (onto a free cell of the grid, without cutting a corner)."""
-    h, w = free.shape
-    out = np.zeros((h, w, len(STEPS)), dtype=bool)
-    for k, (dr, dc, _) in enumerate(STEPS):
-        r0, r1 = max(0, -dr), h - max(0, dr)
-        c0, c1 = max(0, -dc), w - max(0, dc)
-        ok = free[r0:r1, c0:c1] & free[r0 + dr : r1 + dr, c0 + dc : c1 + dc]
-        if dr and dc:
-            ok &= free[r0 + dr : r1 + dr, c0:c1] & free[r0:r1, c0 + dc : c1 + dc]
-        out[r0:r1, c0:c1, k] = ok
-    return out.reshape(h * w, len(STEPS))
 
 
 plan = a_star

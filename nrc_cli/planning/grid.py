@@ -63,6 +63,28 @@ def path_length(path: list[Cell]) -> float:
     return float(sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in itertools.pairwise(path)))
 
 
+def allowed_from(free: np.ndarray, dr: int, dc: int) -> tuple[tuple[slice, slice], np.ndarray]:
+    """The step (dr, dc) over the whole grid at once (:func:`can_step` for every cell): the window
+    of the cells it does not leave the grid from, and over that window whether it is allowed
+    (from a free cell onto a free cell, without cutting a corner)."""
+    h, w = free.shape
+    r0, r1 = max(0, -dr), h - max(0, dr)
+    c0, c1 = max(0, -dc), w - max(0, dc)
+    ok = free[r0:r1, c0:c1] & free[r0 + dr : r1 + dr, c0 + dc : c1 + dc]
+    if dr and dc:
+        ok &= free[r0 + dr : r1 + dr, c0:c1] & free[r0:r1, c0 + dc : c1 + dc]
+    return (slice(r0, r1), slice(c0, c1)), ok
+
+
+def steps_allowed(free: np.ndarray) -> np.ndarray:
+    """(H * W,) uint8, by flat index r * W + c: bit k is set where ``STEPS[k]`` is allowed."""
+    bits = np.zeros(free.shape, dtype=np.uint8)
+    for k, (dr, dc, _) in enumerate(STEPS):
+        window, ok = allowed_from(free, dr, dc)
+        bits[window] |= ok.view(np.uint8) << k
+    return bits.ravel()
+
+
 def graph(free: np.ndarray):
     """The free cells as a sparse graph (N x N, N = H * W) with the 8 moves' lengths as weights."""
     from scipy.sparse import coo_matrix  # scipy is imported where it is used, not with nrc
@@ -71,12 +93,8 @@ def graph(free: np.ndarray):
     rows, cols, vals = [], [], []
     idx = np.arange(h * w).reshape(h, w)
     for dr, dc, length in STEPS:
-        r0, r1 = max(0, -dr), h - max(0, dr)
-        c0, c1 = max(0, -dc), w - max(0, dc)
-        a = free[r0:r1, c0:c1] & free[r0 + dr : r1 + dr, c0 + dc : c1 + dc]
-        if dr and dc:
-            a &= free[r0 + dr : r1 + dr, c0:c1] & free[r0:r1, c0 + dc : c1 + dc]
-        src = idx[r0:r1, c0:c1][a]
+        window, ok = allowed_from(free, dr, dc)
+        src = idx[window][ok]
         rows.append(src)
         cols.append(src + dr * w + dc)
         vals.append(np.full(src.size, length))
