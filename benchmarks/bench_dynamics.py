@@ -90,7 +90,7 @@ def main() -> None:
     ours, peer = inverse_dynamics_rates(args.n)
     table.add_row(f"inverse dynamics, batch of {args.n:,}", f"{ours / 1e6:.2f} M evals/s", "")
     if peer is None:
-        table.add_row("Robotics Toolbox rne", "not installed (pip install -e '.[bench]')", "")
+        table.add_row("Robotics Toolbox rne", "not installed (pip install -e '.\\[bench]')", "")
     else:
         table.add_row(
             "Robotics Toolbox rne, same batch", f"{peer / 1e6:.2f} M evals/s; nrc/peer = {ours / peer:.1f}", ""

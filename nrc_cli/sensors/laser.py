@@ -45,7 +45,7 @@ class Laser:
         heights = tree_height or {}
         t_dist = np.full(self.cols, np.inf)
         t_height = np.zeros(self.cols)
-        for c, az in enumerate(self.azimuth):
+        for c, az in enumerate(self.azimuth.tolist()):  # Python floats: no numpy scalar arithmetic per beam
             a = heading + az
             end = (x + self.max_range * math.cos(a), y + self.max_range * math.sin(a))
             hit = space.segment_query_first((x, y), end, 0.0, flt)

@@ -15,6 +15,7 @@ Haze fades ground and trees towards the sky's brightness with distance. A frame'
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Protocol
@@ -95,6 +96,7 @@ class Scene:
         from scipy.spatial import cKDTree  # scipy is imported where it is used, not with nrc
 
         self.index = cKDTree(self.road.xy)
+        self.normal = np.stack([-np.sin(self.road.heading), np.cos(self.road.heading)], axis=1)  # to the left
         self.trees = np.asarray(self.trees, float).reshape(-1, 2)
         self.tree_height = np.asarray(self.tree_height, float)
         self.shadow_radius = np.maximum(1.5, 0.25 * self.tree_height)
@@ -103,9 +105,9 @@ class Scene:
         """For world points (N, 2): the absolute distance from the centre line and the road's
         half width there."""
         _, i = self.index.query(points)
-        h = self.road.heading[i]
         d = points - self.road.xy[i]
-        off = -np.sin(h) * d[:, 0] + np.cos(h) * d[:, 1]
+        n = self.normal[i]
+        off = n[:, 0] * d[:, 0] + n[:, 1] * d[:, 1]
         return np.abs(off), self.road.width[i] / 2
 
     def ground(self, points: np.ndarray, look: Look | None = None) -> np.ndarray:
@@ -156,23 +158,32 @@ class Camera:
         with np.errstate(divide="ignore"):
             self.ground = np.where(down > 1e-6, self.height / np.tan(np.maximum(down, 1e-6)), np.inf)
         self.hit = np.isfinite(self.ground)
-        # the ground point of every pixel that sees the ground, in the car's frame
+        # the ground point of every pixel that sees the ground, in the car's frame (ahead, left)
         d = self.ground[self.hit]
-        self._local = np.stack([d * np.cos(self.azimuth[self.hit]), d * np.sin(self.azimuth[self.hit])], axis=1)
+        self._ahead, self._left = d * np.cos(self.azimuth[self.hit]), d * np.sin(self.azimuth[self.hit])
+        self._depth = np.where(self.hit, self.ground, np.inf)  # before any tree
+        self._column_azimuth = self.azimuth[0]  # a column's pixels share their azimuth
+
+    def ground_points(self, pose: tuple[float, float, float]) -> np.ndarray:
+        """(N, 2) the world points the pixels that see the ground see, from the car's pose, in
+        the order of the pixels (row by row)."""
+        x, y, heading = pose
+        c, s = math.cos(heading), math.sin(heading)
+        ahead, left = self._ahead, self._left
+        world = np.empty((ahead.size, 2))
+        world[:, 0] = x + c * ahead - s * left
+        world[:, 1] = y + s * ahead + c * left
+        return world
 
     def render(self, scene: Scene, pose: tuple[float, float, float], look: Look | None = None) -> np.ndarray:
         """The retina (rows, cols) in [0, 1] seen from the car's pose (x, y, heading), before
         lighting; the road looking as ``look`` says (default the scene's)."""
         look = look or scene.look
         x, y, heading = pose
-        c, s = math.cos(heading), math.sin(heading)
         img = np.full((self.rows, self.cols), scene.sky_shade)
-        depth = np.full((self.rows, self.cols), np.inf)
-        if self.hit.any():
-            loc = self._local
-            world = np.stack([x + c * loc[:, 0] - s * loc[:, 1], y + s * loc[:, 0] + c * loc[:, 1]], axis=1)
-            img[self.hit] = scene.ground(world, look)
-            depth[self.hit] = self.ground[self.hit]
+        depth = self._depth.copy()
+        if self._ahead.size:
+            img[self.hit] = scene.ground(self.ground_points(pose), look)
         if len(scene.trees):
             rel = scene.trees - (x, y)
             td = np.hypot(rel[:, 0], rel[:, 1])
@@ -181,9 +192,10 @@ class Camera:
             if view.size:
                 half = np.arcsin(np.minimum(1.0, scene.tree_radius[view] / td[view]))
                 top = np.arctan2(scene.tree_height[view] - self.height, td[view])
-                az, el = self.azimuth.ravel(), self.elevation.ravel()
-                cover = (np.abs(az[None, :] - tb[view, None]) <= half[:, None]) & (el[None, :] <= top[:, None])
-                dist = np.where(cover, td[view, None], np.inf).min(axis=0).reshape(self.rows, self.cols)
+                # a tree covers the pixels of the columns within its half angle, up to its top
+                columns = np.abs(self._column_azimuth[None, :] - tb[view, None]) <= half[:, None]  # (trees, cols)
+                cover = columns[:, None, :] & (self.elevation[None] <= top[:, None, None])  # (trees, rows, cols)
+                dist = np.where(cover, td[view, None, None], np.inf).min(axis=0)
                 front = dist < depth
                 img[front] = look.tree
                 depth[front] = dist[front]
@@ -220,6 +232,14 @@ LIGHTING = {
 }
 
 
+@functools.cache
+def ramp(cols: int) -> np.ndarray:
+    """-0.5 at the left edge to +0.5 at the right, over ``cols`` columns (read-only: shared)."""
+    out = np.linspace(-0.5, 0.5, cols)
+    out.flags.writeable = False
+    return out
+
+
 def light(
     img: np.ndarray,
     rng: np.random.Generator,
@@ -234,7 +254,7 @@ def light(
     m = img.mean()
     out = gain * (m + contrast * (img - m)) + offset
     if gradient:
-        out = out + gradient * np.linspace(-0.5, 0.5, img.shape[1])[None, :]
+        out = out + gradient * ramp(img.shape[1])[None, :]
     if noise > 0:
         out = out + rng.normal(size=img.shape) * noise
     return np.clip(out, 0.0, 1.0)
