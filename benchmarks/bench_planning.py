@@ -34,6 +34,7 @@ from rich.console import Console  # noqa: E402
 from rich.table import Table  # noqa: E402
 from scipy import ndimage  # noqa: E402
 from scipy.sparse.csgraph import dijkstra  # noqa: E402
+from timing import alternate, min_median, ratio  # noqa: E402
 
 from nrc_cli.planning import a_star, distance_transform  # noqa: E402
 from nrc_cli.planning.grid import graph  # noqa: E402
@@ -52,19 +53,6 @@ def largest_region(free: np.ndarray) -> np.ndarray:
 def scipy_field(free: np.ndarray, goal) -> np.ndarray:
     """The peer: scipy's Dijkstra from the goal over the grid graph, the graph built here."""
     return dijkstra(graph(free), indices=goal[0] * free.shape[1] + goal[1]).reshape(free.shape)
-
-
-def alternate(a, b, repeat: int) -> tuple[list[float], list[float]]:
-    """Seconds of ``a()`` and ``b()``, run in turn ``repeat`` times after one untimed round."""
-    a()
-    b()
-    ta, tb = [], []
-    for _ in range(repeat):
-        for fn, out in ((a, ta), (b, tb)):
-            t0 = time.perf_counter()
-            fn()
-            out.append(time.perf_counter() - t0)
-    return ta, tb
 
 
 def exponent(cells: list[int], seconds: list[float]) -> float:
@@ -87,18 +75,15 @@ def main() -> None:
             free = rng.random((n, n)) >= p
             goal = tuple(largest_region(free)[0])
             assert np.array_equal(distance_transform.distance_field(free, goal)[0], scipy_field(free, goal))
-            ta, tb = alternate(
-                lambda free=free, goal=goal: distance_transform.distance_field(free, goal),
-                lambda free=free, goal=goal: scipy_field(free, goal),
+            t = alternate(
+                {
+                    "nrc": lambda free=free, goal=goal: distance_transform.distance_field(free, goal),
+                    "scipy": lambda free=free, goal=goal: scipy_field(free, goal),
+                },
                 args.repeat,
             )
-            field.add_row(
-                f"{n}²",
-                f"{p:.0%}",
-                f"{1e3 * min(ta):.2f} / {1e3 * statistics.median(ta):.2f}",
-                f"{1e3 * min(tb):.2f} / {1e3 * statistics.median(tb):.2f}",
-                f"{min(ta) / min(tb):.2f}",
-            )
+            ta, tb = t["nrc"], t["scipy"]
+            field.add_row(f"{n}²", f"{p:.0%}", min_median(ta), min_median(tb), f"{ratio(ta, tb):.2f}")
             cells, nrc_s, peer_s = growth.setdefault(p, ([], [], []))
             cells.append(n * n)
             nrc_s.append(min(ta))
@@ -127,12 +112,14 @@ def main() -> None:
         return out
 
     def both(cases):
-        ta, tb = alternate(
-            lambda: [a_star.plan(f, s, g) for f, s, g in cases],
-            lambda: [distance_transform.plan(f, s, g) for f, s, g in cases],
+        t = alternate(
+            {
+                "a*": lambda: [a_star.plan(f, s, g) for f, s, g in cases],
+                "dt": lambda: [distance_transform.plan(f, s, g) for f, s, g in cases],
+            },
             args.repeat,
         )
-        return [t / len(cases) for t in ta], [t / len(cases) for t in tb]
+        return [v / len(cases) for v in t["a*"]], [v / len(cases) for v in t["dt"]]
 
     rooms = RoomsConfig(kind="rooms").build(rng=np.random.default_rng(1))
     entry = rooms.layout.entry
@@ -147,12 +134,7 @@ def main() -> None:
         sets.append((f"256², {p:.0%} obstacles, 8", problems([rng.random((256, 256)) >= p for _ in range(2)], 4)))
     for label, cases in sets:
         ta, tb = both(cases)
-        search.add_row(
-            label,
-            f"{1e3 * min(ta):.2f} / {1e3 * statistics.median(ta):.2f}",
-            f"{1e3 * min(tb):.2f} / {1e3 * statistics.median(tb):.2f}",
-            f"{min(ta) / min(tb):.2f}",
-        )
+        search.add_row(label, min_median(ta), min_median(tb), f"{ratio(ta, tb):.2f}")
     console.print(search)
     if args.largest >= 1024:
         big = problems([rng.random((1024, 1024)) >= p for p in (0.0, 0.2)], 2)

@@ -44,7 +44,14 @@ class JacobianLattice:
 
     def winner(self, x: np.ndarray) -> int:
         """k: the neuron whose w is nearest to x (the highest activation)."""
-        return int(np.argmin(np.sum((self.w - x) ** 2, axis=1)))
+        d = self.w - x
+        d *= d
+        # |w_j - x|^2 summed coordinate by coordinate, in the order np.sum(..., axis=1) adds them
+        # (the same bits), without its reduction's overhead on rows of a few numbers
+        dist = d[:, 0].copy()
+        for i in range(1, d.shape[1]):
+            dist += d[:, i]
+        return int(np.argmin(dist))
 
     def winners(self, X: np.ndarray) -> np.ndarray:
         """Winners of a batch of inputs (N, d_in)."""

@@ -125,6 +125,8 @@ class StereoPair:
 
     def __init__(self, left: PinholeCamera, right: PinholeCamera) -> None:
         self.cameras = (left, right)
+        #: the standard deviation of the noise on each of (u_1, v_1, u_2, v_2)
+        self.pixel_noise = np.repeat([c.noise_px for c in self.cameras], 2)
 
     @property
     def noise_px(self) -> float:
@@ -155,7 +157,7 @@ class StereoPair:
         u = np.concatenate([uv1, uv2], axis=1)
         noise = self.noise_px
         if noise > 0:
-            u += rng.normal(size=u.shape) * np.repeat([c.noise_px for c in self.cameras], 2)
+            u += rng.normal(size=u.shape) * self.pixel_noise
         u[~(seen1 & seen2)] = np.nan
         return unbatch(u, single)
 
@@ -177,7 +179,7 @@ class StereoPair:
             out += [u, v]
         u = np.array(out)
         if self.noise_px > 0:
-            u += rng.normal(size=4) * np.repeat([c.noise_px for c in self.cameras], 2)
+            u += rng.normal(size=4) * self.pixel_noise
         return u
 
     def in_view(self, X: np.ndarray) -> np.ndarray:
