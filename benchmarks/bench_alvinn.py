@@ -9,7 +9,7 @@ laser's 32 bare pymunk segment queries, five bare ``space.step``, the network's 
 products (frames and floor alternate, ``--repeat`` rounds of frames / repeat each; minimum and
 median of each, the ratio of the minima); the training of the network on 1,200 views x 40
 epochs < 5 s; and the same training with scikit-learn's MLPRegressor (the ``bench`` extra; the
-same sizes, tanh, Adam, batch 16, 40 epochs, no early stopping) as a ratio. The parts of a frame
+same sizes, tanh, Adam, batch 16, 40 epochs, no early stopping), alternated with nrc's, as a ratio. The parts of a frame
 are timed one by one beside their floors.
 """
 
@@ -22,13 +22,13 @@ for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import argparse  # noqa: E402
 import math  # noqa: E402
-import statistics  # noqa: E402
 import time  # noqa: E402
 import warnings  # noqa: E402
 
 import numpy as np  # noqa: E402
 from rich.console import Console  # noqa: E402
 from rich.table import Table  # noqa: E402
+from timing import MIN_ROUNDS, alternate_reported, min_median, ratio  # noqa: E402
 
 from nrc_cli.methods.driving.alvinn import Alvinn, AlvinnConfig  # noqa: E402
 from nrc_cli.plants.driving.road_vehicle import RoadVehicleConfig  # noqa: E402
@@ -46,7 +46,7 @@ def main() -> None:
     ap.add_argument("--frames", type=int, default=3000)
     ap.add_argument("--views", type=int, default=1200)
     ap.add_argument("--epochs", type=int, default=40)
-    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--repeat", type=int, default=MIN_ROUNDS)
     args = ap.parse_args()
     plant = RoadVehicleConfig(kind="road-vehicle").build(rng=np.random.default_rng(1))
     method = Alvinn(AlvinnConfig(kind="alvinn", epochs=args.epochs, closed_loop=False))
@@ -125,10 +125,11 @@ def main() -> None:
         "network + decode": lambda: driver.step(cam, las, world),
         "physics + offset (act)": lambda: floor_world.act(0.0),
     }
-    part_ms = {name: min(per_call_ms(fn, 300) for _ in range(args.repeat)) for name, fn in parts.items()}
-    floor_ms = {
-        name: min(per_call_ms(fn, 300) for _ in range(args.repeat)) for name, fn in floor_parts(world.pose).items()
-    }
+    floors = {f"floor: {name}": fn for name, fn in floor_parts(world.pose).items()}
+    per_call = alternate_reported({name: lambda fn=fn: per_call_ms(fn, 300) for name, fn in (parts | floors).items()},
+                                  args.repeat)  # fmt: skip
+    part_ms = {name: min(per_call[name]) for name in parts}
+    floor_ms = {name: min(per_call[name]) for name in floors}
 
     # the training alone, on the views already made, against scikit-learn's MLPRegressor
     views = method.training_views(plant, args.views, np.random.default_rng(5))
@@ -138,19 +139,25 @@ def main() -> None:
     x = method.inputs(cam_, las_, lighter)
     hill = method.hill()
     y = np.hstack([hill.encode(np.array([v.kappa for v in views])), lighter[:, None]])
-    ours_s, sk_s = method.train_s_, None
+    training = None
     try:
         from sklearn.exceptions import ConvergenceWarning
         from sklearn.neural_network import MLPRegressor
 
-        sk = MLPRegressor(hidden_layer_sizes=(29,), activation="tanh", solver="adam", learning_rate_init=1e-3,
-                          batch_size=16, max_iter=args.epochs, shuffle=True, random_state=0, tol=0,
-                          n_iter_no_change=10**9)  # fmt: skip
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", ConvergenceWarning)
-            t0 = time.perf_counter()
-            sk.fit(x, y)
-            sk_s = time.perf_counter() - t0
+        def sklearn_s() -> float:
+            sk = MLPRegressor(hidden_layer_sizes=(29,), activation="tanh", solver="adam", learning_rate_init=1e-3,
+                              batch_size=16, max_iter=args.epochs, shuffle=True, random_state=0, tol=0,
+                              n_iter_no_change=10**9)  # fmt: skip
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", ConvergenceWarning)
+                t0 = time.perf_counter()
+                sk.fit(x, y)
+                return time.perf_counter() - t0
+
+        def nrc_s() -> float:  # the training section of a fit (its views are made anew, not timed)
+            return method.fit(plant, np.random.default_rng(2), args.views).train_s_
+
+        training = alternate_reported({"nrc": nrc_s, "sklearn": sklearn_s}, args.repeat)
     except ImportError:
         pass
 
@@ -160,22 +167,25 @@ def main() -> None:
     for col in ("what", "measured", "target", "note"):
         table.add_column(col)
     table.add_row("control frames per second", f"{fps:,.0f}", ">= 1,000", f"{fps / 10:.0f}x real time at 10 Hz")
-    ratio = min(t_frame) / min(t_floor)
     table.add_row(
         "a frame against its parts' floor",
-        f"{min(t_frame):.3f} / {statistics.median(t_frame):.3f} ms",
+        f"{min_median(t_frame, 1, 3)} ms",
         "<= 1.5x",
-        f"floor {min(t_floor):.3f} / {statistics.median(t_floor):.3f} ms (min / median of {args.repeat}): {ratio:.2f}x",
+        f"floor {min_median(t_floor, 1, 3)} ms (min / median of {args.repeat}): {ratio(t_frame, t_floor):.2f}x",
     )
     frame_ms = min(t_frame)
     for name, ms in part_ms.items():
         table.add_row(f"  {name}", f"{ms:.3f} ms", "", f"{100 * ms / frame_ms:.0f}% of a frame")
     for name, ms in floor_ms.items():
-        table.add_row(f"  floor: {name}", f"{ms:.3f} ms", "", f"{100 * ms / frame_ms:.0f}% of a frame")
+        table.add_row(f"  {name}", f"{ms:.3f} ms", "", f"{100 * ms / frame_ms:.0f}% of a frame")
     table.add_row("making the training views", f"{method.views_s_:.2f} s", "", f"{args.views:,} views rendered")
-    table.add_row("training (nrc, numpy)", f"{ours_s:.2f} s", "< 5 s", f"fit in all {fit_s:.2f} s")
-    if sk_s is not None:
-        table.add_row("training (scikit-learn MLPRegressor)", f"{sk_s:.2f} s", "", f"{sk_s / ours_s:.2f}x nrc's time")
+    table.add_row("training (nrc, numpy), first fit", f"{method.train_s_:.2f} s", "< 5 s", f"fit in all {fit_s:.2f} s")
+    if training is not None:
+        table.add_row("training, alternated: nrc", f"{min_median(training['nrc'], 1)} s", "< 5 s", "")
+        table.add_row(
+            "training, alternated: scikit-learn MLPRegressor", f"{min_median(training['sklearn'], 1)} s", "",
+            f"{ratio(training['sklearn'], training['nrc']):.2f}x nrc's time (minima)",
+        )  # fmt: skip
     else:
         table.add_row("training (scikit-learn MLPRegressor)", "-", "", "pip install -e '.\\[bench]' for the comparison")
     Console(width=150).print(table)

@@ -22,6 +22,7 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 from rich.console import Console  # noqa: E402
 from rich.table import Table  # noqa: E402
+from timing import MIN_ROUNDS, alternate, min_median, ratio  # noqa: E402
 
 from nrc_cli.methods.dynamics.feedback_error import FeedbackError, FeedbackErrorConfig  # noqa: E402
 from nrc_cli.plants import Arm3DynamicsConfig  # noqa: E402
@@ -46,25 +47,23 @@ def lockstep(arms: int, seconds: int) -> float:
     return time.perf_counter() - start
 
 
-def inverse_dynamics_rates(n: int) -> tuple[float, float | None]:
-    """Batched evaluations per second: nrc's closed form, and the Toolbox's rne (None if absent)."""
+def inverse_dynamics_seconds(n: int, rounds: int) -> dict[str, list[float]]:
+    """Seconds of a batch of n evaluations: nrc's closed form and, alternated with it, the
+    Toolbox's rne (absent if it is not installed)."""
     dyn = Arm3DynamicsConfig(kind="arm3-dynamics").build().dyn
     rng = np.random.default_rng(0)
     q, qd, qdd = rng.uniform(-np.pi, np.pi, (n, 3)), rng.normal(size=(n, 3)), rng.normal(size=(n, 3))
-    start = time.perf_counter()
-    dyn.inverse_dynamics(q, qd, qdd)
-    ours = n / (time.perf_counter() - start)
+    runs = {"nrc": lambda: dyn.inverse_dynamics(q, qd, qdd)}
     try:
         robot = toolbox_model(dyn)
     except ImportError:
-        return ours, None
+        return alternate(runs, rounds)
     assert (
         np.abs(robot.rne(q[:100], qd[:100], qdd[:100]) - dyn.inverse_dynamics(q[:100], qd[:100], qdd[:100])).max()
         < 1e-9
     )
-    start = time.perf_counter()
-    robot.rne(q, qd, qdd)
-    return ours, n / (time.perf_counter() - start)
+    runs["rne"] = lambda: robot.rne(q, qd, qdd)
+    return alternate(runs, rounds)
 
 
 def main() -> None:
@@ -72,6 +71,7 @@ def main() -> None:
     ap.add_argument("--minutes", type=float, default=20.0, help="simulated minutes of the single-arm loop")
     ap.add_argument("--arms", type=int, default=1000, help="arms in lock-step")
     ap.add_argument("--n", type=int, default=1_000_000, help="batch of inverse-dynamics evaluations")
+    ap.add_argument("--repeat", type=int, default=MIN_ROUNDS, help="rounds of the inverse-dynamics comparison")
     args = ap.parse_args()
     seconds = round(60 * args.minutes)
     table = Table(title="arm3 dynamics and feedback-error learning, one core, dt = 1 ms")
@@ -87,15 +87,23 @@ def main() -> None:
     table.add_row("learning loop, rk4, 60 s", f"{60 / wall:.1f}x real time", "")
     wall = lockstep(args.arms, 5)
     table.add_row(f"{args.arms} arms in lock-step, 5 s", f"{args.arms * 5 / wall:,.0f} arm-s per s", ">= 500")
-    ours, peer = inverse_dynamics_rates(args.n)
-    table.add_row(f"inverse dynamics, batch of {args.n:,}", f"{ours / 1e6:.2f} M evals/s", "")
-    if peer is None:
+    seconds = inverse_dynamics_seconds(args.n, args.repeat)
+    ours = seconds["nrc"]
+    table.add_row(
+        f"inverse dynamics, batch of {args.n:,}",
+        f"{args.n / min(ours) / 1e6:.2f} M evals/s ({min_median(ours)} ms, min / median of {args.repeat})",
+        "",
+    )
+    if "rne" not in seconds:
         table.add_row("Robotics Toolbox rne", "not installed (pip install -e '.\\[bench]')", "")
     else:
+        peer = seconds["rne"]
         table.add_row(
-            "Robotics Toolbox rne, same batch", f"{peer / 1e6:.2f} M evals/s; nrc/peer = {ours / peer:.1f}", ""
+            "Robotics Toolbox rne, same batch, alternated",
+            f"{args.n / min(peer) / 1e6:.2f} M evals/s ({min_median(peer)} ms); nrc {ratio(peer, ours):.1f}x faster",
+            "",
         )
-    Console().print(table)
+    Console(width=150).print(table)
 
 
 if __name__ == "__main__":

@@ -25,6 +25,7 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 from rich.console import Console  # noqa: E402
 from rich.table import Table  # noqa: E402
+from timing import alternate  # noqa: E402
 
 from nrc_cli.methods.mobile.base import BOOK_RECALL_S  # noqa: E402
 from nrc_cli.nets.hopfield import DenseHopfield, Hopfield  # noqa: E402
@@ -72,12 +73,8 @@ def main() -> None:
             for _ in range(k):
                 s = np.sign(net.W @ s + net.b)
 
-    t_recall, t_floor = [], []
-    for _ in range(args.repeat):
-        for fn, out in ((recall_all, t_recall), (floor_all, t_floor)):
-            t0 = time.perf_counter()
-            fn()
-            out.append(1e3 * (time.perf_counter() - t0) / len(cues))
+    t = alternate({"recall": recall_all, "floor": floor_all}, args.repeat)
+    t_recall, t_floor = ([1e3 * v / len(cues) for v in t[name]] for name in ("recall", "floor"))
     asyn = median_ms(lambda x, o: net.recall_async(net.start(x, o), o, np.random.default_rng(0)), cues)
     den = median_ms(lambda x, o: dense.recall(x.astype(np.float32), o), cues)
     mi = maps.astype(np.int32)

@@ -7,8 +7,9 @@ region of the 2-link planar arm, x = fk(theta); the networks learn x -> theta. B
 standardised inputs and outputs, the same architecture (two hidden layers of 64 tanh units,
 linear outputs), Adam at the same learning rate, batch size and no weight penalty, and the same
 epochs. Printed: training throughput (samples/s, median epoch) and the time each needs to bring
-the held-out RMS joint error below a few levels, with the ratios sklearn / nrc from this one run
-(target: nrc at least as fast per epoch and to each level, i.e. every ratio >= 1).
+the held-out RMS joint error below a few levels, with the ratios sklearn / nrc (target: nrc at
+least as fast per epoch and to each level, i.e. every ratio >= 1). The epochs alternate, nrc's
+then scikit-learn's, so the two share the machine's busy moments.
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ import warnings  # noqa: E402
 import numpy as np  # noqa: E402
 from rich.console import Console  # noqa: E402
 from rich.table import Table  # noqa: E402
+from timing import min_median, ratio  # noqa: E402
 
 from nrc_cli.nets import MLP, Adam  # noqa: E402
 from nrc_cli.plants import PlanarArm  # noqa: E402
@@ -62,26 +64,10 @@ def main() -> None:
     def rmse(pred: np.ndarray) -> float:
         return float(np.sqrt(np.mean((pred - tv) ** 2)))
 
-    # nrc
     net = MLP([2, 64, 64, 2], np.random.default_rng(1), hidden="tanh", output="linear")
     opt = Adam(net.params)
     order_rng = np.random.default_rng(2)
-    nrc_epochs, nrc_curve, clock = [], [], 0.0
-    for _ in range(args.epochs):
-        start = time.perf_counter()
-        order = order_rng.permutation(len(x))
-        for i in range(0, len(x), args.batch):
-            idx = order[i : i + args.batch]
-            y, trace = net.forward(x[idx])
-            grads, _ = net.backward(trace, (y - t[idx]) / len(idx))
-            opt.step(grads, args.lr)
-        took = time.perf_counter() - start
-        clock += took
-        nrc_epochs.append(took)
-        nrc_curve.append((clock, rmse(net(xv))))
-
-    # scikit-learn: one partial_fit per epoch, the same settings
-    sk = MLPRegressor(
+    sk = MLPRegressor(  # one partial_fit an epoch, the same settings
         hidden_layer_sizes=(64, 64),
         activation="tanh",
         solver="adam",
@@ -91,16 +77,28 @@ def main() -> None:
         shuffle=True,
         random_state=1,
     )
-    sk_epochs, sk_curve, clock = [], [], 0.0
+
+    def nrc_epoch() -> None:
+        order = order_rng.permutation(len(x))
+        for i in range(0, len(x), args.batch):
+            idx = order[i : i + args.batch]
+            y, trace = net.forward(x[idx])
+            grads, _ = net.backward(trace, (y - t[idx]) / len(idx))
+            opt.step(grads, args.lr)
+
+    # the epochs in turn, nrc's then scikit-learn's, so that a busy moment falls on both alike
+    epochs: dict[str, list[float]] = {"nrc": [], "sklearn": []}
+    curves: dict[str, list[tuple[float, float]]] = {"nrc": [], "sklearn": []}
+    runs = {"nrc": (nrc_epoch, lambda: net(xv)), "sklearn": (lambda: sk.partial_fit(x, t), lambda: sk.predict(xv))}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)
         for _ in range(args.epochs):
-            start = time.perf_counter()
-            sk.partial_fit(x, t)
-            took = time.perf_counter() - start
-            clock += took
-            sk_epochs.append(took)
-            sk_curve.append((clock, rmse(sk.predict(xv))))
+            for name, (epoch, predict) in runs.items():
+                start = time.perf_counter()
+                epoch()
+                epochs[name].append(time.perf_counter() - start)
+                curves[name].append((sum(epochs[name]), rmse(predict())))
+    nrc_epochs, sk_epochs, nrc_curve, sk_curve = epochs["nrc"], epochs["sklearn"], curves["nrc"], curves["sklearn"]
 
     def reach(curve, level):
         return next((c for c, e in curve if e <= level), None)
@@ -111,18 +109,24 @@ def main() -> None:
     )
     for col in ("what", "nrc", "scikit-learn", "sklearn / nrc"):
         table.add_column(col, justify="right")
+    table.add_row(
+        "seconds an epoch (minimum / median)",
+        min_median(nrc_epochs, 1, 3),
+        min_median(sk_epochs, 1, 3),
+        f"{ratio(sk_epochs, nrc_epochs):.2f} (minima)",
+    )
     nrc_rate = args.samples / statistics.median(nrc_epochs)
     sk_rate = args.samples / statistics.median(sk_epochs)
     table.add_row("samples/s (median epoch)", f"{nrc_rate:,.0f}", f"{sk_rate:,.0f}", f"{nrc_rate / sk_rate:.2f}")
     table.add_row("final held-out RMS error", f"{nrc_curve[-1][1]:.4f}", f"{sk_curve[-1][1]:.4f}", "")
     for level in LEVELS:
         a, b = reach(nrc_curve, level), reach(sk_curve, level)
-        ratio = f"{b / a:.2f}" if a and b else "-"
+        faster = f"{b / a:.2f}" if a and b else "-"
         table.add_row(
             f"seconds to error <= {level}",
             f"{a:.2f}" if a else "not reached",
             f"{b:.2f}" if b else "not reached",
-            ratio,
+            faster,
         )
     Console().print(table)
 
