@@ -109,8 +109,9 @@ def trial_goal(plant: Rooms, room: int, config, rng: np.random.Generator) -> tup
 
 #: What the room maps' runs cost (measured here with the suite running beside, so generous): a
 #: sonar ray traced (twice: for its echo and for the cells it frees), a weight of the network
-#: read in a recall step, a cell of the grid in a planner's pass.
-RAY_S, WEIGHT_S, CELL_S = 180e-6, 1e-9, 1.5e-7
+#: read in a recall step, a cell of the grid in a plan (the distance transform's, A*'s or the
+#: potential field's: 0.15-0.6 ms on a 32 x 32 room, under load; benchmarks/bench_hopfield.py).
+RAY_S, WEIGHT_S, PLAN_CELL_S = 180e-6, 1e-9, 6e-7
 #: A trial of annealing's path relaxation (two segments traced, a Metropolis step).
 ANNEALING_S = 30e-6
 
@@ -158,7 +159,7 @@ class MapMethod(Method):
         scans = rooms * max(1, spec.budget.trials or 0) + trials * (1 + 10 * c.anticipatory)
         steps = getattr(c, "max_iterations", 1) if cls.name == "hopfield-map" else 0
         plans = trials * (1 + 10 * c.anticipatory)
-        plan_s = ANNEALING_S * 5000 if c.planner == "annealing" else 100 * n * CELL_S
+        plan_s = ANNEALING_S * 5000 if c.planner == "annealing" else n * PLAN_CELL_S
         return [
             scans_work(spec, scans),
             (trials * steps * n * n * WEIGHT_S, f"{trials:,} recalls of {n * n:,} weights"),

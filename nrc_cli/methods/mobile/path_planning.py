@@ -23,7 +23,7 @@ from pydantic import Field, PositiveFloat, model_validator
 
 from nrc_cli.errors import Stalled
 from nrc_cli.methods.base import Evaluation, Method
-from nrc_cli.methods.mobile.base import ANNEALING_S, CELL_S, check_goal, trial_goal
+from nrc_cli.methods.mobile.base import ANNEALING_S, PLAN_CELL_S, check_goal, trial_goal
 from nrc_cli.planning import PLANNERS
 from nrc_cli.planning.a_star import euclidean_optimum
 from nrc_cli.planning.grid import grid_optimum, line_of_sight, path_length
@@ -106,12 +106,13 @@ class PathPlanning(Method):
 
     @classmethod
     def work(cls, spec) -> list[tuple[float, str]]:
-        """Per problem the grid optimum, the distance transform, A* and the potential field (each
-        about a hundred passes over the grid); annealing's schedule on up to sa_problems."""
+        """Per problem the grid optimum, the distance transform, A* (twice: once for the
+        any-angle optimum) and the potential field, each a plan over the grid; annealing's
+        schedule on up to sa_problems."""
         c, n, problems = spec.method, spec.plant.cells, spec.evaluate.n_targets
         annealed = min(c.sa_problems, problems)
         return [
-            (problems * 4 * 100 * n * CELL_S, f"{problems:,} problems for four planners"),
+            (problems * 5 * n * PLAN_CELL_S, f"{problems:,} problems for four planners"),
             (annealed * c.sa_trials * ANNEALING_S, f"{annealed:,} annealing schedules of {c.sa_trials:,} trials"),
         ]
 
