@@ -214,7 +214,7 @@ def _judged(metric: str, op: str, bound, spec, m: list, b: list, paired: bool, e
     return confidence.judge(
         metric,
         op,
-        bound.over,
+        bound.statistic,
         np.asarray(m, float),
         np.asarray(b, float),
         paired,
@@ -334,7 +334,7 @@ def check_seed_claims(
     claims = []
     for metric, bound in spec.expect.items():
         m = [per_seed[s].get(metric) for s in seeds]
-        mark = {"known": bound.known, "judged": judged, "over": bound.over, "seeds": len(seeds)}
+        mark = {"known": bound.known, "judged": judged, "over": bound.statistic, "seeds": len(seeds)}
         e = confidence.exposure_of(metric)
         exposure = [per_seed[s].get(e) for s in seeds] if e else None
         for op, raw in bound.items():
@@ -348,7 +348,7 @@ def check_seed_claims(
                     ref = others[raw.of]
                     paired = len(ref) > 1
                 else:
-                    claims.append(Claim(metric, op, None, _stat(bound.over, m), None, against, **mark))
+                    claims.append(Claim(metric, op, None, _stat(bound.statistic, m), None, against, **mark))
                     continue
                 if paired:
                     b = [raw.bound(ref.get(s, {}).get(name)) for s in seeds]
@@ -358,7 +358,7 @@ def check_seed_claims(
                 b = [float(raw)] * len(seeds)
             judged_ = _judged(metric, op, bound, spec, m, b, paired, exposure)
             if judged_ is None:
-                claims.append(Claim(metric, op, None, _stat(bound.over, m), False, against, **mark, resolved=None))
+                claims.append(Claim(metric, op, None, _stat(bound.statistic, m), False, against, **mark, resolved=None))
             else:
                 claims.append(_claim(metric, op, judged_, against, mark))
     return claims

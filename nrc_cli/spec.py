@@ -104,6 +104,9 @@ class Ref(Config):
 
 
 BoundValue = float | Ref
+#: The statistic over seeds of a claim that names none (``over:`` unset): the mean, judged on its
+#: one-sided confidence bound, as nrc_cli.confidence takes it.
+DEFAULT_OVER = "mean"
 
 
 class Bound(Config):
@@ -117,8 +120,8 @@ class Bound(Config):
     over: Literal["mean", "median", "min", "max", "all"] | None = Field(
         None,
         description="For an experiment run over several seeds: the statistic over the seeds the claim is about "
-        "(all: every seed must hold). A claim against another multi-seed experiment pairs the runs by seed and "
-        "applies the statistic to the per-seed comparison.",
+        "(all: every seed must hold); unset, the mean, judged on its confidence bound. A claim against another "
+        "multi-seed experiment pairs the runs by seed and applies the statistic to the per-seed comparison.",
     )
     confidence: float | None = Field(
         None,
@@ -146,6 +149,12 @@ class Bound(Config):
         "claim is still checked and shown (status 'known'); its failure does not fail the exit code, and "
         "'now holds' says when it is time to remove the mark.",
     )
+
+    @property
+    def statistic(self) -> str:
+        """The statistic over seeds the claim is about: its ``over``, else the default rule of
+        claims over seeds, the mean (judged on its confidence bound)."""
+        return self.over or DEFAULT_OVER
 
     @model_validator(mode="after")
     def _one_op(self) -> Bound:
@@ -190,7 +199,7 @@ class ExperimentSpec(Config):
     ) = Field(
         None,
         description="Run over several seeds: a count (the seed and the ones after it) or a list. Each claim then "
-        "names its statistic over the seeds (over: mean, median, min, max or all).",
+        "is about a statistic over the seeds (its over:, by default the mean with its confidence bound).",
     )
     plant: PlantConfig = Field(
         default_factory=lambda: PLANTS.get(DEFAULT_PLANT)(kind=DEFAULT_PLANT), description="What is controlled."
@@ -632,13 +641,6 @@ def semantic_problems(spec: ExperimentSpec) -> list[str]:
         if why := event.problem(spec.plant):
             problems.append(f"perturb[{i}]: {why}")
     if spec.multi_seed:
-        n = len(spec.seed_list())
-        for metric, bound in spec.expect.items():
-            if bound.over is None:
-                problems.append(
-                    f"expect.{metric}: this experiment runs {n} seeds; say which statistic over them the claim is "
-                    "about (over: mean, median, min, max, or all for every seed)"
-                )
         if why := entry.seed_independent(spec.method):
             problems.append(f"seeds: {entry.name}'s results do not depend on the seed here ({why}): run it once")
     metrics = reported_metrics(spec)
@@ -685,6 +687,45 @@ def _unpaired(spec: ExperimentSpec, other: ExperimentSpec) -> str | None:
     return None
 
 
+#: The fields of a spec that name files, as dotted keys. A file's path in a spec file is relative
+#: to that file's folder (as Hydra, docker-compose and ruff read theirs), so a spec means the same
+#: from any working directory; one given by ``--set`` is the command line's, relative to the
+#: working directory.
+FILE_FIELDS = ("plant.files",)
+
+
+def shown_path(path: Path) -> Path:
+    """A path as nrc shows and records it: relative to the working directory when inside it,
+    else absolute."""
+    path = path.resolve()
+    try:
+        return path.relative_to(Path.cwd())
+    except ValueError:
+        return path
+
+
+def files_relative_to(data: dict, folder: Path) -> dict:
+    """``data`` (one experiment's mapping) with each relative path of its FILE_FIELDS taken
+    against ``folder``, as :func:`shown_path` shows it (what is not a path is left for the
+    spec's validation to name)."""
+    for key in FILE_FIELDS:
+        *parents, last = key.split(".")
+        node = data
+        for part in parents:
+            node = node.get(part) if isinstance(node, dict) else None
+        if isinstance(node, dict) and last in node:
+            node[last] = _relative_to(node[last], folder)
+    return data
+
+
+def _relative_to(value: Any, folder: Path) -> Any:
+    if isinstance(value, list):
+        return [_relative_to(v, folder) for v in value]
+    if isinstance(value, str) and value and not Path(value).is_absolute():
+        return str(shown_path(folder / value))
+    return value
+
+
 def load(
     path: str | os.PathLike, sets: Iterable[str] = (), seed: int | None = None, only: Iterable[str] | None = None
 ) -> list[tuple[str, ExperimentSpec]]:
@@ -699,7 +740,9 @@ def load(
     path = Path(path)
     data = read_yaml(path)
     if "experiments" not in data:
-        return [(str(path), _one(data, default_name(path), overrides, str(path), picked))]
+        return [
+            (str(path), _one(files_relative_to(data, path.parent), default_name(path), overrides, str(path), picked))
+        ]
     return _suite(data, path, overrides, picked)
 
 
@@ -781,6 +824,7 @@ def _suite(
             if "config" in entry:
                 out.append(_suite_ref(entry, path, overrides, where, picked, configs))
             else:
+                entry = files_relative_to(copy.deepcopy(entry), path.parent)
                 out.append((where, _one(entry, f"{default_name(path)}-{i}", overrides, where, picked)))
         except SpecError as exc:
             problems.extend(exc.problems)
@@ -826,19 +870,19 @@ def _suite_ref(
     except ValidationError as exc:
         raise SpecError([f"{where}: {line}" for line in format_errors(exc, SuiteRef)]) from None
     path = (suite_path.parent / ref.config).resolve()
-    try:
-        shown = path.relative_to(Path.cwd())
-    except ValueError:
-        shown = path
+    shown = shown_path(path)
     try:
         if path not in configs:
             configs[path] = read_yaml(Path(shown))
     except SpecError as exc:
         raise SpecError([f"{where}: config: {p}" for p in exc.problems]) from None
-    data = copy.deepcopy(configs[path])
+    data = files_relative_to(copy.deepcopy(configs[path]), path.parent)
     if "experiments" in data:
         raise SpecError([f"{where}: {shown} is a suite; an entry must name a single experiment"])
-    entry_sets: list[Override] = [(_checked_key(k, f"{where}.set"), v, f"{where}.set") for k, v in ref.set.items()]
+    entry_sets: list[Override] = [
+        (_checked_key(k, f"{where}.set"), _relative_to(v, suite_path.parent) if k in FILE_FIELDS else v, f"{where}.set")
+        for k, v in ref.set.items()
+    ]
     if ref.name is not None:
         entry_sets.append(("name", ref.name, f"{where}.name"))
     return str(shown), _one(data, default_name(path), overrides, str(shown), picked, own=entry_sets)

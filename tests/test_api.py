@@ -41,6 +41,20 @@ def test_the_seed_drives_the_result_and_seeds_make_one_result_over_them():
     assert set(many.history) and many.history.keys() == a.history.keys()
 
 
+def test_seeds_run_every_bundled_spec_its_claims_about_the_mean_unless_they_say(write):
+    """A claim without over: on a seeds run is about the mean, judged on its bound (the README's
+    nrc.run(path, seeds=5)); every bundled spec takes seeds so, from any working folder."""
+    many = nrc.run(PLANAR, seeds=2, quick=True, set={"evaluate.n_targets": 50})
+    assert [r.spec.seed for r in many.runs] == [3, 4]
+    assert {c["over"] for c in many.claims} == {"mean"} and all("of 2 seeds" in c["text"] for c in many.claims)
+    for config in sorted((ROOT / "configs").glob("*.yaml")):
+        specs = nrc.load(config, set={"seeds": 3})
+        assert all(s.multi_seed for s in (specs if isinstance(specs, list) else [specs])), config
+    said = write("name: m\nseeds: 3\nplant: {kind: planar-arm}\nmethod: {kind: analytic-ik}\n"
+                 "expect: {pos_err_max_mm: {lt: 1.0e-3, over: max}}\n")  # fmt: skip
+    assert [c["over"] for c in nrc.run(said, quick=True).claims] == ["max"]
+
+
 def test_a_bad_spec_raises_the_command_lines_sentence(write):
     bad = write("name: bad\nplant: {kind: planar-arm}\nmethod: {kind: analytic-ik, tolerance_mm: -1}\n")
     with pytest.raises(SpecError) as err:

@@ -4,6 +4,7 @@ mechanisms behind the suite's claims, at small sizes."""
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,6 +19,7 @@ from nrc_cli.planning.distance_transform import distance_field
 from nrc_cli.planning.grid import grid_optimum, path_length
 from nrc_cli.plants.mobile.rooms import RoomsConfig, reachable_from
 from nrc_cli.sensors.sonar import Sonar, fuse, traverse
+from nrc_cli.spec import load
 
 from .conftest import ROOT
 
@@ -161,6 +163,24 @@ def test_bad_room_files_are_one_line_naming_the_key(write, text, message):
 def test_bad_room_settings_are_one_line(override, message):
     r = nrc("validate", ROOT / "configs" / "hopfield-map.yaml", "--set", override)
     assert r.exit_code == 2 and message in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+
+
+def test_a_specs_room_files_are_relative_to_the_spec_not_the_working_directory(tmp_path, monkeypatch):
+    """configs/hopfield-map-drawn.yaml names rooms/office.txt: from any folder it reads the one
+    beside it, and records its path as the suite's config: paths are (relative to the working
+    folder inside it, else absolute); a path given by --set is the working folder's."""
+    monkeypatch.chdir(tmp_path)
+    [(_, spec)] = load(ROOT / "configs" / "hopfield-map-drawn.yaml")
+    assert spec.plant.files == [
+        str((ROOT / "configs" / "rooms" / f).resolve()) for f in ("office.txt", "kitchen.txt", "study.txt")
+    ]
+    (tmp_path / "mine").mkdir()
+    (tmp_path / "mine" / "room.txt").write_text((ROOT / "configs" / "rooms" / "office.txt").read_text())
+    [(_, spec)] = load(ROOT / "configs" / "hopfield-map-drawn.yaml", ["plant.files=[mine/room.txt]"])
+    assert spec.plant.files == ["mine/room.txt"]
+    monkeypatch.chdir(ROOT)
+    [(_, spec)] = load(ROOT / "configs" / "hopfield-map-drawn.yaml")
+    assert spec.plant.files[0] == str(Path("configs") / "rooms" / "office.txt")  # as written before the rule
 
 
 def test_a_goal_inside_furniture_of_a_drawn_room_is_refused():

@@ -89,10 +89,6 @@ def test_the_statistics_over_seeds():
 @pytest.mark.parametrize(
     ("entry", "message"),
     [
-        (
-            {"name": "m", "seeds": "seeds: 3", "expect": "{pos_err_mean_mm: {le: 5.0}}"},
-            "this experiment runs 3 seeds; say which statistic",
-        ),
         ({"name": "m", "seeds": "seeds: 3", "expect": "{pos_err_mean_mm: {le: 5.0, over: medain}}"}, "over"),
         ({"name": "m", "seeds": "seeds: 0", "expect": "{}"}, "seeds"),
         ({"name": "m", "seeds": "seeds: [1, 1]", "expect": "{}"}, "each seed once"),
