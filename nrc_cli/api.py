@@ -144,21 +144,34 @@ def run(
         r.warnings.append(why)
         problems.append(f"{r.spec.name}: {why}")
 
+    call = _call("run", spec, set=set, seed=seed, seeds=seeds, quick=quick)
     outcomes = pipeline.execute(
         p,
         out=Path(out) if save else None,
-        command=f"python: nrc_cli.run({_describe(spec)})",
+        command=f"python: {call}",
         jobs=jobs,
         hooks=pipeline.Hooks(unsaved=unsaved),
     )
     for problem in problems:
         warnings.warn(problem, stacklevel=2)
-    wrapped = Results([Result(o) for o in outcomes])
+    wrapped = Results([Result(o, call) for o in outcomes])
     return wrapped if suite else wrapped[0]
 
 
-def _describe(spec: Any) -> str:
-    return repr(str(spec)) if isinstance(spec, (str, os.PathLike)) else type(spec).__name__
+def _call(function: str, what: Any, **settings: Any) -> str:
+    """The Python call that made a run, for its provenance: ``nrc_cli.run('x.yaml', seed=7)``,
+    with the settings given (those left at None or False are left out)."""
+    shown = repr(str(what)) if isinstance(what, (str, os.PathLike)) else f"<{type(what).__name__}>"
+    given = [f"{k}={_setting(v)}" for k, v in settings.items() if v is not None and v is not False]
+    return f"nrc_cli.{function}({', '.join([shown, *given])})"
+
+
+def _setting(value: Any) -> str:
+    if isinstance(value, Mapping):
+        return repr(dict(value))
+    if isinstance(value, (list, tuple)) or (isinstance(value, Iterable) and not isinstance(value, str)):
+        return repr(list(value))
+    return repr(value)
 
 
 def sweep(
@@ -199,6 +212,8 @@ def sweep(
     def lost(point: Any, s: int, exc: BaseException) -> None:
         problems.append(f"{plan.base.name}, point {point.index}, seed {s}: lost with its worker ({exc}); not recorded")
 
+    call = _call("sweep", spec, grid=dict(grid) if isinstance(grid, Mapping) else grid, seeds=seeds, set=set,
+                 quick=quick)  # fmt: skip
     with ExitStack() as stack:
         folder = None if out is None else stack.enter_context(sw.holding(Path(out)))
         sp = pipeline.plan_sweep(plan, folder)
@@ -208,7 +223,7 @@ def sweep(
         pipeline.execute_sweep(
             sp,
             folder,
-            command=f"python: nrc_cli.sweep({str(spec)!r})",
+            command=f"python: {call}",
             jobs=jobs,
             hooks=pipeline.Hooks(unsaved=unsaved, lost=lost),
         )
@@ -227,10 +242,17 @@ def _shown(values: Any) -> str:
     return text + (",..." if len(head) > 3 else "")
 
 
-def read_run(folder: PathLike) -> Result:
-    """A run folder as ``nrc run`` wrote it, read back (its spec, metrics, claims, history and
-    arrays); shows itself in a notebook as a fresh run does."""
-    return Result(artifacts.read_run(Path(folder)))
+def read_run(folder: PathLike) -> Result | Results:
+    """What ``Result.save`` or ``nrc run`` wrote, read back: a run folder (its spec, metrics,
+    claims, history and arrays) as a :class:`Result`; an experiment's folder of seed runs as one
+    Result over its seeds, judged as the suite judges them; a folder of several experiments (a
+    suite's output, ``Results.save``'s) as :class:`Results`. Runs are one experiment when their
+    name and set-up digest agree. Shows itself in a notebook as a fresh run does."""
+    folder = Path(folder)
+    if artifacts.is_run(folder):
+        return Result(artifacts.read_run(folder))
+    found = [Result(item) for _, item, _ in pipeline.judge_folders([folder])]
+    return found[0] if len(found) == 1 else Results(found)
 
 
 def list_methods() -> list[dict[str, Any]]:
@@ -257,8 +279,9 @@ class Result:
     the run folder's arrays.npz holds), ``runs`` (one Result per seed), ``figures()``,
     ``save(dir)``, ``to_pandas()``."""
 
-    def __init__(self, outcome: RunResult | Experiment) -> None:
+    def __init__(self, outcome: RunResult | Experiment, call: str | None = None) -> None:
         self._outcome = outcome
+        self._call = call or "nrc_cli.read_run(...)"  # the Python call that made it, for its provenance
 
     # what it measured
     @property
@@ -296,7 +319,7 @@ class Result:
     @property
     def runs(self) -> list[Result]:
         o = self._outcome
-        return [Result(r) for r in o.runs] if isinstance(o, Experiment) else [self]
+        return [Result(r, self._call) for r in o.runs] if isinstance(o, Experiment) else [self]
 
     @property
     def _first(self) -> RunResult:
@@ -322,9 +345,13 @@ class Result:
 
         return plots.figures(self._first)
 
-    def save(self, folder: PathLike = "runs") -> list[Path]:
-        """Write the run folders (one per seed) under ``folder``, as ``nrc run`` does."""
-        return [artifacts.write_run(r._first, folder, f"python: Result.save({str(folder)!r})") for r in self.runs]
+    def save(self, folder: PathLike = "runs") -> Path:
+        """Write the run folders (one per seed) under ``folder``, as ``nrc run`` does, and return
+        the run's folder (over several seeds, the experiment's: ``folder/<name>``), which
+        :func:`read_run` reads back."""
+        command = f"python: {self._call}.save({str(folder)!r})"
+        written = [artifacts.write_run(r._first, folder, command) for r in self.runs]
+        return written[0] if len(written) == 1 else written[0].parent
 
     def to_pandas(self):
         """The metrics as a pandas DataFrame, one row per seed (pandas is not a dependency of
@@ -417,6 +444,13 @@ class Results(list):
     def passed(self) -> bool | None:
         verdicts = [r.passed for r in self]
         return False if False in verdicts else (None if None in verdicts else True)
+
+    def save(self, folder: PathLike = "runs") -> Path:
+        """Write every experiment's run folders under ``folder`` (as ``nrc run --out`` does) and
+        return ``folder``, which :func:`read_run` reads back as these Results."""
+        for r in self:
+            r.save(folder)
+        return Path(folder)
 
     def to_pandas(self):
         """Every experiment's metrics, one row per experiment and seed."""

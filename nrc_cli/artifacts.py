@@ -20,6 +20,7 @@ import os
 import shutil
 import time
 import uuid
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -41,7 +42,7 @@ from pydantic import (
 from nrc_cli.errors import RunFolderError, UsageError
 from nrc_cli.files import FileProblem, folder_inside, read_bytes, read_text
 from nrc_cli.results import Claim, RunResult, jsonable, upgrade_claim
-from nrc_cli.spec import ExperimentSpec, format_errors
+from nrc_cli.spec import ExperimentSpec, format_errors, setup_digest
 
 #: A hidden temporary folder older than this is a leftover of a killed run, not one under way.
 STALE_S = 24 * 3600
@@ -50,6 +51,7 @@ FILES = (
     "spec.yaml",
     "command.txt",
     "versions.json",
+    "provenance.json",
     "metrics.json",
     "timings.json",
     "result.json",
@@ -66,12 +68,15 @@ def is_run(folder: str | os.PathLike) -> bool:
     return all((Path(folder) / f).is_file() for f in RUN_FILES)
 
 
-def find_runs(root: Path, what: str = "", skipped: list[str] | None = None) -> dict[tuple[str, int | None], Path]:
-    """(experiment, seed) -> run folder, for a run folder, a folder of them (a suite's output,
-    two levels down at most) or a sweep folder (its ``runs/``). A path that is neither is a
-    UsageError naming it; a damaged result.json a RunFolderError naming it. A folder that holds
-    some of a run's files but not all is not a finished run: it is left out, and said in
-    ``skipped``."""
+RunKey = tuple[str, str, int | None]
+
+
+def find_runs(root: Path, what: str = "", skipped: list[str] | None = None) -> dict[RunKey, Path]:
+    """(experiment, set-up digest, seed) -> run folder, for a run folder, a folder of them (a
+    suite's output, two levels down at most) or a sweep folder (its ``runs/``); of several runs
+    of one experiment, set-up and seed, the newest. A path that is neither is a UsageError
+    naming it; a damaged result.json a RunFolderError naming it. A folder that holds some of a
+    run's files but not all is not a finished run: it is left out, and said in ``skipped``."""
     label = f"{what}: {root}" if what else str(root)
     if not root.is_dir():
         what = "is a file, not a run folder" if root.exists() else "no such folder"
@@ -87,11 +92,26 @@ def find_runs(root: Path, what: str = "", skipped: list[str] | None = None) -> d
         raise UsageError(
             f"{label}: not a run folder, a suite's output or a sweep folder (no metrics.json, result.json)"
         )
-    out: dict[tuple[str, int | None], Path] = {}
+    out: dict[RunKey, Path] = {}
     for folder in sorted(candidates, key=lambda p: p.name):
         summary = read_summary(folder)
-        out[(summary.name, summary.seed)] = folder  # the newest of a name and seed wins
+        out[(summary.name, summary.digest or digest_of(folder), summary.seed)] = folder  # the newest wins
     return out
+
+
+def digest_of(folder: Path) -> str:
+    """The set-up digest of a run saved before result.json held it, from its spec.yaml."""
+    return setup_digest(read_spec(folder))
+
+
+def labels(keys: Iterable[tuple[str, str]]) -> dict[tuple[str, str], str]:
+    """What an experiment of a set-up is called where runs of several set-ups meet: its name,
+    or, where one name has several set-ups, the name with the digest's first 8 digits."""
+    keys = list(dict.fromkeys(keys))
+    setups: dict[str, int] = {}
+    for name, _ in keys:
+        setups[name] = setups.get(name, 0) + 1
+    return {(name, d): name if setups[name] == 1 else f"{name} [{d[:8]}]" for name, d in keys}
 
 
 # -- the files of a run folder, as one model each: what writes a file checks it, what reads it back
@@ -109,6 +129,7 @@ class ResultFile(BaseModel):
 
     schema_version: StrictInt
     name: StrictStr
+    digest: StrictStr = ""  # absent before schema 4: read_run works it out from spec.yaml
     method: StrictStr
     plant: StrictStr
     seed: StrictInt | None
@@ -188,7 +209,7 @@ def write_run(result: RunResult, out: str | os.PathLike, command: str, *, figure
     """Write the run folder for ``result`` under ``out`` and return its path."""
     parent = folder_inside(out, str(result.spec.name))  # inside out, whatever links were planted there
     result.cleaned = remove_stale(parent)
-    stem = f"{time.strftime('%Y%m%d-%H%M%S')}-s{result.spec.seed}"
+    stem = f"{time.strftime('%Y%m%d-%H%M%S')}-{result.digest[:8] or 'run'}-s{result.spec.seed}"
     tmp = parent / f".tmp-{stem}-{uuid.uuid4().hex[:8]}"
     tmp.mkdir()
     try:
@@ -226,6 +247,7 @@ def _write_contents(result: RunResult, folder: Path, command: str, figures: bool
     (folder / "spec.yaml").write_text(spec_yaml(result.spec))
     (folder / "command.txt").write_text(command + "\n")
     (folder / "versions.json").write_text(to_json(result.versions))
+    (folder / "provenance.json").write_text(to_json({**result.provenance, "command": command}))
     metrics = jsonable(result.metrics)
     MetricsFile.model_validate(metrics)  # what is written is what read_metrics takes back
     (folder / "metrics.json").write_text(to_json(metrics))
@@ -284,14 +306,7 @@ def read_run(folder: str | os.PathLike) -> RunResult:
         if not (folder / name).is_file():
             raise RunFolderError(folder / name, "is missing: not a finished run folder")
     summary = read_summary(folder)
-    spec_path = folder / "spec.yaml"
-    data = _read(spec_path, lambda p: yaml.safe_load(_text(p)))
-    if not isinstance(data, dict):
-        raise RunFolderError(spec_path, "does not hold a spec (a mapping)")
-    try:
-        spec = ExperimentSpec.model_validate(data, context={"saved": True})  # retired keys of older runs dropped
-    except ValidationError as exc:
-        raise RunFolderError(spec_path, f"is not a valid spec: {format_errors(exc, ExperimentSpec)[0]}") from None
+    spec = read_spec(folder)
     versions = _json(folder / "versions.json")
     if not isinstance(versions, dict):
         raise RunFolderError(folder / "versions.json", "does not hold a JSON object")
@@ -310,7 +325,33 @@ def read_run(folder: str | os.PathLike) -> RunResult:
         quick=summary.quick,
         run_dir=str(folder),
         warnings=list(summary.warnings),
+        digest=summary.digest or setup_digest(spec),
+        provenance=_provenance(folder),
     )
+
+
+def read_spec(folder: str | os.PathLike) -> ExperimentSpec:
+    """A run folder's spec.yaml, validated as a saved spec (retired keys of older runs dropped);
+    RunFolderError naming the file and what is wrong."""
+    spec_path = Path(folder) / "spec.yaml"
+    data = _read(spec_path, lambda p: yaml.safe_load(_text(p)))
+    if not isinstance(data, dict):
+        raise RunFolderError(spec_path, "does not hold a spec (a mapping)")
+    try:
+        return ExperimentSpec.model_validate(data, context={"saved": True})
+    except ValidationError as exc:
+        raise RunFolderError(spec_path, f"is not a valid spec: {format_errors(exc, ExperimentSpec)[0]}") from None
+
+
+def _provenance(folder: Path) -> dict[str, Any]:
+    """provenance.json (absent in folders saved before it was written: empty)."""
+    path = folder / "provenance.json"
+    if not path.exists():
+        return {}
+    data = _json(path)
+    if not isinstance(data, dict):
+        raise RunFolderError(path, "does not hold a JSON object")
+    return data
 
 
 def _bytes(path: Path) -> bytes:

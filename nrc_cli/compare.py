@@ -4,9 +4,10 @@ changed nothing (``nrc compare A B``), and which claims changed verdict between 
 A side is a run folder, a folder of run folders (a suite's ``--out``: one folder per
 experiment, one run folder per seed inside), or a sweep folder (its ``runs/`` are compared).
 Runs are matched by experiment name and seed; where a folder holds several runs of one
-experiment and seed, the newest (the last by name: run folders start with their time) is
-taken. Every file is read through the model that wrote it (``artifacts``): a damaged one is a
-line naming it.
+experiment, set-up and seed, the newest (the last by name: run folders start with their time)
+is taken. Where a side holds several set-ups of one name (its runs' digests differ), the runs
+are matched by name, set-up and seed, and each set-up is shown by its name and digest. Every
+file is read through the model that wrote it (``artifacts``): a damaged one is a line naming it.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from nrc_cli.artifacts import find_runs, read_metrics
+from nrc_cli.artifacts import RunKey, find_runs, labels, read_metrics
 from nrc_cli.confidence import t_bound
 from nrc_cli.pipeline import judge_folders
 from nrc_cli.results import Experiment, RunResult
@@ -61,7 +62,7 @@ class Row:
 def compare(a: Path, b: Path) -> tuple[list[Row], int]:
     """Every metric of every run of either side, matched by experiment, seed and metric; and
     the number of runs (experiment and seed) on either side."""
-    runs_a, runs_b = find_runs(a, "A"), find_runs(b, "B")
+    runs_a, runs_b = matched(find_runs(a, "A")), matched(find_runs(b, "B"))
     rows = []
     keys = sorted(set(runs_a) | set(runs_b), key=lambda k: (k[0], -1 if k[1] is None else k[1]))
     for key in keys:
@@ -82,6 +83,14 @@ def compare(a: Path, b: Path) -> tuple[list[Row], int]:
         if not ma and not mb and (key in runs_a) != (key in runs_b):
             rows.append(Row(key[0], key[1], "(no metrics)", None, None, (key in runs_a, key in runs_b)))
     return rows, len(keys)
+
+
+def matched(runs: dict[RunKey, Path]) -> dict[tuple[str, int | None], Path]:
+    """(experiment, seed) -> run folder, the experiment its name where the side holds one set-up
+    of that name (so a change of code that changes the digest still pairs the runs), else its
+    name and digest (``artifacts.labels``)."""
+    label = labels((name, digest) for name, digest, _ in runs)
+    return {(label[(name, digest)], seed): folder for (name, digest, seed), folder in runs.items()}
 
 
 # -- the verdicts of two suites ---------------------------------------------------------------------

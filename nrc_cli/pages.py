@@ -21,7 +21,7 @@ from pathlib import Path
 from nrc_cli import plots
 from nrc_cli.pipeline import judge_folders
 from nrc_cli.results import Claim, Experiment, RunResult, sections
-from nrc_cli.spec import OPS
+from nrc_cli.spec import OPS, setup_differences
 from nrc_cli.tables import STATUS_ORDER, fmt_number
 
 #: The claim symbols as a page prints them.
@@ -265,6 +265,7 @@ def _experiment(e: Entry, entries: list[Entry], names: set[str]) -> str:
                  f"<a href='#summary'>back to the summary</a></p>")  # fmt: skip
     if spec.description:
         parts.append(f"<p>{esc(spec.description)}</p>")
+    parts.append(_setup_html(e, entries))
     if e.claims:
         parts.append("<table><tr><th>claim</th><th>estimate</th><th>confidence</th><th>status</th><th>note</th></tr>")
         for c in e.claims:
@@ -295,6 +296,36 @@ def _experiment(e: Entry, entries: list[Entry], names: set[str]) -> str:
             )
     parts.append("</section>")
     return "\n".join(parts)
+
+
+def _setup_html(e: Entry, entries: list[Entry]) -> str:
+    """What the experiment ran as: its set-up digest and budget as run, how and where its first
+    run was made (provenance.json), and how it differs from the other set-ups of its name."""
+    esc = html.escape
+    spec = e.spec
+    first = e.item.runs[0] if isinstance(e.item, Experiment) else e.item
+    made = first.provenance
+    lines = [
+        f"set-up <code>{esc(e.item.digest[:12])}</code>; budget as run: budget.trials = "
+        f"{esc(str(spec.budget.trials))}, evaluate.n_targets = {esc(str(spec.evaluate.n_targets))}"
+        + (" (quick)" if e.item.quick else "")
+    ]
+    if made.get("command"):
+        lines.append(f"made by <code>{esc(str(made['command']))}</code>")
+    if made:
+        commit = made.get("commit")
+        where = f"nrc {made.get('nrc', '?')}" + (f" at {str(commit)[:12]}" if commit else "")
+        where += " (with local changes)" if made.get("dirty") else ""
+        lines.append(f"{esc(where)} on {esc(str(made.get('host', '?')))}, {esc(str(made.get('started', '?')))}"
+                     f" to {esc(str(made.get('ended', '?')))}")  # fmt: skip
+    for other in entries:
+        if other is not e and other.spec.name == spec.name:
+            diff = setup_differences(other.spec, spec)
+            lines.append(
+                f"differs from <a href='#{_id(other.name)}'>{esc(other.name)}</a> in: "
+                + "; ".join(f"<code>{esc(d)}</code>" for d in diff)
+            )
+    return "<p>" + "<br>".join(lines) + "</p>"
 
 
 def _metrics(item) -> dict[str, None]:

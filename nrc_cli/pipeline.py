@@ -258,15 +258,18 @@ def judge_saved(saved: dict[str, list[RunResult]]) -> list[RunResult | Experimen
 def judge_folders(paths: list[Path], notes: list[str] | None = None) -> list[tuple[str, Any, list[Path]]]:
     """The runs saved under ``paths`` (run folders, suite outputs, a sweep's runs), read back and
     judged (:func:`judge_saved`): (experiment, its outcome, its run folders in the order of their
-    seeds) in the order the experiments were first saved; what is left out (a folder that is
-    not a finished run) is said in ``notes``."""
-    runs: dict[tuple[str, int | None], Path] = {}
+    seeds) in the order the experiments were first saved. Runs make one experiment when their
+    name and set-up digest agree; where one name has several set-ups, each is an experiment of
+    its own, called by its name and digest (``artifacts.labels``). What is left out (a folder
+    that is not a finished run) is said in ``notes``."""
+    runs: dict[artifacts.RunKey, Path] = {}
     for path in paths:
         runs |= artifacts.find_runs(path, skipped=notes)  # says in one line what a path that holds no runs is
-    by_name: dict[str, list[tuple[int | None, Path]]] = {}
-    for (name, seed), folder in runs.items():
-        by_name.setdefault(name, []).append((seed, folder))
-    read = {name: sorted(v, key=lambda x: x[0] or 0) for name, v in by_name.items()}
+    by_setup: dict[tuple[str, str], list[tuple[int | None, Path]]] = {}
+    for (name, digest, seed), folder in runs.items():
+        by_setup.setdefault((name, digest), []).append((seed, folder))
+    label = artifacts.labels(by_setup)
+    read = {label[k]: sorted(v, key=lambda x: x[0] or 0) for k, v in by_setup.items()}
     order = sorted(read, key=lambda name: min(f.name for _, f in read[name]))
     judged = judge_saved({name: [artifacts.read_run(f) for _, f in read[name]] for name in order})
     return [(name, item, [f for _, f in read[name]]) for name, item in zip(order, judged, strict=True)]

@@ -17,7 +17,7 @@ from nrc_cli.spec import OPS, ExperimentSpec, Ref
 #: The version of the JSON shape of a run (``nrc run --format json``, ``result.json``): raised
 #: when a field changes meaning or goes away (adding one does not). 3: a claim's ``value`` and
 #: ``measured`` are its ``threshold`` and ``estimate``, beside its confidence ``bound``.
-SCHEMA_VERSION = 3
+SCHEMA_VERSION = 4  # 4: the run's set-up digest
 
 #: What a claim's outcome means for the exit code: only "failed" fails a run ("now holds" and
 #: "unresolved" too under --strict).
@@ -279,6 +279,10 @@ class RunResult:
     run_dir: str | None = None
     warnings: list[str] = field(default_factory=list)
     cleaned: list[Any] = field(default_factory=list)  # stale temporary folders removed on saving
+    #: The set-up digest (spec.setup_digest): the runs of one set-up share it, whatever their seeds.
+    digest: str = ""
+    #: Where and when the run was made (runner.provenance), for provenance.json.
+    provenance: dict[str, Any] = field(default_factory=dict)
 
     #: A smoke run (--quick): claims are shown, not judged; only the run's outcome counts.
     quick: bool = False
@@ -300,6 +304,7 @@ class RunResult:
         return {
             "schema_version": SCHEMA_VERSION,
             "name": self.spec.name,
+            "digest": self.digest,
             "method": self.spec.method.kind,
             "plant": self.spec.plant.kind,
             "seed": self.spec.seed,
@@ -436,6 +441,11 @@ class Experiment:
         return out
 
     @property
+    def digest(self) -> str:
+        """The set-up digest its runs share (they are grouped so)."""
+        return self.runs[0].digest if self.runs else ""
+
+    @property
     def passed(self) -> bool | None:
         """As :attr:`RunResult.passed`, over every seed: each run ended as the spec says, and
         every claim over the seeds held or is known."""
@@ -452,6 +462,7 @@ class Experiment:
         return {
             "schema_version": SCHEMA_VERSION,
             "name": self.spec.name,
+            "digest": self.digest,
             "method": self.spec.method.kind,
             "plant": self.spec.plant.kind,
             "seed": self.seeds[0],

@@ -7,11 +7,15 @@ the budget and the progress callback; the method only learns and measures.
 from __future__ import annotations
 
 import copy
+import datetime
+import functools
 import math
 import os
 import platform
+import subprocess
 import time
 from importlib import metadata
+from pathlib import Path
 
 import numpy as np
 
@@ -20,7 +24,7 @@ from nrc_cli.methods import METHODS
 from nrc_cli.methods.base import Evaluation, Progress
 from nrc_cli.results import RunResult, check_claims
 from nrc_cli.seeding import draw_seed, streams
-from nrc_cli.spec import ExperimentSpec
+from nrc_cli.spec import ExperimentSpec, setup_digest
 
 #: What a run needs besides its own arrays: Python, numpy, scipy, matplotlib, pydantic loaded.
 BASE_BYTES = 150e6
@@ -132,6 +136,7 @@ def run(spec: ExperimentSpec, *, quick: bool = False, progress: Progress | None 
     rng = streams(spec.seed)
     plant = spec.plant.build(spec.perturb, rng.plant)
     method = entry(spec.method)
+    started = now()
     start = time.perf_counter()
     status, error, metrics, out, missed = "ok", None, {}, Evaluation({}), []
     try:
@@ -171,6 +176,8 @@ def run(spec: ExperimentSpec, *, quick: bool = False, progress: Progress | None 
         status=status,
         error=error,
         warnings=list(out.warnings) + [after_learning(e, cost, plant.cost_unit, entry) for e, cost in missed],
+        digest=setup_digest(spec),
+        provenance=provenance(started, now()),
     )
 
 
@@ -182,6 +189,42 @@ def after_learning(event, cost: int, unit: str, entry) -> str:
         f"the {event.kind} perturbation at {event.at:,} {unit} came after {entry.name} had stopped learning "
         f"(at {cost:,} {unit}); it was applied before the evaluation, and no recovery was learned"
     )
+
+
+def now() -> str:
+    """The time now, UTC, to the second (ISO 8601)."""
+    return datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds")
+
+
+def provenance(started: str, ended: str) -> dict[str, str | bool | None]:
+    """Where and when a run was made, for ``provenance.json``: nrc's version and, where nrc runs
+    from a git checkout, its commit and whether the tree had changes; the host; start and end."""
+    commit, dirty = checkout()
+    return {
+        "nrc": versions()["nrc"],
+        "commit": commit,
+        "dirty": dirty,
+        "host": platform.node(),
+        "started": started,
+        "ended": ended,
+    }
+
+
+@functools.cache
+def checkout() -> tuple[str | None, bool | None]:
+    """(commit, whether the tracked files differ from it) of the git checkout nrc's package lies
+    in; (None, None) for an installed nrc or where git cannot say. Asked once a process."""
+    root = Path(__file__).resolve().parent.parent
+    if not (root / ".git").exists():
+        return None, None
+    try:
+        head = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True,
+                              timeout=10, check=True)  # fmt: skip
+        status = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
+                                capture_output=True, text=True, timeout=10, check=True)  # fmt: skip
+    except (OSError, subprocess.SubprocessError):
+        return None, None
+    return head.stdout.strip() or None, bool(status.stdout.strip())
 
 
 def versions() -> dict[str, str]:

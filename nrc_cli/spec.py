@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import copy
 import functools
+import hashlib
+import json
 import math
 import os
 import re
@@ -24,7 +26,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Discriminator, Field, ValidationError, field_validator, model_validator
 
 from nrc_cli.errors import NrcError, SpecError, UsageError, did_you_mean
-from nrc_cli.files import FileProblem, read_text
+from nrc_cli.files import FileProblem, read_bytes, read_text
 from nrc_cli.methods import METHODS
 from nrc_cli.plants import PLANTS
 from nrc_cli.plants.arms.configs import PerturbConfig
@@ -692,6 +694,59 @@ def _unpaired(spec: ExperimentSpec, other: ExperimentSpec) -> str | None:
 #: from any working directory; one given by ``--set`` is the command line's, relative to the
 #: working directory.
 FILE_FIELDS = ("plant.files",)
+
+
+#: What determines a run, and so its set-up digest: not its name, description, section or claims,
+#: nor its seed (the seeds of one set-up share a digest).
+SETUP = ("plant", "method", "budget", "evaluate", "perturb")
+#: The largest file a spec names that the digest reads (a room file is far smaller).
+MAX_DIGESTED_BYTES = 64 * 2**20
+
+
+def setup_digest(spec: ExperimentSpec) -> str:
+    """The run's set-up as 12 hex digits: a SHA-256 of the resolved plant, method, budget,
+    evaluation and perturbations (every default written out), each file a field of FILE_FIELDS
+    names standing for its contents, not its path. Two runs share it when they ran the same
+    set-up, whatever their names and seeds; a file that cannot be read stands for its path."""
+    data = spec.model_dump(mode="json", include=set(SETUP))
+    for key in FILE_FIELDS:
+        *parents, last = key.split(".")
+        node = data
+        for part in parents:
+            node = node.get(part) if isinstance(node, dict) else None
+        if isinstance(node, dict) and isinstance(node.get(last), list):
+            node[last] = [_file_digest(p) for p in node[last]]
+    text = json.dumps(data, sort_keys=True, separators=(",", ":"), allow_nan=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:12]
+
+
+def setup_differences(a: ExperimentSpec, b: ExperimentSpec) -> list[str]:
+    """What differs between two set-ups, a line each: ``plant.sensor.noise_px: 0 → 1`` (a key
+    one of them lacks reads as absent)."""
+    fa, fb = _flat(a.model_dump(mode="json", include=set(SETUP))), _flat(b.model_dump(mode="json", include=set(SETUP)))
+    out = []
+    for key in dict.fromkeys([*fa, *fb]):
+        va, vb = fa.get(key, "absent"), fb.get(key, "absent")
+        if va != vb:
+            out.append(f"{key}: {_shown(va)} → {_shown(vb)}")
+    return out
+
+
+def _flat(data: Any, prefix: str = "") -> dict[str, Any]:
+    if isinstance(data, dict) and data:
+        return {k: v for key, value in data.items() for k, v in _flat(value, f"{prefix}{key}.").items()}
+    return {prefix[:-1]: data}
+
+
+def _shown(value: Any) -> str:
+    return value if isinstance(value, str) and value == "absent" else json.dumps(value)
+
+
+def _file_digest(path: str) -> str:
+    try:
+        return "sha256:" + hashlib.sha256(read_bytes(path, MAX_DIGESTED_BYTES)).hexdigest()
+    except FileProblem:
+        return f"unread:{path}"
 
 
 def shown_path(path: Path) -> Path:

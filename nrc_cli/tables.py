@@ -89,7 +89,7 @@ def runs_as_text(results: Sequence[RunResult], fmt: str) -> str:
         return rows_as_text(summaries, fmt)
     rows = []
     for s in summaries:
-        row = {k: s[k] for k in ("name", "method", "plant", "seed", "status", "passed", "wall_s", "run_dir")}
+        row = {k: s[k] for k in ("name", "digest", "method", "plant", "seed", "status", "passed", "wall_s", "run_dir")}
         row["claims_passed"] = sum(c["passed"] is True for c in s["claims"])
         row["claims"] = len(s["claims"])
         row.update(s["metrics"])
@@ -105,7 +105,8 @@ def _header(item: RunResult | Experiment, seeds: str) -> Text:
     )
     if item.quick:
         status = Text.assemble(status, (" (quick: claims shown, not judged)", "dim"))
-    where = f"{s.method.kind} on {s.plant.kind}, {seeds}, {item.wall_s:.2f} s"
+    setup = f", set-up {item.digest[:8]}" if item.digest else ""
+    where = f"{s.method.kind} on {s.plant.kind}, {seeds}{setup}, {item.wall_s:.2f} s"
     return Text.assemble((f"{s.name}", "bold"), "  ", (where, "dim"), "  ", status)
 
 
@@ -272,7 +273,7 @@ STATUS_ORDER = ("holds", "unresolved", "failed", "known", "now holds")
 def suite_table(results: Sequence[RunResult]) -> Table:
     """One line per run: what held and what did not."""
     table = Table(title="summary", title_justify="left")
-    for col in ("experiment", "method", "plant", "seed", "claims", "status", "wall (s)"):
+    for col in ("experiment", "set-up", "method", "plant", "seed", "claims", "status", "wall (s)"):
         table.add_column(col, justify="right" if col in ("seed", "claims", "wall (s)") else "left")
     from nrc_cli.results import Experiment
 
@@ -288,6 +289,7 @@ def suite_table(results: Sequence[RunResult]) -> Table:
             status += "\n[dim]" + "\n".join(failed) + "[/]"
         table.add_row(
             str(r.spec.name),
+            r.digest[:8],
             r.spec.method.kind,
             r.spec.plant.kind,
             seed_text(r.seeds) if isinstance(r, Experiment) else str(r.spec.seed),

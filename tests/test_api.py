@@ -99,13 +99,37 @@ def test_figures_save_and_read_run_show_the_same(tmp_path):
     figs = result.figures()
     assert {"reach", "learning_curve", "lattice"} <= set(figs)
     assert type(figs["lattice"]).__name__ == "Figure"
-    [folder] = result.save(tmp_path)
+    folder = result.save(tmp_path)
     assert (folder / "metrics.json").is_file() and (folder / "lattice.png").is_file()
     back = nrc.read_run(folder)
     assert back.metrics == result.metrics and back.claims == result.claims
     page = back._repr_html_()
     assert "som-jacobian" in page and "pos_err_mean_mm" in page and "data:image/png;base64," in page
     assert "<table>" in result._repr_html_() and repr(result).startswith("<nrc Result som-jacobian")
+
+
+def test_read_run_takes_back_what_save_returns_one_seed_or_several_or_a_suite(tmp_path, write):
+    quick = {"evaluate.n_targets": 30}
+    one = nrc.run(PLANAR, set=quick, seed=2)
+    folder = one.save(tmp_path / "one")
+    assert folder.name.endswith("-s2") and nrc.read_run(folder).metrics == one.metrics
+    many = nrc.run(PLANAR, set=quick, seeds=3)
+    back = nrc.read_run(many.save(tmp_path / "many"))
+    assert [r.spec.seed for r in back.runs] == [3, 4, 5] and back.claims == many.claims
+    call = json.loads(next((tmp_path / "many").rglob("provenance.json")).read_text())["command"]
+    assert (
+        call.startswith("python: nrc_cli.run(")
+        and "seeds=3" in call
+        and call.endswith(".save('" + str(tmp_path / "many") + "')")
+    )
+    suite = write(
+        f"experiments:\n  - config: {PLANAR}\n  - {{config: {PLANAR}, name: other, set: {{seed: 9}}}}\n", "s.yaml"
+    )
+    results = nrc.run(suite, set=quick)
+    again = nrc.read_run(results.save(tmp_path / "suite"))
+    assert [r.name for r in again] == ["analytic-ik-planar", "other"] and again["other"].metrics == results[
+        "other"
+    ].metrics
 
 
 def test_save_writes_run_folders_only_when_asked(tmp_path, monkeypatch):
