@@ -17,6 +17,7 @@ import signal
 import sys
 import threading
 import time
+from collections.abc import Callable
 from contextlib import ExitStack, contextmanager, redirect_stdout
 from enum import StrEnum
 from pathlib import Path
@@ -36,7 +37,7 @@ if TYPE_CHECKING:
 app = typer.Typer(
     name="nrc",
     help="Run, measure and compare the classic neural robot controllers (Kröse & van der Smagt, ch. 8).",
-    add_completion=False,
+    add_completion=True,  # nrc --install-completion (bash, zsh, fish, PowerShell)
     no_args_is_help=True,
     pretty_exceptions_enable=False,
     rich_markup_mode=None,  # plain help: rendering it with rich costs more than importing typer
@@ -403,7 +404,7 @@ def run(
 
         hooks = pipeline.Hooks(
             one=functools.partial(_run_with_progress, quick=quick),
-            heartbeat=functools.partial(_heartbeat, total=len(p.runs), finished=p.finished),
+            heartbeat=functools.partial(_heartbeat, total=len(p.runs), finished=lambda: len(p.finished)),
             finished=finished,
             saved=_saved,
             unsaved=unsaved_run,
@@ -526,14 +527,11 @@ def _load(paths: list[Path], sets: list[str] | None, seed: int | None, only: lis
     return specs
 
 
-#: Off a terminal (a log file, CI), a line of progress this often, so a long run is never silent.
-HEARTBEAT_S = 60.0
-
-
-def _heartbeat(elapsed: float, running: list[str], total: int, finished: dict) -> None:
-    """While runs are in flight on a pool: a line a minute, so a long suite is never silent."""
+def _heartbeat(elapsed: float, running: list[str], total: int, finished: Callable[[], int]) -> None:
+    """While runs are in flight on a pool: a line a minute, so a long suite or sweep is never
+    silent (the runs in one process beat from ``_run_with_progress``, whatever phase they are in)."""
     _say(
-        f"{len(finished)} of {total} runs finished after {elapsed:.0f} s; under way: {', '.join(running[:4])}"
+        f"{finished()} of {total} runs finished after {elapsed:.0f} s; under way: {', '.join(running[:4])}"
         + (f" and {len(running) - 4} more" if len(running) > 4 else "")
     )
 
@@ -541,8 +539,8 @@ def _heartbeat(elapsed: float, running: list[str], total: int, finished: dict) -
 def _run_with_progress(spec: ExperimentSpec, quick: bool):
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 
+    from nrc_cli import engines, runner
     from nrc_cli import methods as methods_
-    from nrc_cli import runner
 
     err = _err()
     columns = (
@@ -561,16 +559,16 @@ def _run_with_progress(spec: ExperimentSpec, quick: bool):
             nonlocal last
             bar.update(task, completed=done, total=total)
             now = time.monotonic()
-            if not err.is_terminal and now - last >= HEARTBEAT_S:
+            if not err.is_terminal and now - last >= engines.HEARTBEAT_S:
                 last = now
                 share = f" ({100 * done / total:.0f}%)" if total else ""
                 _say(f"{spec.name}: {done:,} of {total:,} {unit}{share} after {now - start:.0f} s")
 
         def beat() -> None:  # a line a minute whatever the run is doing (measuring reports no progress)
             nonlocal last
-            while not stop.wait(HEARTBEAT_S / 4):
+            while not stop.wait(engines.HEARTBEAT_S / 4):
                 now = time.monotonic()
-                if not err.is_terminal and now - last >= HEARTBEAT_S:
+                if not err.is_terminal and now - last >= engines.HEARTBEAT_S:
                     last = now
                     _say(f"{spec.name}: still running after {now - start:.0f} s")
 
@@ -716,6 +714,7 @@ def sweep_cmd(
 
         hooks = pipeline.Hooks(
             one=functools.partial(_run_with_progress, quick=quick),
+            heartbeat=functools.partial(_heartbeat, total=len(sp.todo), finished=lambda: recorded[0]),
             unsaved=unsaved_run,
             recorded=recorded_run,
             lost=lost_run,

@@ -113,20 +113,25 @@ def lost(outcome: object) -> bool:
     return distributed is not None and isinstance(outcome, distributed.KilledWorker)
 
 
+#: Off a terminal (a log file, CI, a pipe), a line of progress at least this often, so a long run,
+#: suite or sweep is never silent.
+HEARTBEAT_S = 60.0
+
+
 def run_all(
     specs: Sequence[ExperimentSpec],
     pool: Executor | None,
     quick: bool = False,
     one: Callable[[ExperimentSpec], RunResult] | None = None,
     heartbeat: Callable[[float, list[str]], None] | None = None,
-    every_s: float = 60.0,
+    every_s: float | None = None,
     keep_going: bool = False,
 ) -> Iterator[tuple[int, RunResult | BaseException]]:
     """Run every spec; yield (index in ``specs``, result) as each finishes. Without a pool the
     runs go one after the other here, through ``one(spec)`` (a run with its progress bar;
     default :func:`runner.run`). On a pool, ``heartbeat(elapsed_s, names of the runs under
-    way)`` is called
-    every ``every_s`` seconds while runs are in flight, so a long suite is never silent. With
+    way)`` is called every ``every_s`` seconds (at most) while runs are in flight, from this
+    process (the workers' own output is not the parent's), so a long suite is never silent. With
     ``keep_going`` a run that raised is yielded as its exception (a sweep records it and goes
     on); else the exception stops everything."""
     task = functools.partial(runner.run, quick=quick)
@@ -139,12 +144,14 @@ def run_all(
                     raise
                 yield i, exc
         return
+    every_s = HEARTBEAT_S if every_s is None else every_s
     futures = {pool.submit(task, spec): i for i, spec in enumerate(specs)}
     start = last = time.monotonic()
     pending = set(futures)
     try:
-        while pending:
-            done, pending = wait(pending, timeout=every_s, return_when=FIRST_COMPLETED)
+        while pending:  # woken by a finished run or when the next beat is due, whichever is first
+            due = max(0.0, every_s - (time.monotonic() - last))
+            done, pending = wait(pending, timeout=due, return_when=FIRST_COMPLETED)
             for future in sorted(done, key=futures.__getitem__):
                 exc = future.exception()
                 if exc is not None and not keep_going:

@@ -322,7 +322,9 @@ def execute_sweep(
     specs = [spec for _, _, spec in sp.todo]
     lost: list[str] = []
     with engines.executor(engine, workers(jobs, len(specs)), address) as pool:
-        outcomes = engines.run_all(specs, pool, sp.sweep.quick, one=hooks.one, keep_going=True)
+        outcomes = engines.run_all(
+            specs, pool, sp.sweep.quick, one=hooks.one, heartbeat=hooks.heartbeat, keep_going=True
+        )
         for count, (k, result) in enumerate(outcomes, 1):
             point, seed, spec = sp.todo[k]
             if engines.lost(result):  # its worker went away: not a result, so nothing is recorded

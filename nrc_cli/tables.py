@@ -10,6 +10,7 @@ import csv
 import io
 import json
 import math
+import os
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
@@ -31,11 +32,18 @@ class _Stdout(Console):
 
 
 def stdout_console() -> Console:
-    """The console the command line prints its tables on: 160 columns off a terminal."""
+    """The console the command line prints its tables on: off a terminal as wide as ``COLUMNS``
+    says (a positive number), else 160 columns."""
     console = _Stdout(soft_wrap=False)
     if not console.is_terminal:
-        console.width = 160
+        console.width = columns()
     return console
+
+
+def columns(default: int = 160) -> int:
+    """The width ``COLUMNS`` asks for off a terminal (at least 20), or ``default``."""
+    text = os.environ.get("COLUMNS", "").strip()
+    return max(20, int(text)) if text.isdigit() and int(text) > 0 else default
 
 
 def fmt_number(v: float | None) -> str:

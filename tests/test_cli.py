@@ -273,3 +273,18 @@ def test_bad_references_are_spec_errors(write, change, message):
     )
     r = nrc("validate" if change.startswith("metric") else "run", write(text, name="refs.yaml"))
     assert r.exit_code == 2 and message in r.stderr
+
+
+@pytest.mark.parametrize(("columns", "widest"), [("72", 72), ("", 160), ("wide", 160)])
+def test_tables_off_a_terminal_are_as_wide_as_columns_says(columns, widest):
+    r = CliRunner().invoke(app, ["run", str(ROOT / "configs" / "analytic-ik-planar.yaml"), "--no-save"],
+                           env={"COLUMNS": columns})  # fmt: skip
+    assert r.exit_code == 0
+    lines = r.stdout.splitlines()
+    assert max(map(len, lines)) <= widest and (widest == 160 or max(map(len, lines)) == widest)
+
+
+def test_shell_completion_is_on():
+    r = CliRunner().invoke(app, ["--show-completion", "bash"])
+    assert r.exit_code == 0 and "complete" in r.stdout and "_NRC_COMPLETE" in r.stdout
+    assert "--install-completion" in CliRunner().invoke(app, ["--help"]).stdout

@@ -207,11 +207,27 @@ def test_an_empty_budget_runs_with_the_methods_own(tmp_path):
 
 def test_a_long_run_off_a_terminal_still_says_how_far_it_is(monkeypatch):
     """No progress bar when stderr is not a terminal, but a line every HEARTBEAT_S seconds."""
-    from nrc_cli import cli as nrc_cli_module
+    from nrc_cli import engines
 
-    monkeypatch.setattr(nrc_cli_module, "HEARTBEAT_S", 0.1)  # a line a tenth of a second
+    monkeypatch.setattr(engines, "HEARTBEAT_S", 0.1)  # a line a tenth of a second
     r = nrc("run", CONFIGS / "ffn-specialised-planar.yaml", "--quick", "--no-save")
     assert "ffn-specialised-planar: " in r.stderr and "of 4,000 plant calls" in r.stderr
+
+
+@pytest.mark.parametrize("command", ["run", "sweep"])
+def test_runs_in_pool_workers_beat_from_the_parent_off_a_terminal(monkeypatch, tmp_path, command):
+    """A suite or a sweep on a process pool says, at least every HEARTBEAT_S, how many runs have
+    finished and which are under way (engines.run_all, in the parent: a worker's stderr is not
+    the user's)."""
+    from nrc_cli import engines
+
+    monkeypatch.setattr(engines, "HEARTBEAT_S", 0.05)
+    args = ["--jobs", "2", "--quick"] + (["--no-save"] if command == "run" else ["--out", tmp_path / "sw"])
+    grid = ["--grid", "budget.trials=2000,3000"] if command == "sweep" else []
+    seeds = ["--set", "seeds=2"] if command == "run" else []
+    r = nrc(command, CONFIGS / "ffn-specialised-planar.yaml", *grid, *args, *seeds)
+    assert r.exit_code in (0, 1), r.stderr
+    assert "runs finished after" in r.stderr and "under way: ffn-specialised-planar" in r.stderr
 
 
 def test_wear_is_met_on_the_plants_clock_even_by_a_method_that_never_looks(monkeypatch):

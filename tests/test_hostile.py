@@ -220,10 +220,10 @@ def test_every_family_estimates_its_runs_time_from_its_plants_rates_and_sizes():
 
 
 def test_a_run_estimated_to_take_long_is_said_so_and_beats_while_it_runs(monkeypatch):
-    from nrc_cli import cli as cli_mod
+    from nrc_cli import engines
     from nrc_cli.methods.reaching.analytic_ik import AnalyticIK
 
-    monkeypatch.setattr(cli_mod, "HEARTBEAT_S", 0.2)
+    monkeypatch.setattr(engines, "HEARTBEAT_S", 0.2)
     monkeypatch.setattr(AnalyticIK, "target_s", 1.0)  # so 1,000 targets are estimated at 17 min
     slow = runner.run
 
