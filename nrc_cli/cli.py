@@ -70,6 +70,30 @@ AddressOpt = Annotated[
 DebugOpt = Annotated[bool, typer.Option("--debug", help="Show tracebacks instead of one-line errors.")]
 
 
+class Tracker(StrEnum):
+    mlflow = "mlflow"
+
+
+TrackOpt = Annotated[
+    Tracker | None,
+    typer.Option("--track", help="Also log each saved run to this tracker (the mlflow extra), as nrc export does."),
+]
+TrackingUriOpt = Annotated[
+    str | None,
+    typer.Option("--tracking-uri", help="Where MLflow keeps runs; default MLFLOW_TRACKING_URI, else ./mlruns."),
+]
+ExperimentOpt = Annotated[str, typer.Option("--experiment", help="The MLflow experiment the runs go to.")]
+
+
+def _track(folders: list[Path], tracking_uri: str | None, experiment: str) -> None:
+    """Log saved run or sweep folders to MLflow and say what was logged."""
+    from nrc_cli import tracking
+
+    logged = tracking.export(folders, tracking_uri, experiment)
+    new = sum(e.new for e in logged)
+    _say(f"mlflow: {new} run(s) logged, {len(logged) - new} there already (experiment {experiment!r})")
+
+
 def _out() -> Console:
     """stdout's console (rich is imported by the commands that print, not by ``nrc --help``)."""
     from nrc_cli.tables import stdout_console
@@ -329,6 +353,9 @@ def run(
     ] = None,
     engine: EngineOpt = Engine.local,
     address: AddressOpt = None,
+    track: TrackOpt = None,
+    tracking_uri: TrackingUriOpt = None,
+    experiment: ExperimentOpt = "nrc",
     fmt: FormatOpt = Format.table,
     debug: DebugOpt = False,
 ) -> None:
@@ -348,6 +375,8 @@ def run(
             paths = [bundled.suite_path()]
         if not out.strip():
             raise UsageError("--out: give a folder for the run folders (or --no-save)")
+        if track is not None and no_save:
+            raise UsageError("--track logs the run folders: it needs them saved (leave out --no-save)")
         _check_engine(engine, address)
         limit = _parse_bytes(max_memory) if max_memory is not None else None
         specs = _load(paths, set_, seed, only)
@@ -445,6 +474,10 @@ def run(
     if unsaved:
         _say(f"error: {len(unsaved)} run(s) could not be saved: {', '.join(unsaved)} (their results are above)", "red")
         raise typer.Exit(2)
+    if track is not None:
+        with _guard(debug):
+            runs = [x for r in results for x in (r.runs if isinstance(r, results_.Experiment) else [r])]
+            _track([Path(r.run_dir) for r in runs if r.run_dir], tracking_uri, experiment)
     raise typer.Exit(_exit_code(results, strict))
 
 
@@ -641,6 +674,9 @@ def sweep_cmd(
     ] = None,
     quick: Annotated[bool, typer.Option("--quick", help="Each method's quick budget.")] = False,
     no_figures: Annotated[bool, typer.Option("--no-figures", help="Write no PNGs (run folders and plots).")] = False,
+    track: TrackOpt = None,
+    tracking_uri: TrackingUriOpt = None,
+    experiment: ExperimentOpt = "nrc",
     fmt: FormatOpt = Format.table,
     debug: DebugOpt = False,
 ) -> None:
@@ -743,12 +779,32 @@ def sweep_cmd(
         failed = sum(r["status"] not in ("ok", sweep.base.expect_status) for r in records.values())
         if lost:
             _say(f"{len(lost)} of {len(todo)} runs were lost with their workers and not recorded: {so_far()}", "red")
+    if track is not None:
+        with _guard(debug):
+            _track([folder], tracking_uri, experiment)
     raise typer.Exit(1 if failed or lost else 0)
 
 
 class ReportFormat(StrEnum):
     html = "html"
     md = "md"
+
+
+@app.command("export")
+def export_cmd(
+    paths: Annotated[
+        list[Path], typer.Argument(help="Run folders, suite outputs (--out) or sweep folders.", show_default=False)
+    ],
+    to: Annotated[Tracker, typer.Option("--to", help="The tracker to log the runs to.")] = Tracker.mlflow,
+    tracking_uri: TrackingUriOpt = None,
+    experiment: ExperimentOpt = "nrc",
+    debug: DebugOpt = False,
+) -> None:
+    """Log saved runs to MLflow: each run folder one MLflow run (its resolved spec as params, its
+    metrics, learning curves as stepped metrics, claims as tags, its figures as artifacts), a
+    sweep a parent run with a child per point; a run logged before is not logged again."""
+    with _guard(debug):
+        _track(paths, tracking_uri, experiment)
 
 
 @app.command("report")

@@ -723,7 +723,10 @@ def setup_digest(spec: ExperimentSpec) -> str:
 def setup_differences(a: ExperimentSpec, b: ExperimentSpec) -> list[str]:
     """What differs between two set-ups, a line each: ``plant.sensor.noise_px: 0 → 1`` (a key
     one of them lacks reads as absent)."""
-    fa, fb = _flat(a.model_dump(mode="json", include=set(SETUP))), _flat(b.model_dump(mode="json", include=set(SETUP)))
+    fa, fb = (
+        flatten(a.model_dump(mode="json", include=set(SETUP))),
+        flatten(b.model_dump(mode="json", include=set(SETUP))),
+    )
     out = []
     for key in dict.fromkeys([*fa, *fb]):
         va, vb = fa.get(key, "absent"), fb.get(key, "absent")
@@ -732,10 +735,12 @@ def setup_differences(a: ExperimentSpec, b: ExperimentSpec) -> list[str]:
     return out
 
 
-def _flat(data: Any, prefix: str = "") -> dict[str, Any]:
+def flatten(data: Any, prefix: str = "") -> dict[str, Any]:
+    """A nested mapping as dotted keys, as ``--set`` names them (a list or an empty mapping is
+    one value)."""
     if isinstance(data, dict) and data:
-        return {k: v for key, value in data.items() for k, v in _flat(value, f"{prefix}{key}.").items()}
-    return {prefix[:-1]: data}
+        return {k: v for key, value in data.items() for k, v in flatten(value, f"{prefix}{key}.").items()}
+    return {prefix[:-1]: data} if prefix else {}
 
 
 def _shown(value: Any) -> str:
