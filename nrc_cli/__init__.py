@@ -4,7 +4,7 @@ The package in layers, highest first; a module imports only from the layers belo
 and ``.importlinter`` holds the layers as a contract CI checks (docs/architecture.md):
 
 - the faces: ``cli`` (the command line), ``api`` (this package's ``run``, ``sweep``, ...),
-  ``envs`` (Gymnasium), ``pages`` (``nrc report``), ``compare``, ``testing`` (conformance);
+  ``envs`` (Gymnasium), ``pages`` (``nrc report``), ``compare``, ``tracking`` (MLflow), ``testing`` (conformance);
 - the application: ``pipeline`` (a suite or a sweep from files to judged, saved results),
   ``listing``, ``engines`` (where runs execute), ``sweeps``, ``artifacts`` (the run folder);
 - the showing: ``plots``, ``tables``;
