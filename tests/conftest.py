@@ -18,3 +18,10 @@ def write(tmp_path):
         return path
 
     return _write
+
+
+@pytest.fixture(autouse=True)
+def _no_columns(monkeypatch):
+    """The tests see nrc's own width off a terminal: pytest-xdist's workers set COLUMNS=80, which
+    nrc's tables follow (tests/test_cli.py sets it where that is the point)."""
+    monkeypatch.delenv("COLUMNS", raising=False)
