@@ -121,7 +121,8 @@ def _run(
     tags = {"nrc.run": key, "mlflow.runName": f"{result.spec.name} s{result.spec.seed}", **_tags(result, judged)}
     if parent is not None:
         tags["mlflow.parentRunId"] = parent
-    run = mlflow.create_run(eid, tags=tags)
+    made = result.provenance
+    run = mlflow.create_run(eid, start_time=_ms(made.get("started")), tags=tags)
     rid = run.info.run_id
     params = {
         **flatten(result.spec.model_dump(mode="json", exclude={"expect", "description"})),
@@ -135,8 +136,19 @@ def _run(
             mlflow.log_artifact(rid, str(folder / name))
     for figure in sorted([*folder.glob("*.png"), *folder.glob("*.gif")]):
         mlflow.log_artifact(rid, str(figure), "figures")
-    mlflow.set_terminated(rid, "FINISHED" if result.status == "ok" else "FAILED")
+    mlflow.set_terminated(rid, "FINISHED" if result.status == "ok" else "FAILED", end_time=_ms(made.get("ended")))
     return Exported(key, rid, True)
+
+
+def _ms(iso: Any) -> int | None:
+    """An ISO 8601 time (provenance.json's) in milliseconds since the epoch, as MLflow keeps
+    times; None (MLflow's now) for a folder saved before provenance.json was written."""
+    import datetime
+
+    try:
+        return int(datetime.datetime.fromisoformat(str(iso)).timestamp() * 1000) if iso else None
+    except ValueError:
+        return None
 
 
 def _tags(result: RunResult, judged: RunResult | Experiment) -> dict[str, str]:

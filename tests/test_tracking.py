@@ -3,6 +3,7 @@ back with MLflow's own client, and exporting again logs nothing twice."""
 
 from __future__ import annotations
 
+import datetime
 import json
 
 import pytest
@@ -59,6 +60,8 @@ def test_a_run_is_logged_whole_and_once(tmp_path):
     assert {"spec.yaml", "result.json", "provenance.json", "figures"} <= names
     assert any(a.path.endswith(".png") for a in client.list_artifacts(run.info.run_id, "figures"))
     assert run.data.tags["nrc.command"].startswith("nrc run")
+    made = json.loads((folder / "provenance.json").read_text())  # the run's own times, not the export's
+    assert run.info.start_time // 1000 == int(datetime.datetime.fromisoformat(made["started"]).timestamp())
 
 
 def test_run_and_sweep_track_as_they_go_a_sweep_a_parent_with_a_child_per_point(tmp_path):
