@@ -19,12 +19,13 @@ whole number in range is a ValueError; the unscaled command is in ``info["comman
 
 - ``nrc/PlanarReach-v0`` and ``nrc/Arm3Reach-v0``: reach a target. Observation: the sensor's view
   of the target and of the hand (for arm3's two cameras, 4 image coordinates each, and whether
-  each is seen), and the joint angles. Action: a joint step of at most ``step_rad`` per joint.
-  Reward: minus the hand's distance to the target (m); the episode ends when it is within
-  ``tolerance_mm`` (success), or is truncated after ``max_steps``.
+  each is seen), and the joint angles, each scaled from its range to [-1, 1] (a seen flag stays
+  0 or 1). Action: a joint step of at most ``step`` per joint. Reward: minus the hand's distance
+  to the target (m); the episode ends when it is within ``tolerance_mm`` (success).
 - ``nrc/Arm3Track-v0``: follow the book's joint pattern (figure 8.7) with arm3-dynamics. Observation:
-  the joint angles and rates and the desired ones; action: joint torques up to ``max_torque``;
-  reward: minus the squared tracking error (rad^2); truncated after ``seconds``.
+  the joint angles and the desired ones over pi, their rates over RATE (10 rad/s); action: joint
+  torques up to ``max_torque``; reward: minus the squared tracking error (rad^2); truncated
+  where the pattern ends, after ``seconds``.
 - ``nrc/RoadFollow-v0``: steer the pymunk car along a wooded road (section 8.3.2). Observation:
   the camera and the laser range finder retinas (30 x 32 and 8 x 32, flattened, in [0, 1]);
   action: the steering curvature; reward: minus the lateral offset (m); an intervention (more
@@ -36,6 +37,11 @@ whole number in range is a ValueError; the unscaled command is in ``info["comman
   (+1 occupied, -1 free, 0 unseen, a cell each) and the robot's and the goal's cells (scaled to
   [0, 1]); action: one of the eight moves; reward: minus the step's length in cells, minus
   ``collision_penalty`` for a step into a wall or across a corner (which ends the episode).
+
+Each id's episode limit is registered (``ENVS``): ``gymnasium.make`` wraps the environment in
+``TimeLimit``, which truncates (``max_episode_steps=`` changes it). The raw observation (pixels,
+metres, radians, bars, rad/s) is ``info["raw_observation"]``. ``render_mode="rgb_array"``:
+``render()`` draws the live state with matplotlib off screen, an (H, W, 3) uint8 frame.
 """
 
 from __future__ import annotations
@@ -56,6 +62,8 @@ from nrc_cli.spec import format_errors
 
 #: Joint angles and rates past this (rad, rad/s) end a tracking episode: the arm was flung off.
 LIMIT = 1000.0
+#: What a joint rate is observed over (rad/s), as an angle is over pi.
+RATE = 10.0
 
 
 def positive(**settings: float) -> None:
@@ -95,6 +103,8 @@ def discrete_action(space: spaces.Discrete, action: Any) -> int:
 
 def plant_config(kind: str, settings: dict[str, Any], defaults: dict[str, Any] | None = None):
     """The plant's spec model from keyword arguments, validated as a spec's ``plant:``."""
+    if "max_steps" in settings:
+        raise SpecError(["max_steps: the episode limit is Gymnasium's: gymnasium.make(id, max_episode_steps=N)"])
     model = PLANTS.get(kind)
     data = {**(defaults or {}), **settings, "kind": kind}
     try:
@@ -121,8 +131,35 @@ def wear_events(wear: Sequence[dict] | None, plant) -> list:
     return events
 
 
+#: A rendered frame's size in pixels (width, height) and its dots per inch.
+FRAME_PX, FRAME_DPI = (480, 360), 80
+
+
 class _NrcEnv(gymnasium.Env):
-    metadata: dict[str, Any] = {"render_modes": []}  # noqa: RUF012 (Gymnasium's class attribute)
+    metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 10}  # noqa: RUF012 (Gymnasium's)
+    render_mode: str | None = None
+
+    def _render_mode(self, render_mode: str | None) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise SpecError([f"render_mode: {render_mode!r} is not one of {self.metadata['render_modes']}"])
+        self.render_mode = render_mode
+
+    def render(self) -> np.ndarray | None:
+        """The live state as an (H, W, 3) uint8 frame (``render_mode="rgb_array"``; None without
+        one): the environment's own drawing (:meth:`_draw`) with matplotlib, off screen."""
+        if self.render_mode != "rgb_array":
+            return None
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=(FRAME_PX[0] / FRAME_DPI, FRAME_PX[1] / FRAME_DPI), dpi=FRAME_DPI, layout="constrained")
+        canvas = FigureCanvasAgg(fig)
+        self._draw(fig)
+        canvas.draw()
+        return np.asarray(canvas.buffer_rgba())[..., :3].copy()
+
+    def _draw(self, fig) -> None:  # each environment draws its own state
+        raise NotImplementedError
 
     def _streams(self) -> tuple[np.random.Generator, np.random.Generator]:
         """The plant's and the sensors' generators, drawn from the episode's (reset's seed)."""
@@ -141,15 +178,16 @@ class ReachEnv(_NrcEnv):
         *,
         step: float = 0.05,
         tolerance_mm: float = 1.0,
-        max_steps: int = 200,
         wear: Sequence[dict] | None = None,
         defaults: dict[str, Any] | None = None,
+        render_mode: str | None = None,
         **plant: Any,
     ) -> None:
-        positive(step=step, tolerance_mm=tolerance_mm, max_steps=max_steps)
+        positive(step=step, tolerance_mm=tolerance_mm)
+        self._render_mode(render_mode)
         self.config = plant_config(kind, plant, defaults)
         self.wear = wear_events(wear, self.config)
-        self.step_size, self.tolerance_m, self.max_steps = float(step), tolerance_mm / 1000.0, int(max_steps)
+        self.step_size, self.tolerance_m = float(step), tolerance_mm / 1000.0
         probe = self.config.build(self.wear, np.random.default_rng(0))
         command = probe.command
         self.dof = command.size
@@ -165,10 +203,14 @@ class ReachEnv(_NrcEnv):
             ).shape[-1]
             v_lo, v_hi = np.full(n, -reach), np.full(n, reach)
         self.view_size = len(v_lo)
-        # the target's and the hand's views (each with its seen flag), the command
-        low = np.concatenate([v_lo, [0.0], v_lo, [0.0], self.lower])
-        high = np.concatenate([v_hi, [1.0], v_hi, [1.0], self.upper])
-        self.observation_space = spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
+        # the target's and the hand's views (each with its seen flag), the command: raw, and as
+        # observed, each scaled from its range to [-1, 1] (a seen flag stays 0 or 1)
+        self.raw_low = np.concatenate([v_lo, [0.0], v_lo, [0.0], self.lower])
+        self.raw_high = np.concatenate([v_hi, [1.0], v_hi, [1.0], self.upper])
+        self.flags = np.zeros(len(self.raw_low), dtype=bool)
+        self.flags[[self.view_size, 2 * self.view_size + 1]] = True
+        low = np.where(self.flags, 0.0, -1.0).astype(np.float32)
+        self.observation_space = spaces.Box(low, np.ones(len(low), dtype=np.float32), dtype=np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(self.dof,), dtype=np.float32)
 
     def _view(self, x: np.ndarray) -> np.ndarray:
@@ -176,9 +218,13 @@ class ReachEnv(_NrcEnv):
         seen = bool(np.isfinite(u).all())
         return np.append(np.nan_to_num(u) if seen else np.zeros_like(u), 1.0 if seen else 0.0)
 
-    def _observation(self) -> np.ndarray:
-        obs = np.concatenate([self._view(self.target), self._view(self.hand), self.command])
-        return np.clip(obs, self.observation_space.low, self.observation_space.high).astype(np.float32)
+    def _observation(self) -> tuple[np.ndarray, np.ndarray]:
+        """(observation, raw): the raw views and command (pixels or m, rad or bar), and each
+        scaled from its range to [-1, 1]."""
+        raw = np.clip(np.concatenate([self._view(self.target), self._view(self.hand), self.command]),
+                      self.raw_low, self.raw_high)  # fmt: skip
+        scaled = np.where(self.flags, raw, 2.0 * (raw - self.raw_low) / (self.raw_high - self.raw_low) - 1.0)
+        return scaled.astype(np.float32), raw
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -188,8 +234,8 @@ class ReachEnv(_NrcEnv):
         lo, hi = np.maximum(self.lower, -1.0), np.minimum(self.upper, 1.0)  # a start within 1 unit of the zero command
         self.command = self.np_random.uniform(lo, hi)
         self.hand = np.asarray(self.plant.act(self.command), float)
-        self.steps = 0
-        return self._observation(), {"distance_m": self._distance(), "command": self.command.copy()}
+        obs, raw = self._observation()
+        return obs, {"distance_m": self._distance(), "command": self.command.copy(), "raw_observation": raw}
 
     def _distance(self) -> float:
         return float(np.linalg.norm(self.hand - self.target))
@@ -198,11 +244,36 @@ class ReachEnv(_NrcEnv):
         a = box_action(self.action_space, action)
         self.command = np.clip(self.command + self.step_size * a, self.lower, self.upper)
         self.hand = np.asarray(self.plant.act(self.command), float)
-        self.steps += 1
         d = self._distance()
         reached = d <= self.tolerance_m
-        info = {"distance_m": d, "command": self.command.copy(), "is_success": reached, "plant_calls": self.plant.cost}
-        return self._observation(), -d, reached, self.steps >= self.max_steps and not reached, info
+        obs, raw = self._observation()
+        info = {"distance_m": d, "command": self.command.copy(), "is_success": reached, "plant_calls": self.plant.cost,
+                "raw_observation": raw}  # fmt: skip
+        return obs, -d, reached, False, info
+
+    def _draw(self, fig) -> None:
+        """The arm as it stands (base, joints, hand), the target and the tolerance: from above for
+        a planar arm, from above and from the side for one in 3-D."""
+        from matplotlib.patches import Circle
+
+        arm = self.plant.arm
+        q = getattr(self.plant, "phi", None)  # the soft arm's joints are where its muscles put them
+        q = self.command + getattr(self.plant, "offset", 0.0) if q is None else q
+        links = arm.link_positions(np.asarray(q, float)[None])[0]
+        views = [(0, 1, "from above")] if links.shape[1] == 2 else [(0, 1, "from above"), (0, 2, "from the side")]
+        length = float(np.sum(np.linalg.norm(np.diff(links, axis=0), axis=1)))  # the arm stretched out
+        reach = 1.05 * max(length, float(np.abs(self.target).max())) + 0.05
+        for k, (i, j, title) in enumerate(views):
+            ax = fig.add_subplot(1, len(views), k + 1)
+            ax.plot(links[:, i], links[:, j], "-o", color="tab:blue", lw=3, ms=5)
+            ax.plot(self.target[i], self.target[j], "x", color="tab:red", ms=10, mew=2)
+            ax.add_patch(Circle((self.target[i], self.target[j]), max(self.tolerance_m, 0.01), fill=False,
+                                color="tab:red"))  # fmt: skip
+            ax.set_xlim(-reach, reach)
+            ax.set_ylim(-reach, reach)
+            ax.set_aspect("equal")
+            ax.set_title(f"{title}: {1000 * self._distance():.0f} mm to go", fontsize=8)
+            ax.tick_params(labelsize=6)
 
 
 class TrackEnv(_NrcEnv):
@@ -215,27 +286,35 @@ class TrackEnv(_NrcEnv):
         seconds: float = 10.0,
         max_torque: float = 50.0,
         wear: Sequence[dict] | None = None,
+        render_mode: str | None = None,
         **plant: Any,
     ) -> None:
         from nrc_cli.trajectories import KawatoPatternConfig
 
         positive(control_dt=control_dt, seconds=seconds, max_torque=max_torque)
+        self._render_mode(render_mode)
         self.config = plant_config("arm3-dynamics", plant)
         self.wear = wear_events(wear, self.config)
         self.pattern = KawatoPatternConfig(kind="kawato").build(seconds, np.random.default_rng(0))
         probe = self.config.build(self.wear, np.random.default_rng(0))
         self.substeps = max(1, round(control_dt / probe.dt))
         self.control_dt, self.max_t, self.max_torque = self.substeps * probe.dt, float(seconds), float(max_torque)
-        self.observation_space = spaces.Box(-LIMIT, LIMIT, shape=(12,), dtype=np.float32)
+        #: angles observed over pi, rates over RATE: the book's pattern keeps both within about 1
+        self.scale = np.repeat([math.pi, RATE, math.pi, RATE], 3)
+        bound = (LIMIT / self.scale).astype(np.float32)
+        self.observation_space = spaces.Box(-bound, bound, dtype=np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
 
     def _desired(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         q, v, _ = self.pattern(np.array([t]))
         return np.asarray(q, float).reshape(3), np.asarray(v, float).reshape(3)
 
-    def _observation(self) -> np.ndarray:
+    def _observation(self) -> tuple[np.ndarray, np.ndarray]:
+        """(observation, raw): the joint angles and rates and the desired ones (rad, rad/s), and
+        the same scaled (angles over pi, rates over RATE)."""
         qd, vd = self._desired(self.t)
-        return np.clip(np.concatenate([self.x[:3], self.x[3:], qd, vd]), -LIMIT, LIMIT).astype(np.float32)
+        raw = np.clip(np.concatenate([self.x[:3], self.x[3:], qd, vd]), -LIMIT, LIMIT)
+        return (raw / self.scale).astype(np.float32), raw
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -244,7 +323,8 @@ class TrackEnv(_NrcEnv):
         qd, vd = self._desired(0.0)
         self.x = np.concatenate([qd + self.np_random.normal(0, 0.02, 3), vd])
         self.t = 0.0
-        return self._observation(), {}
+        obs, raw = self._observation()
+        return obs, {"raw_observation": raw}
 
     def step(self, action):
         tau = self.max_torque * box_action(self.action_space, action)
@@ -257,15 +337,34 @@ class TrackEnv(_NrcEnv):
         err = float(np.sum((qd - self.x[:3]) ** 2)) if not diverged else 1e6
         if diverged:  # the arm was flung off: the episode ends, the state kept finite
             self.x = np.nan_to_num(self.x, nan=0.0, posinf=LIMIT, neginf=-LIMIT).clip(-LIMIT, LIMIT)
-        info = {"tracking_err_rad2": err, "command": tau, "diverged": diverged}
-        return self._observation(), -err, diverged, self.t >= self.max_t - 1e-9 and not diverged, info
+        obs, raw = self._observation()
+        info = {"tracking_err_rad2": err, "command": tau, "diverged": diverged, "raw_observation": raw}
+        return obs, -err, diverged, self.t >= self.max_t - 1e-9 and not diverged, info
+
+    def _draw(self, fig) -> None:
+        """The arm as it is and, faint, where the pattern wants it, from the side (x, z)."""
+        qd, _ = self._desired(self.t)
+        kin = self.plant.arm
+        ax = fig.add_subplot(1, 1, 1)
+        for q, style in ((qd, dict(color="tab:gray", alpha=0.5, ls="--")), (self.x[:3], dict(color="tab:blue"))):
+            links = kin.link_positions(np.asarray(q, float)[None])[0]
+            ax.plot(links[:, 0], links[:, 2], marker="o", lw=3, ms=5, **style)
+        r = kin.l1 + kin.l2 + kin.l3
+        ax.set_xlim(-r, r)
+        ax.set_ylim(-r + kin.l1, r + kin.l1)
+        ax.set_aspect("equal")
+        err = float(np.sqrt(np.sum((qd - self.x[:3]) ** 2)))
+        ax.set_title(f"t = {self.t:.2f} s, {np.degrees(err):.1f} deg from the pattern", fontsize=8)
+        ax.tick_params(labelsize=6)
 
 
 class RoadEnv(_NrcEnv):
     """Steer the car along a road of its world: see the module."""
 
-    def __init__(self, *, max_steps: int = 600, world_seed: int = 0, wear: Sequence[dict] | None = None, **plant: Any):
-        positive(max_steps=max_steps)
+    def __init__(
+        self, *, world_seed: int = 0, wear: Sequence[dict] | None = None, render_mode: str | None = None, **plant: Any
+    ):
+        self._render_mode(render_mode)
         self.config = plant_config("road-vehicle", plant)
         self.wear = wear_events(wear, self.config)
         self.world = self.config.build(self.wear, np.random.default_rng(world_seed))
@@ -273,12 +372,12 @@ class RoadEnv(_NrcEnv):
         self.sizes = (cam.size, las.size)
         k = self.world.command
         self.kappa_max = float(k.upper[0])
-        self.max_steps = int(max_steps)
         self.observation_space = spaces.Box(0.0, 1.0, shape=(cam.size + las.size,), dtype=np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
 
     def _observation(self) -> np.ndarray:
-        cam, las = self.world.sense(self.sensor_rng)
+        self.retinas = self.world.sense(self.sensor_rng)
+        cam, las = self.retinas
         return np.clip(np.concatenate([np.ravel(cam), np.ravel(las)]), 0.0, 1.0).astype(np.float32)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -288,17 +387,45 @@ class RoadEnv(_NrcEnv):
         room = len(w.road.s) - int(200 / w.road.ds)
         i = int(self.np_random.integers(int(10 / w.road.ds), max(int(10 / w.road.ds) + 1, room)))
         w.start(i, float(self.np_random.uniform(-0.3, 0.3)), float(self.np_random.uniform(-0.05, 0.05)))
-        self.steps = 0
         return self._observation(), {}
 
     def step(self, action):
         kappa = self.kappa_max * float(box_action(self.action_space, action)[0])
         intervened = self.world.act(kappa)
-        self.steps += 1
         off = float(self.world.last_offset)
         info = {"offset_m": off, "command": kappa, "intervention": intervened, "frames": self.world.cost}
-        truncated = not intervened and (self.steps >= self.max_steps or self.world.at_end)
+        truncated = not intervened and self.world.at_end  # the road ran out (the episode limit is TimeLimit's)
         return self._observation(), -abs(off), intervened, truncated, info
+
+    def _draw(self, fig) -> None:
+        """From above, 60 m around the car: the road, its edges, the trees and the car; beside it
+        the camera's and the laser's retinas as the network sees them."""
+        w = self.world
+        x, y, h = w.pose
+        grid = fig.add_gridspec(2, 2, width_ratios=(1.4, 1))
+        ax = fig.add_subplot(grid[:, 0])
+        near = np.flatnonzero(np.hypot(*(w.road.xy - (x, y)).T) < 60)
+        if near.size:
+            xy, hd, half = w.road.xy[near], w.road.heading[near], w.road.width[near] / 2
+            normal = np.stack([-np.sin(hd), np.cos(hd)], axis=1)
+            ax.plot(*xy.T, "--", color="tab:gray", lw=0.8)
+            for side in (1, -1):
+                ax.plot(*(xy + side * half[:, None] * normal).T, color="black", lw=1)
+        trees = w.trees[np.hypot(*(w.trees - (x, y)).T) < 60] if len(w.trees) else np.zeros((0, 2))
+        ax.plot(*trees.T, "o", color="tab:green", ms=4)
+        c, s_ = math.cos(h), math.sin(h)
+        corners = np.array([[2.25, 0.9], [2.25, -0.9], [-2.25, -0.9], [-2.25, 0.9], [2.25, 0.9]])
+        ax.plot(x + c * corners[:, 0] - s_ * corners[:, 1], y + s_ * corners[:, 0] + c * corners[:, 1], color="tab:red")
+        ax.set_xlim(x - 30, x + 30)
+        ax.set_ylim(y - 30, y + 30)
+        ax.set_aspect("equal")
+        ax.set_title(f"{w.last_offset:+.2f} m off the centre line", fontsize=8)
+        ax.tick_params(labelsize=6)
+        for k, (image, title) in enumerate(zip(self.retinas, ("camera", "laser"), strict=True)):
+            sub = fig.add_subplot(grid[k, 1])
+            sub.imshow(image, cmap="gray", vmin=0, vmax=1, interpolation="nearest")
+            sub.set_title(title, fontsize=8)
+            sub.set_axis_off()
 
 
 class RoomsEnv(_NrcEnv):
@@ -307,9 +434,9 @@ class RoomsEnv(_NrcEnv):
     #: The eight moves (row, column), and their lengths in cells.
     MOVES = ((-1, 0), (-1, 1), (0, 1), (1, 1), (1, 0), (1, -1), (0, -1), (-1, -1))
 
-    def __init__(self, *, max_steps: int = 300, collision_penalty: float = 10.0, wear: Sequence[dict] | None = None,
-                 **plant: Any) -> None:  # fmt: skip
-        positive(max_steps=max_steps)
+    def __init__(self, *, collision_penalty: float = 10.0, wear: Sequence[dict] | None = None,
+                 render_mode: str | None = None, **plant: Any) -> None:  # fmt: skip
+        self._render_mode(render_mode)
         if not (
             isinstance(collision_penalty, (int, float)) and math.isfinite(collision_penalty) and collision_penalty >= 0
         ):
@@ -318,7 +445,7 @@ class RoomsEnv(_NrcEnv):
         self.wear = wear_events(wear, self.config)
         self.rooms = self.config.build(self.wear, np.random.default_rng(self.config.layout_seed or 0))
         n = self.rooms.cells
-        self.max_steps, self.penalty = int(max_steps), float(collision_penalty)
+        self.penalty = float(collision_penalty)
         low = np.concatenate([np.full(n, -1.0), np.zeros(4)]).astype(np.float32)
         self.observation_space = spaces.Box(low, np.ones(n + 4, dtype=np.float32), dtype=np.float32)
         self.action_space = spaces.Discrete(8)
@@ -326,6 +453,7 @@ class RoomsEnv(_NrcEnv):
     def _observation(self, heading: float) -> np.ndarray:
         r, c = self.cell
         scan = self.plant.scan(self.room, (r + 0.5, c + 0.5, heading), self.sensor_rng).astype(np.float32)
+        self.last_scan = scan
         h, w = self.plant.layout.height - 1, self.plant.layout.width - 1
         where = np.array([r / h, c / w, self.goal[0] / h, self.goal[1] / w], dtype=np.float32)
         return np.concatenate([scan, where])
@@ -337,7 +465,6 @@ class RoomsEnv(_NrcEnv):
         self.room = int(self.np_random.integers(len(self.plant.rooms)))
         self.cell = tuple(int(v) for v in self.plant.layout.entry)
         self.goal = tuple(int(v) for v in self.plant.goals(self.room, 1, self.np_random)[0])
-        self.steps = 0
         return self._observation(-math.pi / 2), {"room": self.room, "goal": self.goal}
 
     def step(self, action):
@@ -346,7 +473,6 @@ class RoomsEnv(_NrcEnv):
         h, w = self.plant.layout.height, self.plant.layout.width
         inside = 0 <= path[1][0] < h and 0 <= path[1][1] < w
         collided = not inside or self.plant.act(self.room, path, path[1]) == "collided"
-        self.steps += 1
         if not collided:
             self.cell = path[1]
         reached = self.cell == self.goal
@@ -360,7 +486,23 @@ class RoomsEnv(_NrcEnv):
         }
         if collided:  # the step ran into a wall or cut a corner: the robot stays, the episode ends
             return obs, -self.penalty, True, False, info
-        return obs, -math.hypot(dr, dc), reached, self.steps >= self.max_steps and not reached, info
+        return obs, -math.hypot(dr, dc), reached, False, info
+
+    def _draw(self, fig) -> None:
+        """The room (walls and furniture black), what the last scan saw (occupied red, free
+        blue, faint), the robot and its goal."""
+        room = self.plant.rooms[self.room]
+        scan = self.last_scan[: room.size].reshape(room.shape)
+        image = np.ones((*room.shape, 3))
+        image[room] = 0.0
+        image[~room & (scan > 0)] = (1.0, 0.6, 0.6)
+        image[~room & (scan < 0)] = (0.8, 0.9, 1.0)
+        ax = fig.add_subplot(1, 1, 1)
+        ax.imshow(image, interpolation="nearest")
+        ax.plot(self.goal[1], self.goal[0], "*", color="tab:green", ms=14)
+        ax.plot(self.cell[1], self.cell[0], "o", color="tab:red", ms=8)
+        ax.set_title(f"room {self.room}: the robot (red) and its goal (green)", fontsize=8)
+        ax.set_axis_off()
 
 
 def _soft_reach(**kwargs) -> ReachEnv:
@@ -381,14 +523,15 @@ def _planar_reach(**kwargs) -> ReachEnv:
     return ReachEnv("planar-arm", **kwargs)
 
 
-#: id -> (entry point, the episode limit Gymnasium is told of)
+#: id -> (entry point, the episode limit Gymnasium is told of: gymnasium.make wraps the environment
+#: in TimeLimit, which truncates; ``max_episode_steps=`` to make changes it)
 ENVS = {
-    "nrc/PlanarReach-v0": ("nrc_cli.envs:_planar_reach", None),
-    "nrc/Arm3Reach-v0": ("nrc_cli.envs:_arm3_reach", None),
-    "nrc/Arm3Track-v0": ("nrc_cli.envs:TrackEnv", None),
-    "nrc/RoadFollow-v0": ("nrc_cli.envs:RoadEnv", None),
-    "nrc/SoftArmReach-v0": ("nrc_cli.envs:_soft_reach", None),
-    "nrc/Rooms-v0": ("nrc_cli.envs:RoomsEnv", None),
+    "nrc/PlanarReach-v0": ("nrc_cli.envs:_planar_reach", 200),
+    "nrc/Arm3Reach-v0": ("nrc_cli.envs:_arm3_reach", 200),
+    "nrc/Arm3Track-v0": ("nrc_cli.envs:TrackEnv", 1000),  # the pattern's 10 s at 10 ms a step
+    "nrc/RoadFollow-v0": ("nrc_cli.envs:RoadEnv", 600),
+    "nrc/SoftArmReach-v0": ("nrc_cli.envs:_soft_reach", 200),
+    "nrc/Rooms-v0": ("nrc_cli.envs:RoomsEnv", 300),
 }
 
 

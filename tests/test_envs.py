@@ -18,10 +18,82 @@ ENV_IDS = list(nrc_cli.envs.ENVS)
 
 @pytest.mark.parametrize("env_id", ENV_IDS)
 def test_every_environment_passes_gymnasiums_checker_without_a_warning(env_id):
-    env = gymnasium.make(env_id)
+    env = gymnasium.make(env_id, render_mode="rgb_array")
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # the checker warns where it would not fail: none of those either
-        check_env(env.unwrapped, skip_render_check=True)
+        check_env(env.unwrapped)  # its render check too
+
+
+@pytest.mark.parametrize("env_id", ENV_IDS)
+def test_every_environment_renders_its_live_state_and_an_episode_makes_a_gif(env_id, tmp_path):
+    """render_mode="rgb_array": an (H, W, 3) uint8 frame of the plant as it is now (a frame
+    differs as the state does), and an episode's frames make a GIF (pillow, as matplotlib has it)."""
+    from PIL import Image
+
+    env = gymnasium.make(env_id, render_mode="rgb_array")
+    assert "rgb_array" in env.metadata["render_modes"] and env.render_mode == "rgb_array"
+    env.reset(seed=3)
+    env.action_space.seed(3)
+    frames = [env.render()]
+    for _ in range(4):
+        _, _, terminated, truncated, _ = env.step(env.action_space.sample())
+        frames.append(env.render())
+        if terminated or truncated:
+            break
+    assert all(f.dtype == np.uint8 and f.ndim == 3 and f.shape[2] == 3 and f.shape == frames[0].shape for f in frames)
+    assert any(not np.array_equal(frames[0], f) for f in frames[1:]) and frames[0].std() > 5
+    gif = tmp_path / "episode.gif"
+    rest = [Image.fromarray(f) for f in frames[1:]]
+    Image.fromarray(frames[0]).save(gif, save_all=True, append_images=rest, duration=100, loop=0)
+    assert Image.open(gif).n_frames == len(frames)
+    plain = gymnasium.make(env_id)
+    plain.reset(seed=3)
+    assert plain.render() is None  # no render_mode, no frame
+    with pytest.raises(SpecError, match="render_mode"):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # Gymnasium's own warning of the unknown mode, before nrc refuses it
+            gymnasium.make(env_id, render_mode="nonsense")
+
+
+@pytest.mark.parametrize(("env_id", "limit"), [(k, v[1]) for k, v in nrc_cli.envs.ENVS.items()])
+def test_the_episode_limit_is_registered_and_truncation_is_time_limits(env_id, limit):
+    env = gymnasium.make(env_id)
+    assert env.spec.max_episode_steps == limit and limit > 0
+    short = gymnasium.make(env_id, max_episode_steps=2)
+    short.reset(seed=0)
+    short.action_space.seed(0)
+    for _ in range(2):
+        _, _, terminated, truncated, _ = short.step(short.action_space.sample())
+        if terminated:
+            break
+    assert terminated or truncated
+    with pytest.raises(SpecError, match="max_episode_steps"):
+        gymnasium.make(env_id, max_steps=5)
+
+
+@pytest.mark.parametrize(
+    "env_id", ["nrc/PlanarReach-v0", "nrc/Arm3Reach-v0", "nrc/SoftArmReach-v0", "nrc/Arm3Track-v0"]
+)
+def test_observations_are_scaled_and_the_raw_values_are_in_info(env_id):
+    """Pixels, metres, radians, bars and rad/s are observed scaled to within about [-1, 1]
+    (documented per environment); the raw values are info["raw_observation"]."""
+    env = gymnasium.make(env_id)
+    obs, info = env.reset(seed=2)
+    env.action_space.seed(2)
+    for _ in range(10):
+        raw = info["raw_observation"]
+        assert obs.dtype == np.float32 and np.all(np.abs(obs) <= 1.0 + 1e-6), obs
+        unwrapped = env.unwrapped
+        if hasattr(unwrapped, "flags"):  # a reach: each raw value from its range to [-1, 1], flags as they are
+            lo, hi = unwrapped.raw_low, unwrapped.raw_high
+            back = np.where(unwrapped.flags, obs, lo + (obs + 1.0) * (hi - lo) / 2.0)
+            assert np.allclose(back, raw, rtol=1e-5, atol=1e-4 * np.maximum(1.0, hi - lo))
+            assert raw.max() > 2.0 or env_id == "nrc/PlanarReach-v0"  # the cameras' pixels, unscaled
+        else:
+            assert np.allclose(obs * unwrapped.scale, raw, rtol=1e-6, atol=1e-6)
+        obs, _, terminated, truncated, info = env.step(env.action_space.sample())
+        if terminated or truncated:
+            break
 
 
 def rollout(env_id: str, seed: int, steps: int = 25, **kw):
@@ -51,7 +123,7 @@ def test_reaching_ends_at_the_tolerance_and_the_reward_is_minus_the_distance():
     env.reset(seed=1)
     _, reward, terminated, _, info = env.step(np.zeros(2, dtype=np.float32))
     assert terminated and info["is_success"] and reward == pytest.approx(-info["distance_m"])
-    env = gymnasium.make("nrc/Arm3Reach-v0", max_steps=3)
+    env = gymnasium.make("nrc/Arm3Reach-v0", max_episode_steps=3)  # the limit is Gymnasium's TimeLimit
     env.reset(seed=1)
     for _ in range(3):
         _, _, terminated, truncated, _ = env.step(np.zeros(3, dtype=np.float32))
