@@ -213,16 +213,17 @@ class ReachEnv(_NrcEnv):
         self.observation_space = spaces.Box(low, np.ones(len(low), dtype=np.float32), dtype=np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(self.dof,), dtype=np.float32)
 
-    def _view(self, x: np.ndarray) -> np.ndarray:
-        u = np.asarray(self.plant.sensor.observe(x[None], self.sensor_rng), float).reshape(-1)
-        seen = bool(np.isfinite(u).all())
-        return np.append(np.nan_to_num(u) if seen else np.zeros_like(u), 1.0 if seen else 0.0)
+    def _views(self) -> np.ndarray:
+        """The sensor's view of the target and of the hand, in one call (its noise drawn for the
+        target first), each followed by whether it was seen (an unseen one reads 0)."""
+        u = np.asarray(self.plant.sensor.observe(np.stack([self.target, self.hand]), self.sensor_rng), float)
+        seen = np.isfinite(u).all(axis=1)
+        return np.concatenate([np.where(seen[:, None], np.nan_to_num(u), 0.0), seen[:, None]], axis=1).ravel()
 
     def _observation(self) -> tuple[np.ndarray, np.ndarray]:
         """(observation, raw): the raw views and command (pixels or m, rad or bar), and each
         scaled from its range to [-1, 1]."""
-        raw = np.clip(np.concatenate([self._view(self.target), self._view(self.hand), self.command]),
-                      self.raw_low, self.raw_high)  # fmt: skip
+        raw = np.clip(np.concatenate([self._views(), self.command]), self.raw_low, self.raw_high)
         scaled = np.where(self.flags, raw, 2.0 * (raw - self.raw_low) / (self.raw_high - self.raw_low) - 1.0)
         return scaled.astype(np.float32), raw
 
