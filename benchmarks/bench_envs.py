@@ -8,7 +8,9 @@ stepped with actions drawn in advance (resetting where an episode ends); every r
 environment in turn. Targets (one core): ``PlanarReach`` and ``Arm3Reach`` at least 2x
 Reacher-v5's steps a second, ``SoftArmReach`` at least 0.5x, ``Arm3Track`` within 1.5x of its
 own physics (the integration steps of one control step, timed in the same rounds), ``Rooms``
-and ``RoadFollow`` at least 1,000 steps a second. Reacher-v5 comes from the benchmark's extra
+and ``RoadFollow`` at least 1,000 steps a second; the reach environments' vector forms (16
+batched, ``gymnasium.make_vec(..., vectorization_mode="vector_entry_point")``) per environment
+step beside them. Reacher-v5 comes from the benchmark's extra
 (``gymnasium[mujoco]``), never nrc's runtime. Minimum and median of each, the ratio of minima.
 """
 
@@ -62,6 +64,27 @@ def stepper(env_id: str, steps: int):
     return run
 
 
+#: The vector forms timed, and how many environments each batches.
+VECTOR = {"nrc/PlanarReach-v0": 16, "nrc/Arm3Reach-v0": 16}
+
+
+def vector_stepper(env_id: str, num_envs: int, steps: int):
+    """A function that steps the vector form of ``env_id`` (``num_envs`` batched) ``steps``
+    times; the seconds it took."""
+    env = gymnasium.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point")
+    env.reset(seed=0)
+    env.action_space.seed(0)
+    actions = [env.action_space.sample() for _ in range(steps)]
+
+    def run() -> float:
+        t0 = time.perf_counter()
+        for a in actions:
+            env.step(a)  # it resets the environments that ended itself
+        return time.perf_counter() - t0
+
+    return run
+
+
 def physics(steps: int):
     """Arm3Track's physics alone: one control step's integration (the plant's ``act``) a step."""
     env = gymnasium.make("nrc/Arm3Track-v0").unwrapped
@@ -93,6 +116,10 @@ def main() -> None:
         n = max(10, int(args.steps * share))
         runs[env_id], counts[env_id] = stepper(env_id, n), n
     runs["Arm3Track physics"], counts["Arm3Track physics"] = physics(args.steps), args.steps
+    for env_id, n in VECTOR.items():
+        name = f"{env_id} vector x{n}"
+        calls = max(10, args.steps // n)
+        runs[name], counts[name] = vector_stepper(env_id, n, calls), calls * n  # environment steps
     seconds = alternate_reported(runs, args.repeat)
     rate = {k: counts[k] / min(v) for k, v in seconds.items()}
     table = Table(title=f"steps a second through gymnasium.make, one core, {args.repeat} alternated rounds")
@@ -106,7 +133,7 @@ def main() -> None:
             against = f"{rate['Arm3Track physics'] / rate[k]:.2f}x its physics"
         elif reacher and k != "Arm3Track physics":
             against = f"{rate[k] / reacher:.2f}x Reacher-v5"
-        target = NRC.get(k, (0, ""))[1]
+        target = NRC.get(k, NRC.get(k.split(" vector")[0], (0, "")))[1]
         table.add_row(k, min_median(us, 1, 1), f"{rate[k]:,.0f}", against, target)
     Console(width=150).print(table)
     if reacher is None:

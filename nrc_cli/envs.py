@@ -241,6 +241,11 @@ class ReachEnv(_NrcEnv):
     def _distance(self) -> float:
         return float(np.linalg.norm(self.hand - self.target))
 
+    def plant_is_kinematic(self) -> bool:
+        """Whether the arm is a kinematic one whose hand follows from the command alone (planar-arm,
+        arm3): what the vector form batches."""
+        return self.config.kind in ("planar-arm", "arm3")
+
     def step(self, action):
         a = box_action(self.action_space, action)
         self.command = np.clip(self.command + self.step_size * a, self.lower, self.upper)
@@ -506,6 +511,99 @@ class RoomsEnv(_NrcEnv):
         ax.set_axis_off()
 
 
+class ReachVectorEnv(gymnasium.vector.VectorEnv):
+    """``num_envs`` reaches of one kinematic arm, the plant batched in numpy: every arm's hand
+    from one batched ``act`` (forward kinematics over the batch), and the sensor's views of
+    every target and hand in one call when the sensor has no noise. Each environment draws its
+    target, start and sensor noise from its own generators, as :class:`ReachEnv` draws them, so
+    for the same seeds it observes what ``gymnasium.vector.SyncVectorEnv`` of the single
+    environment observes (to the last bits of a batched product). Autoreset on the next step
+    (``metadata["autoreset_mode"]``), the episode limit ``max_episode_steps`` as TimeLimit's.
+    No wear: a batch of plants shares one clock, the single environment has its own."""
+
+    metadata: dict[str, Any] = {"autoreset_mode": gymnasium.vector.AutoresetMode.NEXT_STEP, "render_modes": []}  # noqa: RUF012
+
+    def __init__(self, kind: str = "planar-arm", num_envs: int = 8, *, max_episode_steps: int = 200, **settings: Any):
+        if settings.get("wear"):
+            raise SpecError(["wear: the vector form takes no wear (each single environment meets its own)"])
+        positive(num_envs=num_envs, max_episode_steps=max_episode_steps)
+        self.single = ReachEnv(kind, **settings)
+        if not self.single.plant_is_kinematic():
+            raise SpecError([f"{kind}: the vector form batches kinematic arms (planar-arm, arm3)"])
+        self.num_envs, self.limit = int(num_envs), int(max_episode_steps)
+        self.single_observation_space = self.single.observation_space
+        self.single_action_space = self.single.action_space
+        self.observation_space = gymnasium.vector.utils.batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = gymnasium.vector.utils.batch_space(self.single_action_space, self.num_envs)
+        self.plant = self.single.config.build([], np.random.default_rng(0))  # a kinematic arm: nothing drawn
+        n, dof = self.num_envs, self.single.dof
+        self.target = np.zeros((n, self.plant.targets(1, np.random.default_rng(0)).shape[1]))
+        self.command, self.hand = np.zeros((n, dof)), np.zeros_like(self.target)
+        self.steps = np.zeros(n, dtype=int)
+        self.autoreset = np.zeros(n, dtype=bool)
+        self.rngs: list[np.random.Generator] = [None] * n  # type: ignore[list-item]
+        self.sensor_rngs: list[np.random.Generator] = [None] * n  # type: ignore[list-item]
+
+    def _reset_one(self, i: int, seed: int | None) -> None:
+        """Environment i's episode, drawn as ReachEnv.reset draws it."""
+        from gymnasium.utils import seeding
+
+        if seed is not None or self.rngs[i] is None:
+            self.rngs[i], _ = seeding.np_random(seed)
+        rng = self.rngs[i]
+        rng.integers(2**63)  # the plant's stream (a kinematic arm draws nothing from it)
+        self.sensor_rngs[i] = np.random.default_rng(rng.integers(2**63))
+        self.target[i] = self.plant.targets(1, rng)[0]
+        lo, hi = np.maximum(self.single.lower, -1.0), np.minimum(self.single.upper, 1.0)
+        self.command[i] = rng.uniform(lo, hi)
+        self.steps[i] = 0
+
+    def _observe(self) -> tuple[np.ndarray, np.ndarray]:
+        env, n = self.single, self.num_envs
+        points = np.stack([self.target, self.hand], axis=1).reshape(2 * n, -1)
+        if not self.plant.sensor.noisy:  # no draws: one call for the batch
+            u = np.asarray(self.plant.sensor.observe(points, None), float).reshape(n, 2, -1)
+        else:  # each environment's noise from its own generator, target then hand
+            u = np.stack([np.asarray(self.plant.sensor.observe(points[2 * i : 2 * i + 2], self.sensor_rngs[i]), float)
+                          for i in range(n)])  # fmt: skip
+        seen = np.isfinite(u).all(axis=2)
+        views = np.concatenate([np.where(seen[..., None], np.nan_to_num(u), 0.0), seen[..., None]], axis=2)
+        raw = np.clip(np.concatenate([views.reshape(n, -1), self.command], axis=1), env.raw_low, env.raw_high)
+        scaled = np.where(env.flags, raw, 2.0 * (raw - env.raw_low) / (env.raw_high - env.raw_low) - 1.0)
+        return scaled.astype(np.float32), raw
+
+    def reset(self, *, seed: int | list[int] | None = None, options: dict | None = None):
+        seeds = [None] * self.num_envs if seed is None else seed
+        if isinstance(seeds, int):
+            seeds = [seeds + i for i in range(self.num_envs)]  # as SyncVectorEnv seeds its environments
+        for i, s in enumerate(seeds):
+            self._reset_one(i, s)
+        self.hand = np.asarray(self.plant.act(self.command), float)
+        self.autoreset[:] = False
+        obs, raw = self._observe()
+        return obs, {"distance_m": np.linalg.norm(self.hand - self.target, axis=1), "raw_observation": raw}
+
+    def step(self, actions):
+        a = np.clip(np.asarray(actions, dtype=float).reshape(self.num_envs, -1), -1.0, 1.0)
+        if not np.isfinite(a).all():
+            raise ValueError("actions: not finite (NaN or infinite); give numbers in [-1, 1]")
+        moving = ~self.autoreset
+        for i in np.flatnonzero(self.autoreset):  # the environments that ended last step start again
+            self._reset_one(i, None)
+        step = np.clip(self.command + self.single.step_size * a, self.single.lower, self.single.upper)
+        self.command = np.where(moving[:, None], step, self.command)
+        self.hand = np.asarray(self.plant.act(self.command), float)
+        self.steps += moving
+        d = np.linalg.norm(self.hand - self.target, axis=1)
+        reached = moving & (d <= self.single.tolerance_m)
+        truncated = moving & ~reached & (self.steps >= self.limit)
+        rewards = np.where(moving, -d, 0.0)
+        self.autoreset = reached | truncated
+        obs, raw = self._observe()
+        info = {"distance_m": d, "is_success": reached, "raw_observation": raw}
+        return obs, rewards, reached, truncated, info
+
+
 def _soft_reach(**kwargs) -> ReachEnv:
     from nrc_cli.plants.arms.soft_arm import SOFT_CAMERAS, SOFT_TARGETS
 
@@ -524,6 +622,16 @@ def _planar_reach(**kwargs) -> ReachEnv:
     return ReachEnv("planar-arm", **kwargs)
 
 
+def _planar_reach_vector(num_envs: int = 8, **kwargs) -> ReachVectorEnv:
+    return ReachVectorEnv("planar-arm", num_envs, **kwargs)
+
+
+def _arm3_reach_vector(num_envs: int = 8, **kwargs) -> ReachVectorEnv:
+    from nrc_cli.plants.arms.arm3 import ARM3_STEREO
+
+    return ReachVectorEnv("arm3", num_envs, defaults=ARM3_STEREO, **kwargs)
+
+
 #: id -> (entry point, the episode limit Gymnasium is told of: gymnasium.make wraps the environment
 #: in TimeLimit, which truncates; ``max_episode_steps=`` to make changes it)
 ENVS = {
@@ -536,13 +644,22 @@ ENVS = {
 }
 
 
+#: id -> the vector form (gymnasium.make_vec(id, num_envs, vectorization_mode="vector_entry_point"))
+VECTOR = {
+    "nrc/PlanarReach-v0": "nrc_cli.envs:_planar_reach_vector",
+    "nrc/Arm3Reach-v0": "nrc_cli.envs:_arm3_reach_vector",
+}
+
+
 def register_envs() -> None:
     """Register nrc's environments with Gymnasium (importing this module does it)."""
     for env_id, (entry, limit) in ENVS.items():
         if env_id not in gymnasium.registry:
-            gymnasium.register(id=env_id, entry_point=entry, max_episode_steps=limit)
+            gymnasium.register(
+                id=env_id, entry_point=entry, max_episode_steps=limit, vector_entry_point=VECTOR.get(env_id)
+            )
 
 
 register_envs()
 
-__all__ = ["ENVS", "ReachEnv", "RoadEnv", "RoomsEnv", "TrackEnv", "register_envs"]
+__all__ = ["ENVS", "VECTOR", "ReachEnv", "ReachVectorEnv", "RoadEnv", "RoomsEnv", "TrackEnv", "register_envs"]

@@ -203,3 +203,43 @@ def test_the_rooms_robot_pays_for_its_steps_and_a_wall_ends_the_episode():
         if terminated:
             break
     assert terminated and info["collided"] and reward == -10.0
+
+
+@pytest.mark.parametrize(
+    ("env_id", "settings"),
+    [
+        ("nrc/PlanarReach-v0", {}),
+        ("nrc/PlanarReach-v0", {"tolerance_mm": 300.0}),  # episodes end and autoreset often
+        ("nrc/Arm3Reach-v0", {"sensor": {"kind": "stereo", "noise_px": 0.5}}),  # each env's own noise
+    ],
+)
+def test_the_vector_form_observes_what_a_sync_vector_of_the_single_environment_does(env_id, settings):
+    """make_vec(..., "vector_entry_point") batches the plant in numpy; for the same seeds its
+    observations, rewards, terminations and truncations are SyncVectorEnv's of the single
+    environment, through episodes that end, are truncated at the registered limit and reset."""
+    n = 5
+    vec = gymnasium.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", **settings)
+    sync = gymnasium.make_vec(env_id, num_envs=n, vectorization_mode="sync", **settings)
+    assert type(vec.unwrapped).__name__ == "ReachVectorEnv"
+    assert vec.metadata["autoreset_mode"] == sync.metadata["autoreset_mode"] == gymnasium.vector.AutoresetMode.NEXT_STEP
+    assert vec.single_observation_space == sync.single_observation_space
+    ov, _ = vec.reset(seed=7)
+    os_, _ = sync.reset(seed=7)
+    np.testing.assert_allclose(ov, os_, rtol=0, atol=1e-6)
+    rng = np.random.default_rng(1)
+    ended = 0
+    for _ in range(230):  # past the 200-step limit
+        a = rng.uniform(-1, 1, (n, *vec.single_action_space.shape)).astype(np.float32)
+        (ov, rv, tv, uv, _), (os_, rs, ts, us, _) = vec.step(a), sync.step(a)
+        np.testing.assert_allclose(ov, os_, rtol=0, atol=1e-6)  # float32 observations, a batched product's bits
+        np.testing.assert_allclose(rv, rs, rtol=0, atol=1e-12)
+        assert np.array_equal(tv, ts) and np.array_equal(uv, us)
+        ended += int(tv.sum() + uv.sum())
+    assert ended >= n
+
+
+def test_the_vector_form_refuses_wear_and_a_dynamic_plant():
+    with pytest.raises(SpecError, match="wear"):
+        nrc_cli.envs.ReachVectorEnv("planar-arm", 4, wear=[{"kind": "link-length", "at": 10, "link": 1, "scale": 1.1}])
+    with pytest.raises(SpecError, match="kinematic"):
+        nrc_cli.envs.ReachVectorEnv("soft-arm", 4)

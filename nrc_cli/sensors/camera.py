@@ -132,6 +132,11 @@ class StereoPair:
     def noise_px(self) -> float:
         return max(c.noise_px for c in self.cameras)
 
+    @property
+    def noisy(self) -> bool:
+        """Whether observing draws noise (from the generator observe is given)."""
+        return self.noise_px > 0
+
     def moved(self, which: str, translate: Sequence[float], rotate_deg: Sequence[float]) -> StereoPair:
         """A copy with the left, right or both cameras moved (see :meth:`PinholeCamera.moved`)."""
         left, right = self.cameras
@@ -213,6 +218,11 @@ class DirectSensor:
     def __init__(self, dim: int, noise_m: float = 0.0) -> None:
         self.dim_obs = dim
         self.noise_m = float(noise_m)
+
+    @property
+    def noisy(self) -> bool:
+        """Whether observing draws noise (from the generator observe is given)."""
+        return self.noise_m > 0
 
     def observe(self, X: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         X = np.asarray(X, dtype=float)
