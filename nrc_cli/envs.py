@@ -315,10 +315,9 @@ class TrackEnv(_NrcEnv):
         q, v, _ = self.pattern(np.array([t]))
         return np.asarray(q, float).reshape(3), np.asarray(v, float).reshape(3)
 
-    def _observation(self) -> tuple[np.ndarray, np.ndarray]:
-        """(observation, raw): the joint angles and rates and the desired ones (rad, rad/s), and
-        the same scaled (angles over pi, rates over RATE)."""
-        qd, vd = self._desired(self.t)
+    def _observation(self, qd: np.ndarray, vd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(observation, raw): the joint angles and rates and the desired ones now (rad, rad/s),
+        and the same scaled (angles over pi, rates over RATE)."""
         raw = np.clip(np.concatenate([self.x[:3], self.x[3:], qd, vd]), -LIMIT, LIMIT)
         return (raw / self.scale).astype(np.float32), raw
 
@@ -329,7 +328,7 @@ class TrackEnv(_NrcEnv):
         qd, vd = self._desired(0.0)
         self.x = np.concatenate([qd + self.np_random.normal(0, 0.02, 3), vd])
         self.t = 0.0
-        obs, raw = self._observation()
+        obs, raw = self._observation(qd, vd)
         return obs, {"raw_observation": raw}
 
     def step(self, action):
@@ -338,12 +337,12 @@ class TrackEnv(_NrcEnv):
         x = self.plant.act(tuple(float(v) for v in self.x), lambda i, *state: held, steps=self.substeps)
         self.x = np.array(x)
         self.t += self.control_dt
-        qd, _ = self._desired(self.t)
+        qd, vd = self._desired(self.t)  # once a step: the reward's and the observation's
         diverged = not np.isfinite(self.x).all() or float(np.max(np.abs(self.x))) > LIMIT
         err = float(np.sum((qd - self.x[:3]) ** 2)) if not diverged else 1e6
         if diverged:  # the arm was flung off: the episode ends, the state kept finite
             self.x = np.nan_to_num(self.x, nan=0.0, posinf=LIMIT, neginf=-LIMIT).clip(-LIMIT, LIMIT)
-        obs, raw = self._observation()
+        obs, raw = self._observation(qd, vd)
         info = {"tracking_err_rad2": err, "command": tau, "diverged": diverged, "raw_observation": raw}
         return obs, -err, diverged, self.t >= self.max_t - 1e-9 and not diverged, info
 
