@@ -44,13 +44,13 @@ def main() -> None:
     successes, lengths = 0, []
     for episode in range(args.episodes):
         obs, _ = test.reset(seed=10_000 + episode)
-        for t in range(test.spec.max_episode_steps):
+        steps, done = 0, False
+        while not done:  # TimeLimit truncates at the registered 200 steps
             action, _ = model.predict(obs, deterministic=True)
             obs, _, terminated, truncated, info = test.step(action)
-            if terminated or truncated:
-                break
+            steps, done = steps + 1, terminated or truncated
         successes += bool(info.get("is_success"))
-        lengths.append(t + 1)
+        lengths.append(steps)
     print(
         f"PPO on nrc/PlanarReach-v0 (tolerance {args.tolerance_mm:g} mm), {args.steps:,} steps in {train_s:.0f} s: "
         f"success {successes}/{args.episodes} = {successes / args.episodes:.0%} of held-out episodes, "
