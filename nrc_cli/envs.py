@@ -218,7 +218,10 @@ class ReachEnv(_NrcEnv):
         target first), each followed by whether it was seen (an unseen one reads 0)."""
         u = np.asarray(self.plant.sensor.observe(np.stack([self.target, self.hand]), self.sensor_rng), float)
         seen = np.isfinite(u).all(axis=1)
-        return np.concatenate([np.where(seen[:, None], np.nan_to_num(u), 0.0), seen[:, None]], axis=1).ravel()
+        views = np.zeros((2, u.shape[1] + 1))
+        views[seen, :-1] = u[seen]
+        views[:, -1] = seen
+        return views.ravel()
 
     def _observation(self) -> tuple[np.ndarray, np.ndarray]:
         """(observation, raw): the raw views and command (pixels or m, rad or bar), and each
