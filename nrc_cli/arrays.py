@@ -52,9 +52,12 @@ def cos_sin(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     numpy evaluates float64 cos and sin one element at a time, but tan with SIMD; on the
     machines nrc is measured on this is about 3x faster for the pair, and as accurate to a
     few ulp (at t = +-pi, u is about 1.6e16 and the formulas give -1 and 1.2e-16, as cos and
-    sin do). The kinematics are the hot path of every method, hence the trouble.
+    sin do). The kinematics are the hot path of every method, hence the trouble. A plain float
+    ``t`` gives plain floats (the one-posture paths), with numpy's tan all the same: libm's
+    ``math.tan`` differs from numpy's SIMD tan in the last bit of about 1 value in 200 on
+    AVX-512 machines, and the one-posture and batch paths must agree to the bit.
     """
-    u = np.tan(0.5 * t)
+    u = float(np.tan(0.5 * t)) if isinstance(t, float) else np.tan(0.5 * t)
     u2 = u * u
     r = 1.0 / (1.0 + u2)
     return (1.0 - u2) * r, 2.0 * u * r

@@ -77,19 +77,24 @@ def positive(**settings: float) -> None:
         raise SpecError(bad)
 
 
-def box_action(space: spaces.Box, action: Any) -> np.ndarray:
-    """An action for a Box space: of the space's shape and finite, else a ValueError saying
-    which (a NaN would poison the episode, a wrong shape be broadcast silently); a finite
-    action beyond the bounds is clipped to them, as the scaled [-1, 1] convention intends."""
+def box_action(space: spaces.Box, action: Any) -> list[float]:
+    """An action for a Box space of one dimension, as plain floats: of the space's shape and
+    finite, else a ValueError saying which (a NaN would poison the episode, a wrong shape be
+    broadcast silently); a finite action beyond the bounds is clipped to them, as the scaled
+    [-1, 1] convention intends."""
     try:
         a = np.asarray(action, dtype=float)
     except (TypeError, ValueError):
         raise ValueError(f"action {action!r}: not numbers; give an array of shape {space.shape}") from None
     if a.shape != space.shape:
         raise ValueError(f"action of shape {a.shape}: this environment takes shape {space.shape}")
-    if not np.isfinite(a).all():
-        raise ValueError(f"action {a.tolist()}: not finite (NaN or infinite); give numbers in [-1, 1]")
-    return np.clip(a, space.low, space.high)
+    values = a.tolist()
+    if not all(map(math.isfinite, values)):
+        raise ValueError(f"action {values}: not finite (NaN or infinite); give numbers in [-1, 1]")
+    return [
+        lo if v < lo else hi if v > hi else v
+        for v, lo, hi in zip(values, space.low.tolist(), space.high.tolist(), strict=True)
+    ]
 
 
 def discrete_action(space: spaces.Discrete, action: Any) -> int:
@@ -189,6 +194,9 @@ class ReachEnv(_NrcEnv):
         self.wear = wear_events(wear, self.config)
         self.step_size, self.tolerance_m = float(step), tolerance_mm / 1000.0
         probe = self.config.build(self.wear, np.random.default_rng(0))
+        if not hasattr(probe.sensor, "observe_points"):
+            raise SpecError([f"plant.sensor: a reach sees the target and the hand through a fixed sensor (direct or "
+                             f"stereo), not a {self.config.sensor.kind!r} one"])  # fmt: skip
         command = probe.command
         self.dof = command.size
         self.lower, self.upper = np.asarray(command.lower, float), np.asarray(command.upper, float)
@@ -209,26 +217,33 @@ class ReachEnv(_NrcEnv):
         self.raw_high = np.concatenate([v_hi, [1.0], v_hi, [1.0], self.upper])
         self.flags = np.zeros(len(self.raw_low), dtype=bool)
         self.flags[[self.view_size, 2 * self.view_size + 1]] = True
+        # the same as plain floats, for a step's arithmetic
+        bounds = zip(self.raw_low.tolist(), self.raw_high.tolist(), self.flags.tolist(), strict=True)
+        self._raw_bounds = [(lo, hi, hi - lo, flag) for lo, hi, flag in bounds]
+        self._command_bounds = list(zip(self.lower.tolist(), self.upper.tolist(), strict=True))
         low = np.where(self.flags, 0.0, -1.0).astype(np.float32)
         self.observation_space = spaces.Box(low, np.ones(len(low), dtype=np.float32), dtype=np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(self.dof,), dtype=np.float32)
 
-    def _views(self) -> np.ndarray:
+    def _views(self) -> list[float]:
         """The sensor's view of the target and of the hand, in one call (its noise drawn for the
         target first), each followed by whether it was seen (an unseen one reads 0)."""
-        u = np.asarray(self.plant.sensor.observe(np.stack([self.target, self.hand]), self.sensor_rng), float)
-        seen = np.isfinite(u).all(axis=1)
-        views = np.zeros((2, u.shape[1] + 1))
-        views[seen, :-1] = u[seen]
-        views[:, -1] = seen
-        return views.ravel()
+        views = []
+        for u in self.plant.sensor.observe_points((self.target.tolist(), self.hand.tolist()), self.sensor_rng):
+            seen = all(map(math.isfinite, u))
+            views += [*u, 1.0] if seen else [0.0] * len(u) + [0.0]
+        return views
 
     def _observation(self) -> tuple[np.ndarray, np.ndarray]:
-        """(observation, raw): the raw views and command (pixels or m, rad or bar), and each
-        scaled from its range to [-1, 1]."""
-        raw = np.clip(np.concatenate([self._views(), self.command]), self.raw_low, self.raw_high)
-        scaled = np.where(self.flags, raw, 2.0 * (raw - self.raw_low) / (self.raw_high - self.raw_low) - 1.0)
-        return scaled.astype(np.float32), raw
+        """(observation, raw): the raw views and command (pixels or m, rad or bar), each clipped
+        to its range, and each scaled from its range to [-1, 1] (a seen flag stays 0 or 1). In
+        plain floats: a step's few dozen numbers cost less so than in numpy calls."""
+        raw, scaled = [], []
+        for r, (lo, hi, span, flag) in zip(self._views() + self.command.tolist(), self._raw_bounds, strict=True):
+            r = lo if r < lo else hi if r > hi else r  # as np.clip
+            raw.append(r)
+            scaled.append(r if flag else 2.0 * (r - lo) / span - 1.0)
+        return np.array(scaled, dtype=np.float32), np.array(raw)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -242,7 +257,9 @@ class ReachEnv(_NrcEnv):
         return obs, {"distance_m": self._distance(), "command": self.command.copy(), "raw_observation": raw}
 
     def _distance(self) -> float:
-        return float(np.linalg.norm(self.hand - self.target))
+        """The hand's distance to the target (m): as np.linalg.norm computes it."""
+        d = self.hand - self.target
+        return math.sqrt(d.dot(d))
 
     def plant_is_kinematic(self) -> bool:
         """Whether the arm is a kinematic one whose hand follows from the command alone (planar-arm,
@@ -251,7 +268,11 @@ class ReachEnv(_NrcEnv):
 
     def step(self, action):
         a = box_action(self.action_space, action)
-        self.command = np.clip(self.command + self.step_size * a, self.lower, self.upper)
+        command = []
+        for c, a_i, (lo, hi) in zip(self.command.tolist(), a, self._command_bounds, strict=True):
+            c += self.step_size * a_i
+            command.append(lo if c < lo else hi if c > hi else c)  # as np.clip
+        self.command = np.array(command)
         self.hand = np.asarray(self.plant.act(self.command), float)
         d = self._distance()
         reached = d <= self.tolerance_m
@@ -310,6 +331,14 @@ class TrackEnv(_NrcEnv):
         self.control_dt, self.max_t, self.max_torque = self.substeps * probe.dt, float(seconds), float(max_torque)
         #: angles observed over pi, rates over RATE: the book's pattern keeps both within about 1
         self.scale = np.repeat([math.pi, RATE, math.pi, RATE], 3)
+        self._scale = self.scale.tolist()
+        # the pattern at every control step's time, the times summed as the steps sum them: one
+        # evaluation, read once a step
+        times = [0.0]
+        while times[-1] < self.max_t - 1e-9:
+            times.append(times[-1] + self.control_dt)
+        q, v, _ = self.pattern(np.array(times))
+        self._pattern_at = list(zip(map(tuple, q.tolist()), map(tuple, v.tolist()), strict=True))
         bound = (LIMIT / self.scale).astype(np.float32)
         self.observation_space = spaces.Box(-bound, bound, dtype=np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
@@ -318,35 +347,41 @@ class TrackEnv(_NrcEnv):
         q, v, _ = self.pattern(np.array([t]))
         return np.asarray(q, float).reshape(3), np.asarray(v, float).reshape(3)
 
-    def _observation(self, qd: np.ndarray, vd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _desired_now(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """The pattern's angles and rates at this step's time (past the episode's end, evaluated)."""
+        if self.steps < len(self._pattern_at):
+            return self._pattern_at[self.steps]
+        q, v = self._desired(self.t)
+        return tuple(q.tolist()), tuple(v.tolist())
+
+    def _observation(self, qd: Sequence[float], vd: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
         """(observation, raw): the joint angles and rates and the desired ones now (rad, rad/s),
-        and the same scaled (angles over pi, rates over RATE)."""
-        raw = np.clip(np.concatenate([self.x[:3], self.x[3:], qd, vd]), -LIMIT, LIMIT)
-        return (raw / self.scale).astype(np.float32), raw
+        and the same scaled (angles over pi, rates over RATE); in plain floats, as the state is."""
+        raw = [min(max(v, -LIMIT), LIMIT) for v in (*self.x, *qd, *vd)]
+        return np.array([r / s for r, s in zip(raw, self._scale, strict=True)], dtype=np.float32), np.array(raw)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         plant_rng, _ = self._streams()
         self.plant = self.config.build(self.wear, plant_rng)
-        qd, vd = self._desired(0.0)
-        self.x = np.concatenate([qd + self.np_random.normal(0, 0.02, 3), vd])
-        self.t = 0.0
+        self.t, self.steps = 0.0, 0
+        qd, vd = self._desired_now()
+        self.x = tuple((np.array(qd) + self.np_random.normal(0, 0.02, 3)).tolist()) + vd
         obs, raw = self._observation(qd, vd)
         return obs, {"raw_observation": raw}
 
     def step(self, action):
-        tau = self.max_torque * box_action(self.action_space, action)
-        held = tuple(map(float, tau))  # over the control step
-        x = self.plant.act(tuple(float(v) for v in self.x), lambda i, *state: held, steps=self.substeps)
-        self.x = np.array(x)
+        held = tuple(self.max_torque * a for a in box_action(self.action_space, action))  # over the control step
+        self.x = self.plant.act(self.x, lambda i, *state: held, steps=self.substeps)
         self.t += self.control_dt
-        qd, vd = self._desired(self.t)  # once a step: the reward's and the observation's
-        diverged = not np.isfinite(self.x).all() or float(np.max(np.abs(self.x))) > LIMIT
-        err = float(np.sum((qd - self.x[:3]) ** 2)) if not diverged else 1e6
+        self.steps += 1
+        qd, vd = self._desired_now()  # once a step: the reward's and the observation's
+        diverged = not all(map(math.isfinite, self.x)) or max(map(abs, self.x)) > LIMIT
+        err = sum((d - q) * (d - q) for d, q in zip(qd, self.x[:3], strict=True)) if not diverged else 1e6
         if diverged:  # the arm was flung off: the episode ends, the state kept finite
-            self.x = np.nan_to_num(self.x, nan=0.0, posinf=LIMIT, neginf=-LIMIT).clip(-LIMIT, LIMIT)
+            self.x = tuple(0.0 if math.isnan(v) else min(max(v, -LIMIT), LIMIT) for v in self.x)
         obs, raw = self._observation(qd, vd)
-        info = {"tracking_err_rad2": err, "command": tau, "diverged": diverged, "raw_observation": raw}
+        info = {"tracking_err_rad2": err, "command": np.array(held), "diverged": diverged, "raw_observation": raw}
         return obs, -err, diverged, self.t >= self.max_t - 1e-9 and not diverged, info
 
     def _draw(self, fig) -> None:

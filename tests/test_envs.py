@@ -145,6 +145,8 @@ def test_the_plants_settings_are_the_spec_models_and_bad_ones_are_refused_in_its
         gymnasium.make("nrc/Arm3Reach-v0", wear=[{"kind": "link-length", "delta": 0.1}])
     with pytest.raises(SpecError, match=r"wear\[1\]: unknown kind 'link-lenght' \(did you mean 'link-length'\?\)"):
         gymnasium.make("nrc/Arm3Reach-v0", wear=[{"kind": "link-length", "at": 5}, {"kind": "link-lenght"}])
+    with pytest.raises(SpecError, match=r"plant.sensor: a reach sees .* not a 'hand-camera' one"):
+        gymnasium.make("nrc/Arm3Reach-v0", sensor={"kind": "hand-camera"})
 
 
 def test_wear_is_met_during_an_episode_on_the_plants_clock():
@@ -177,6 +179,9 @@ def test_tracking_is_rewarded_by_minus_the_squared_error_and_a_flung_arm_ends_th
         _, _, terminated, truncated, _ = env.step(np.zeros(3, dtype=np.float32))
         steps += 1
     assert truncated and steps == 50  # 0.5 s at 10 ms a step
+    bare = env.unwrapped  # stepped past the end without a reset, the pattern is evaluated where it is read
+    raw = bare.step(np.zeros(3, dtype=np.float32))[4]["raw_observation"]
+    assert np.array_equal(raw[6:], np.concatenate(bare._desired(bare.t)))
 
 
 def test_the_car_ends_its_episode_at_an_intervention():

@@ -53,7 +53,8 @@ def test_drawn_rooms_share_walls_and_door_and_every_free_cell_is_reachable(five)
 @settings(max_examples=60, deadline=None)
 @given(y=st.floats(0.01, 11.99), x=st.floats(0.01, 11.99), theta=st.floats(-math.pi, math.pi), reach=st.floats(0.5, 20))
 def test_a_ray_marks_exactly_the_cells_it_crosses(y, x, theta, reach):
-    cells, exits = traverse((12, 12), y, x, theta, reach)
+    flat, exits = traverse((12, 12), y, x, theta, reach)
+    cells = [divmod(i, 12) for i in flat]
     t = np.linspace(0, reach, 200_000, endpoint=False)  # the end point itself has no length
     ry, rx = y + t * math.sin(theta), x + t * math.cos(theta)
     inside = (ry >= 0) & (ry < 12) & (rx >= 0) & (rx < 12)

@@ -44,3 +44,16 @@ def test_points_out_of_view_are_not_seen():
     obs = s.observe(X, np.random.default_rng(0))
     assert np.isfinite(obs[0]).all() and np.isnan(obs[1:]).all()
     assert np.isnan(s.triangulate(obs)[1:]).all()
+
+
+def test_a_few_points_in_plain_floats_are_observed_as_their_stack_is_with_the_same_draws():
+    from nrc_cli.sensors import DirectSensor
+
+    X = np.array([[0.5, 0.1, 0.6], [10.0, 0.0, 0.5], [0.4, -0.2, 0.3]])  # seen; behind; seen
+    for sensor in (pair(), pair(noise=0.7), DirectSensor(3), DirectSensor(3, noise_m=0.01)):
+        a, b = np.random.default_rng(4), np.random.default_rng(4)
+        stack = np.asarray(sensor.observe(X, a), float)
+        few = np.array(sensor.observe_points(X.tolist(), b))
+        assert np.array_equal(np.isnan(stack), np.isnan(few))
+        assert np.nanmax(np.abs(few - stack)) < 1e-12  # the batch's matrix product rounds otherwise
+        assert a.random() == b.random()  # the same draws: every point's noise, seen or not

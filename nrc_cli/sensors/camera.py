@@ -12,6 +12,7 @@ The stereo pair concatenates two such maps into the 4-D retinal vector of Ritter
 from __future__ import annotations
 
 import copy
+import math
 from collections.abc import Sequence
 from typing import Literal
 
@@ -72,9 +73,10 @@ class PinholeCamera:
         return cam
 
     def _cache_floats(self) -> None:
-        """The pose as plain floats, for the one-point path of StereoPair.observe."""
-        self._R_rows = tuple(tuple(float(v) for v in row) for row in self.R)
-        self._C = tuple(float(v) for v in self.position)
+        """The pose and the image as plain floats, for StereoPair's one-point paths: the rows of
+        R, the centre C, the focal length, the image's size and half its size."""
+        self._floats = (*self.R.ravel().tolist(), *self.position.tolist(), self.focal_px, self.width_px,
+                        self.height_px, self.width_px / 2.0, self.height_px / 2.0)  # fmt: skip
 
     @property
     def principal_point(self) -> tuple[float, float]:
@@ -166,26 +168,52 @@ class StereoPair:
         u[~(seen1 & seen2)] = np.nan
         return unbatch(u, single)
 
-    def _observe_point(self, X: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        """``observe`` for one point in plain floats (the per-trial path of the learning
-        methods, where a dozen small numpy calls would cost more than the arithmetic)."""
-        x, y, z = (float(v) for v in X)
+    def _pixels(self, x: float, y: float, z: float) -> list[float] | None:
+        """The noise-free (u_1, v_1, u_2, v_2) of one point in plain floats, None where either
+        camera cannot see it (the one-point paths: a dozen small numpy calls would cost more
+        than the arithmetic; the batch's matrix product rounds to within about 1e-13 px of it)."""
         out = []
         for cam in self.cameras:
-            (r11, r12, r13), (r21, r22, r23), (r31, r32, r33) = cam._R_rows
-            px, py, pz = x - cam._C[0], y - cam._C[1], z - cam._C[2]
+            r11, r12, r13, r21, r22, r23, r31, r32, r33, cx, cy, cz, f, width, height, cu, cv = cam._floats
+            px, py, pz = x - cx, y - cy, z - cz
             depth = r31 * px + r32 * py + r33 * pz
             if depth <= 0:
-                return np.full(4, np.nan)
-            u = cam.focal_px * (r11 * px + r12 * py + r13 * pz) / depth + cam.width_px / 2.0
-            v = cam.focal_px * (r21 * px + r22 * py + r23 * pz) / depth + cam.height_px / 2.0
-            if not (0 <= u <= cam.width_px and 0 <= v <= cam.height_px):
-                return np.full(4, np.nan)
+                return None
+            u = f * (r11 * px + r12 * py + r13 * pz) / depth + cu
+            v = f * (r21 * px + r22 * py + r23 * pz) / depth + cv
+            if not (0 <= u <= width and 0 <= v <= height):
+                return None
             out += [u, v]
-        u = np.array(out)
+        return out
+
+    def _observe_point(self, X: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """``observe`` for one point (the per-trial path of the learning methods): noise is
+        drawn only for a point that is seen."""
+        u = self._pixels(*(float(v) for v in X))
+        if u is None:
+            return np.full(4, np.nan)
+        u = np.array(u)
         if self.noise_px > 0:
             u += rng.normal(size=4) * self.pixel_noise
         return u
+
+    def observe_points(self, points: Sequence[Sequence[float]], rng: np.random.Generator) -> list[list[float]]:
+        """``observe`` of a few points in plain floats (an environment's step): a list of
+        (u_1, v_1, u_2, v_2) per point, NaN where unseen, with the noise drawn as ``observe``
+        draws it for their stack (every point's, seen or not), so the same values to about
+        1e-13 px."""
+        sigma = self.pixel_noise.tolist()
+        noise = rng.normal(size=4 * len(points)).tolist() if self.noisy else None
+        out = []
+        for i, point in enumerate(points):
+            u = self._pixels(*point)
+            if u is None:
+                out.append([math.nan] * 4)
+            elif noise is None:
+                out.append(u)
+            else:
+                out.append([u_j + n_j * s_j for u_j, n_j, s_j in zip(u, noise[4 * i : 4 * i + 4], sigma, strict=True)])
+        return out
 
     def in_view(self, X: np.ndarray) -> np.ndarray:
         """Whether each point is seen by both cameras."""
@@ -227,6 +255,14 @@ class DirectSensor:
     def observe(self, X: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         X = np.asarray(X, dtype=float)
         return X + rng.normal(size=X.shape) * self.noise_m if self.noise_m > 0 else X.copy()
+
+    def observe_points(self, points: Sequence[Sequence[float]], rng: np.random.Generator) -> list[list[float]]:
+        """``observe`` of a few points in plain floats (an environment's step): the same values
+        and draws as ``observe`` of their stack."""
+        if not self.noisy:
+            return [[float(v) for v in point] for point in points]
+        noise = iter(rng.normal(size=(len(points), self.dim_obs)).ravel().tolist())
+        return [[float(v) + next(noise) * self.noise_m for v in point] for point in points]
 
     def in_view(self, X: np.ndarray) -> np.ndarray:
         return np.ones(np.shape(X)[:-1], dtype=bool)

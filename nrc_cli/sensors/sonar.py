@@ -28,8 +28,10 @@ MAX_RAYS = 4096
 
 
 def traverse(grid_shape: tuple[int, int], y: float, x: float, theta: float, reach: float) -> tuple[list, list]:
-    """The cells a ray from (y, x) along theta crosses within ``reach`` cells, in order, and the
-    distance at which it leaves each (Amanatides & Woo's grid traversal)."""
+    """The cells a ray from (y, x) along theta crosses within ``reach`` cells, in order, as flat
+    row-major indices (r * W + c), and the distance at which it leaves each (Amanatides & Woo's
+    grid traversal: the ray leaves a cell where it meets the nearer of the next row and the
+    next column boundary, at t_r or t_c, each a whole cell's d_r or d_c beyond the last)."""
     h, w = grid_shape
     dy, dx = math.sin(theta), math.cos(theta)
     r, c = math.floor(y), math.floor(x)
@@ -41,14 +43,18 @@ def traverse(grid_shape: tuple[int, int], y: float, x: float, theta: float, reac
     d_c = abs(1.0 / dx) if abs(dx) > 1e-12 else inf
     cells, exits = [], []
     while 0 <= r < h and 0 <= c < w:
-        t_exit = min(t_r, t_c)
-        cells.append((r, c))
-        exits.append(min(t_exit, reach))
-        if t_exit >= reach:
-            break
-        if t_r < t_c:
+        cells.append(r * w + c)
+        if t_r < t_c:  # out through a row boundary
+            if t_r >= reach:
+                exits.append(reach)
+                break
+            exits.append(t_r)
             r, t_r = r + step_r, t_r + d_r
-        else:
+        else:  # through a column boundary (or the corner where both meet)
+            if t_c >= reach:
+                exits.append(reach)
+                break
+            exits.append(t_c)
             c, t_c = c + step_c, t_c + d_c
     return cells, exits
 
@@ -76,38 +82,47 @@ class Sonar:
         """One scan of the grid ``occupied`` (H, W) bool from pose (y, x, theta): hit and free
         counts per cell, (2, H * W) int."""
         h, w = occupied.shape
-        counts = np.zeros((2, h * w), dtype=np.int32)
-        for phi in self.headings(theta):
+        occ = occupied.ravel().tolist()  # plain Python: a beam reads a cell at a time
+        hits, frees = [], []
+        for phi in self.headings(theta).tolist():
             # every beam draws its dropout and its noise, so one beam's luck never shifts another's
             dropped = rng.random() < self.dropout
             noise = rng.normal() * self.noise_cells
             if dropped:
                 continue
-            hit = self._nearest_echo(occupied, y, x, phi)
             cells, exits = traverse((h, w), y, x, phi, self.range_cells)
+            hit = self._nearest_echo(occ, (h, w), y, x, phi, (cells, exits))
             if hit is None:  # nothing within range: what the beam crossed is free
-                for r, c in cells:
-                    counts[1, r * w + c] += 1
+                frees += cells
                 continue
             measured = min(max(hit + noise, 0.0), self.range_cells)
-            for (r, c), t_exit in zip(cells, exits, strict=True):
+            for cell, t_exit in zip(cells, exits, strict=True):
                 if t_exit <= measured:
-                    counts[1, r * w + c] += 1
+                    frees.append(cell)
                 else:  # the cell the echo range falls in
-                    counts[0, r * w + c] += 1
+                    hits.append(cell)
                     break
+        counts = np.zeros((2, h * w), dtype=np.int32)
+        counts[0] = np.bincount(np.array(hits, dtype=np.intp), minlength=h * w)
+        counts[1] = np.bincount(np.array(frees, dtype=np.intp), minlength=h * w)
         return counts
 
-    def _nearest_echo(self, occupied: np.ndarray, y: float, x: float, phi: float) -> float | None:
-        """The distance at which the nearest ray of the beam's cone enters an occupied cell."""
-        spread = math.radians(self.cone_deg) / 2
-        rays = [phi] if self.sub_rays == 1 else list(phi + np.linspace(-spread, spread, self.sub_rays))
+    def _nearest_echo(
+        self, occ: list, shape: tuple[int, int], y: float, x: float, phi: float, axis: tuple
+    ) -> float | None:
+        """The distance at which the nearest ray of the beam's cone enters an occupied cell
+        (``occ`` row-major; ``axis`` the beam's own traversal, the one ray of a thin beam)."""
+        if self.sub_rays == 1:
+            traversals = [axis]
+        else:
+            spread = math.radians(self.cone_deg) / 2
+            rays = phi + np.linspace(-spread, spread, self.sub_rays)
+            traversals = [traverse(shape, y, x, ray, self.range_cells) for ray in rays]
         best = None
-        for ray in rays:
-            cells, exits = traverse(occupied.shape, y, x, ray, self.range_cells)
+        for cells, exits in traversals:
             t_enter = 0.0
-            for (r, c), t_exit in zip(cells, exits, strict=True):
-                if occupied[r, c]:
+            for cell, t_exit in zip(cells, exits, strict=True):
+                if occ[cell]:
                     best = t_enter if best is None else min(best, t_enter)
                     break
                 t_enter = t_exit

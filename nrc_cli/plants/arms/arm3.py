@@ -106,7 +106,7 @@ class Arm3:
     def fk(self, q: np.ndarray) -> np.ndarray:
         """Hand position(s): q (N, 3) or (3,) -> x (N, 3) or (3,)."""
         if np.ndim(q) == 1 and len(q) == 3:  # one posture: plain floats beat a dozen numpy calls
-            t1, t2, t3 = (float(v) for v in q)
+            t1, t2, t3 = np.asarray(q, dtype=float).tolist()
             rho = self.l2 * math.cos(t2) + self.l3 * math.cos(t2 + t3)
             z = self.l1 + self.l2 * math.sin(t2) + self.l3 * math.sin(t2 + t3)
             return np.array([math.cos(t1) * rho, math.sin(t1) * rho, z])

@@ -103,7 +103,15 @@ class PlanarArm:
 
     # -- forward kinematics ----------------------------------------------------------------------
     def fk(self, q: np.ndarray) -> np.ndarray:
-        """Hand position(s): q (N, dof) or (dof,) -> x (N, 2) or (2,)."""
+        """Hand position(s): q (N, dof) or (dof,) -> x (N, 2) or (2,): with the absolute link
+        angles phi_i = q_1 + ... + q_i, x = sum_i l_i (cos phi_i, sin phi_i)."""
+        if np.ndim(q) == 1 and len(q) == self.dof:  # one posture: plain floats beat a dozen numpy calls
+            x = y = phi = 0.0  # summed in order, as numpy sums a batch of one (to the last bit)
+            for l_i, q_i in zip(self.lengths.tolist(), np.asarray(q, dtype=float).tolist(), strict=True):
+                phi += q_i
+                c, s = cos_sin(phi)
+                x, y = x + c * l_i, y + s * l_i
+            return np.array([x, y])
         q, single = as_batch(q, self.dof, "q")
         c, s = cos_sin(np.cumsum(q, axis=1))
         x = np.empty((q.shape[0], 2))

@@ -380,14 +380,16 @@ def settle(m: Muscles, arm: Arm3, theta_n: np.ndarray, dp: np.ndarray, phi: np.n
     q = [float(v) for v in phi]
     f = m.band
     k = r / L0
+    rA0, slope_k = r * A0, -2 * r * A0 * a * k  # the products' leading factors, as they are evaluated left to right
 
     def torque(j: int, x: float) -> tuple[float, float]:
         """T_j with joint j at x (the others where they are), and dT_j/dx."""
         p1, p2 = p[j]
-        e1, e2 = eps0 + k * x, eps0 - k * x
-        g1, g2 = a * (1 - e1) ** 2 - b, a * (1 - e2) ** 2 - b
-        tau = r * A0 * ((p1 * g1 if g1 > 0 else 0.0) - (p2 * g2 if g2 > 0 else 0.0))
-        slope = -2 * r * A0 * a * k * ((p1 * (1 - e1) if g1 > 0 else 0.0) + (p2 * (1 - e2) if g2 > 0 else 0.0))
+        kx = k * x
+        u1, u2 = 1 - (eps0 + kx), 1 - (eps0 - kx)  # 1 - e_1, 1 - e_2: the muscles' strains
+        g1, g2 = a * u1**2 - b, a * u2**2 - b
+        tau = rA0 * ((p1 * g1 if g1 > 0 else 0.0) - (p2 * g2 if g2 > 0 else 0.0))
+        slope = slope_k * ((p1 * u1 if g1 > 0 else 0.0) + (p2 * u2 if g2 > 0 else 0.0))
         if j == 0:
             return tau - k_el * x, slope - k_el
         t2 = tn1 + (x if j == 1 else q[1])
@@ -402,14 +404,13 @@ def settle(m: Muscles, arm: Arm3, theta_n: np.ndarray, dp: np.ndarray, phi: np.n
         moved = 0.0
         for j in range(3):
             start = q[j]
-            t, _ = torque(j, start)
+            t, slope = torque(j, start)
             if abs(t) <= f:
                 continue
             goal = f if t > 0 else -f  # the band's edge it stops at
             lo, hi = (start, phi_max) if t > 0 else (-phi_max, start)
             x = start
-            for _ in range(60):
-                t, slope = torque(j, x)
+            for _ in range(60):  # T_j and its slope at x are t, slope
                 err = t - goal
                 if abs(err) < 1e-10:
                     break
@@ -421,6 +422,7 @@ def settle(m: Muscles, arm: Arm3, theta_n: np.ndarray, dp: np.ndarray, phi: np.n
                     break
                 step = x - err / slope if slope < 0 else 0.5 * (lo + hi)
                 x = step if lo < step < hi else 0.5 * (lo + hi)
+                t, slope = torque(j, x)
             q[j] = min(max(x, -phi_max), phi_max)
             moved = max(moved, abs(q[j] - start))
         if moved < tol:
