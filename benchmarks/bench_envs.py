@@ -8,7 +8,7 @@ stepped with actions drawn in advance (resetting where an episode ends); every r
 environment in turn. Targets (one core): ``PlanarReach`` and ``Arm3Reach`` at least 2x
 Reacher-v5's steps a second, ``SoftArmReach`` at least 0.5x, ``Arm3Track`` within 1.5x of its
 own physics (the integration steps of one control step, timed in the same rounds), ``Rooms``
-and ``RoadFollow`` at least 1,000 steps a second; the reach environments' vector forms (16
+and ``RoadFollow`` at least 1,000 steps a second; the arm environments' vector forms (16
 batched, ``gymnasium.make_vec(..., vectorization_mode="vector_entry_point")``) per environment
 step beside them. Reacher-v5 comes from the benchmark's extra
 (``gymnasium[mujoco]``), never nrc's runtime. Minimum and median of each, the ratio of minima.
@@ -65,7 +65,7 @@ def stepper(env_id: str, steps: int):
 
 
 #: The vector forms timed, and how many environments each batches.
-VECTOR = {"nrc/PlanarReach-v0": 16, "nrc/Arm3Reach-v0": 16}
+VECTOR = {"nrc/PlanarReach-v0": 16, "nrc/Arm3Reach-v0": 16, "nrc/Arm3Track-v0": 16}
 
 
 def vector_stepper(env_id: str, num_envs: int, steps: int):
@@ -129,7 +129,7 @@ def main() -> None:
     for k, v in seconds.items():
         us = [1e6 * s / counts[k] for s in v]
         against = ""
-        if k == "nrc/Arm3Track-v0":
+        if k.startswith("nrc/Arm3Track-v0"):
             against = f"{rate['Arm3Track physics'] / rate[k]:.2f}x its physics"
         elif reacher and k != "Arm3Track physics":
             against = f"{rate[k] / reacher:.2f}x Reacher-v5"

@@ -20,7 +20,9 @@ whole number in range is a ValueError; the unscaled command is in ``info["comman
 - ``nrc/PlanarReach-v0`` and ``nrc/Arm3Reach-v0``: reach a target. Observation: the sensor's view
   of the target and of the hand (for arm3's two cameras, 4 image coordinates each, and whether
   each is seen), and the joint angles, each scaled from its range to [-1, 1] (a seen flag stays
-  0 or 1). Action: a joint step of at most ``step`` per joint. Reward: minus the hand's distance
+  0 or 1): an image coordinate from 0 to the image's size, a position (a direct sensor's) over
+  the box of the targets and of the hands the joint limits allow, 5% wider, a joint angle over its
+  limits. Action: a joint step of at most ``step`` per joint. Reward: minus the hand's distance
   to the target (m); the episode ends when it is within ``tolerance_mm`` (success).
 - ``nrc/Arm3Track-v0``: follow the book's joint pattern (figure 8.7) with arm3-dynamics. Observation:
   the joint angles and the desired ones over pi, their rates over RATE (10 rad/s); action: joint
@@ -41,7 +43,9 @@ whole number in range is a ValueError; the unscaled command is in ``info["comman
 Each id's episode limit is registered (``ENVS``): ``gymnasium.make`` wraps the environment in
 ``TimeLimit``, which truncates (``max_episode_steps=`` changes it). The raw observation (pixels,
 metres, radians, bars, rad/s) is ``info["raw_observation"]``. ``render_mode="rgb_array"``:
-``render()`` draws the live state with matplotlib off screen, an (H, W, 3) uint8 frame.
+``render()`` draws the live state with matplotlib off screen, an (H, W, 3) uint8 frame. The
+reaches of a kinematic arm and the tracking arm have a vector form (``VECTOR``;
+``gymnasium.make_vec(id, n, vectorization_mode="vector_entry_point")``), the plant batched in numpy.
 """
 
 from __future__ import annotations
@@ -204,12 +208,13 @@ class ReachEnv(_NrcEnv):
         if cameras:  # image coordinates, inside each image
             v_lo = np.zeros(2 * len(cameras))
             v_hi = np.array([d for c in cameras for d in (c.width_px, c.height_px)], float)
-        else:  # positions, within twice the farthest target
-            reach = 2.0 * float(np.max(np.abs(probe.targets(1000, np.random.default_rng(0))))) + 1.0
-            n = np.asarray(
-                probe.sensor.observe(probe.targets(1, np.random.default_rng(0)), np.random.default_rng(0))
-            ).shape[-1]
-            v_lo, v_hi = np.full(n, -reach), np.full(n, reach)
+        else:  # positions (m): the box of the targets and of the hands the joint limits allow, 5% wider
+            rng = np.random.default_rng(0)
+            q = rng.uniform(np.maximum(self.lower, -np.pi), np.minimum(self.upper, np.pi), size=(4096, self.dof))
+            points = np.concatenate([probe.targets(1000, rng), probe.hand(q)])
+            lo, hi = points.min(axis=0), points.max(axis=0)
+            margin = 0.05 * (hi - lo) + 0.01
+            v_lo, v_hi = lo - margin, hi + margin
         self.view_size = len(v_lo)
         # the target's and the hand's views (each with its seen flag), the command: raw, and as
         # observed, each scaled from its range to [-1, 1] (a seen flag stays 0 or 1)
@@ -641,6 +646,102 @@ class ReachVectorEnv(gymnasium.vector.VectorEnv):
         return obs, rewards, reached, truncated, info
 
 
+class TrackVectorEnv(gymnasium.vector.VectorEnv):
+    """``num_envs`` trackings of the book's pattern, the arms batched in numpy: the plant's own
+    integrator (:func:`~nrc_cli.plants.arms.arm3_dynamics.stepper`) on arrays over the arms,
+    with numpy's sin and cos as :class:`~nrc_cli.plants.arms.arm3_dynamics.DynamicBatch` steps
+    them, and the pattern read from the single environment's table at each one's step. Each
+    environment draws its start from its own generator as :class:`TrackEnv` draws it, so for
+    the same seeds it observes what ``gymnasium.vector.SyncVectorEnv`` of the single
+    environment observes (to the last bits of numpy's sin and cos against the math module's).
+    Autoreset on the next step, the episode limit ``max_episode_steps`` as TimeLimit's and the
+    pattern's end as TrackEnv's. No wear: a batch of arms shares one clock."""
+
+    metadata: dict[str, Any] = {"autoreset_mode": gymnasium.vector.AutoresetMode.NEXT_STEP, "render_modes": []}  # noqa: RUF012
+
+    def __init__(self, num_envs: int = 8, *, max_episode_steps: int = 1000, **settings: Any):
+        from nrc_cli.plants.arms.arm3_dynamics import stepper
+
+        if settings.get("wear"):
+            raise SpecError(["wear: the vector form takes no wear (each single environment meets its own)"])
+        positive(num_envs=num_envs, max_episode_steps=max_episode_steps)
+        self.single = TrackEnv(**settings)
+        self.num_envs, self.limit = int(num_envs), int(max_episode_steps)
+        self.single_observation_space = self.single.observation_space
+        self.single_action_space = self.single.action_space
+        self.observation_space = gymnasium.vector.utils.batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = gymnasium.vector.utils.batch_space(self.single_action_space, self.num_envs)
+        plant = self.single.config.build([], np.random.default_rng(0))
+        self._step = stepper(plant.dyn.p, plant.dt, plant.integrator, np.sin, np.cos)
+        table = self.single._pattern_at
+        self.qd = np.array([q for q, _ in table])  # (pattern steps, 3), at each step's time
+        self.vd = np.array([v for _, v in table])
+        self.end = len(table) - 1  # the step at which the pattern ends (TrackEnv's truncation)
+        n = self.num_envs
+        self.x = np.zeros((n, 6))
+        self.steps = np.zeros(n, dtype=int)
+        self.autoreset = np.zeros(n, dtype=bool)
+        self.rngs: list[np.random.Generator] = [None] * n  # type: ignore[list-item]
+
+    def _reset_one(self, i: int, seed: int | None) -> None:
+        """Environment i's start, drawn as TrackEnv.reset draws it."""
+        from gymnasium.utils import seeding
+
+        if seed is not None or self.rngs[i] is None:
+            self.rngs[i], _ = seeding.np_random(seed)
+        rng = self.rngs[i]
+        rng.integers(2**63), rng.integers(2**63)  # the plant's and the sensors' streams (the arm draws nothing)
+        self.x[i, :3] = self.qd[0] + rng.normal(0, 0.02, 3)
+        self.x[i, 3:] = self.vd[0]
+        self.steps[i] = 0
+
+    def _observe(self) -> tuple[np.ndarray, np.ndarray]:
+        k = np.minimum(self.steps, self.end)
+        raw = np.clip(np.concatenate([self.x, self.qd[k], self.vd[k]], axis=1), -LIMIT, LIMIT)
+        return (raw / self.single.scale).astype(np.float32), raw
+
+    def reset(self, *, seed: int | list[int] | None = None, options: dict | None = None):
+        seeds = [None] * self.num_envs if seed is None else seed
+        if isinstance(seeds, int):
+            seeds = [seeds + i for i in range(self.num_envs)]  # as SyncVectorEnv seeds its environments
+        for i, s in enumerate(seeds):
+            self._reset_one(i, s)
+        self.autoreset[:] = False
+        obs, raw = self._observe()
+        return obs, {"raw_observation": raw}
+
+    def step(self, actions):
+        a = np.asarray(actions, dtype=float).reshape(self.num_envs, 3)
+        if not np.isfinite(a).all():
+            raise ValueError("actions: not finite (NaN or infinite); give numbers in [-1, 1]")
+        tau = self.single.max_torque * np.clip(a, -1.0, 1.0)
+        moving = ~self.autoreset
+        for i in np.flatnonzero(self.autoreset):  # the environments that ended last step start again
+            self._reset_one(i, None)
+        x = tuple(self.x.T)
+        for _ in range(self.single.substeps):
+            x = self._step(*x, *tau.T)
+        self.x = np.where(moving[:, None], np.stack(x, axis=1), self.x)
+        self.steps += moving
+        k = np.minimum(self.steps, self.end)
+        with np.errstate(invalid="ignore", over="ignore"):
+            diverged = moving & ~(np.isfinite(self.x).all(axis=1) & (np.abs(self.x).max(axis=1) <= LIMIT))
+            d = self.qd[k] - self.x[:, :3]
+            err = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2]  # joint by joint, as the single one sums
+        self.x[diverged] = np.nan_to_num(self.x[diverged], nan=0.0, posinf=LIMIT, neginf=-LIMIT).clip(-LIMIT, LIMIT)
+        rewards = np.where(moving, np.where(diverged, -1e6, -err), 0.0)
+        truncated = moving & ~diverged & ((self.steps >= self.end) | (self.steps >= self.limit))
+        self.autoreset = diverged | truncated
+        obs, raw = self._observe()
+        return (
+            obs,
+            rewards,
+            diverged,
+            truncated,
+            {"tracking_err_rad2": np.where(diverged, 1e6, err), "raw_observation": raw},
+        )
+
+
 def _soft_reach(**kwargs) -> ReachEnv:
     from nrc_cli.plants.arms.soft_arm import SOFT_CAMERAS, SOFT_TARGETS
 
@@ -685,6 +786,7 @@ ENVS = {
 VECTOR = {
     "nrc/PlanarReach-v0": "nrc_cli.envs:_planar_reach_vector",
     "nrc/Arm3Reach-v0": "nrc_cli.envs:_arm3_reach_vector",
+    "nrc/Arm3Track-v0": "nrc_cli.envs:TrackVectorEnv",
 }
 
 
@@ -699,4 +801,14 @@ def register_envs() -> None:
 
 register_envs()
 
-__all__ = ["ENVS", "VECTOR", "ReachEnv", "ReachVectorEnv", "RoadEnv", "RoomsEnv", "TrackEnv", "register_envs"]
+__all__ = [
+    "ENVS",
+    "VECTOR",
+    "ReachEnv",
+    "ReachVectorEnv",
+    "RoadEnv",
+    "RoomsEnv",
+    "TrackEnv",
+    "TrackVectorEnv",
+    "register_envs",
+]

@@ -216,6 +216,8 @@ def test_the_rooms_robot_pays_for_its_steps_and_a_wall_ends_the_episode():
         ("nrc/PlanarReach-v0", {}),
         ("nrc/PlanarReach-v0", {"tolerance_mm": 300.0}),  # episodes end and autoreset often
         ("nrc/Arm3Reach-v0", {"sensor": {"kind": "stereo", "noise_px": 0.5}}),  # each env's own noise
+        ("nrc/Arm3Track-v0", {"seconds": 0.5}),  # the pattern ends (truncation) every 50 steps
+        ("nrc/Arm3Track-v0", {"max_torque": 5000.0, "seconds": 0.5}),  # arms flung off (termination) too
     ],
 )
 def test_the_vector_form_observes_what_a_sync_vector_of_the_single_environment_does(env_id, settings):
@@ -225,7 +227,7 @@ def test_the_vector_form_observes_what_a_sync_vector_of_the_single_environment_d
     n = 5
     vec = gymnasium.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", **settings)
     sync = gymnasium.make_vec(env_id, num_envs=n, vectorization_mode="sync", **settings)
-    assert type(vec.unwrapped).__name__ == "ReachVectorEnv"
+    assert type(vec.unwrapped).__name__ in ("ReachVectorEnv", "TrackVectorEnv")
     assert vec.metadata["autoreset_mode"] == sync.metadata["autoreset_mode"] == gymnasium.vector.AutoresetMode.NEXT_STEP
     assert vec.single_observation_space == sync.single_observation_space
     ov, _ = vec.reset(seed=7)
