@@ -553,7 +553,37 @@ class RoomsEnv(_NrcEnv):
         ax.set_axis_off()
 
 
-class ReachVectorEnv(gymnasium.vector.VectorEnv):
+class _VectorForm(gymnasium.vector.VectorEnv):
+    """What the vector forms share: an episode generator for each environment, seeded as
+    ``SyncVectorEnv`` seeds its environments, and autoreset on the next step."""
+
+    metadata: dict[str, Any] = {"autoreset_mode": gymnasium.vector.AutoresetMode.NEXT_STEP, "render_modes": []}  # noqa: RUF012
+    num_envs: int
+    rngs: list[np.random.Generator]
+    autoreset: np.ndarray
+
+    def _rng(self, i: int, seed: int | None) -> np.random.Generator:
+        """Environment i's generator: seeded anew with a seed (or at the first reset), else
+        going on, as ``Env.reset`` keeps its ``np_random``."""
+        from gymnasium.utils import seeding
+
+        if seed is not None or self.rngs[i] is None:
+            self.rngs[i], _ = seeding.np_random(seed)
+        return self.rngs[i]
+
+    def _reset_one(self, i: int, seed: int | None) -> None:  # each form draws its own episode
+        raise NotImplementedError
+
+    def _reset_all(self, seed: int | list[int] | None) -> None:
+        seeds = [None] * self.num_envs if seed is None else seed
+        if isinstance(seeds, int):
+            seeds = [seeds + i for i in range(self.num_envs)]  # as SyncVectorEnv seeds its environments
+        for i, s in enumerate(seeds):
+            self._reset_one(i, s)
+        self.autoreset[:] = False
+
+
+class ReachVectorEnv(_VectorForm):
     """``num_envs`` reaches of one kinematic arm, the plant batched in numpy: every arm's hand
     from one batched ``act`` (forward kinematics over the batch), and the sensor's views of
     every target and hand in one call when the sensor has no noise. Each environment draws its
@@ -562,8 +592,6 @@ class ReachVectorEnv(gymnasium.vector.VectorEnv):
     environment observes (to the last bits of a batched product). Autoreset on the next step
     (``metadata["autoreset_mode"]``), the episode limit ``max_episode_steps`` as TimeLimit's.
     No wear: a batch of plants shares one clock, the single environment has its own."""
-
-    metadata: dict[str, Any] = {"autoreset_mode": gymnasium.vector.AutoresetMode.NEXT_STEP, "render_modes": []}  # noqa: RUF012
 
     def __init__(self, kind: str = "planar-arm", num_envs: int = 8, *, max_episode_steps: int = 200, **settings: Any):
         if settings.get("wear"):
@@ -588,11 +616,7 @@ class ReachVectorEnv(gymnasium.vector.VectorEnv):
 
     def _reset_one(self, i: int, seed: int | None) -> None:
         """Environment i's episode, drawn as ReachEnv.reset draws it."""
-        from gymnasium.utils import seeding
-
-        if seed is not None or self.rngs[i] is None:
-            self.rngs[i], _ = seeding.np_random(seed)
-        rng = self.rngs[i]
+        rng = self._rng(i, seed)
         rng.integers(2**63)  # the plant's stream (a kinematic arm draws nothing from it)
         self.sensor_rngs[i] = np.random.default_rng(rng.integers(2**63))
         self.target[i] = self.plant.targets(1, rng)[0]
@@ -615,13 +639,8 @@ class ReachVectorEnv(gymnasium.vector.VectorEnv):
         return scaled.astype(np.float32), raw
 
     def reset(self, *, seed: int | list[int] | None = None, options: dict | None = None):
-        seeds = [None] * self.num_envs if seed is None else seed
-        if isinstance(seeds, int):
-            seeds = [seeds + i for i in range(self.num_envs)]  # as SyncVectorEnv seeds its environments
-        for i, s in enumerate(seeds):
-            self._reset_one(i, s)
+        self._reset_all(seed)
         self.hand = np.asarray(self.plant.act(self.command), float)
-        self.autoreset[:] = False
         obs, raw = self._observe()
         return obs, {"distance_m": np.linalg.norm(self.hand - self.target, axis=1), "raw_observation": raw}
 
@@ -646,7 +665,7 @@ class ReachVectorEnv(gymnasium.vector.VectorEnv):
         return obs, rewards, reached, truncated, info
 
 
-class TrackVectorEnv(gymnasium.vector.VectorEnv):
+class TrackVectorEnv(_VectorForm):
     """``num_envs`` trackings of the book's pattern, the arms batched in numpy: the plant's own
     integrator (:func:`~nrc_cli.plants.arms.arm3_dynamics.stepper`) on arrays over the arms,
     with numpy's sin and cos as :class:`~nrc_cli.plants.arms.arm3_dynamics.DynamicBatch` steps
@@ -656,8 +675,6 @@ class TrackVectorEnv(gymnasium.vector.VectorEnv):
     environment observes (to the last bits of numpy's sin and cos against the math module's).
     Autoreset on the next step, the episode limit ``max_episode_steps`` as TimeLimit's and the
     pattern's end as TrackEnv's. No wear: a batch of arms shares one clock."""
-
-    metadata: dict[str, Any] = {"autoreset_mode": gymnasium.vector.AutoresetMode.NEXT_STEP, "render_modes": []}  # noqa: RUF012
 
     def __init__(self, num_envs: int = 8, *, max_episode_steps: int = 1000, **settings: Any):
         from nrc_cli.plants.arms.arm3_dynamics import stepper
@@ -685,11 +702,7 @@ class TrackVectorEnv(gymnasium.vector.VectorEnv):
 
     def _reset_one(self, i: int, seed: int | None) -> None:
         """Environment i's start, drawn as TrackEnv.reset draws it."""
-        from gymnasium.utils import seeding
-
-        if seed is not None or self.rngs[i] is None:
-            self.rngs[i], _ = seeding.np_random(seed)
-        rng = self.rngs[i]
+        rng = self._rng(i, seed)
         rng.integers(2**63), rng.integers(2**63)  # the plant's and the sensors' streams (the arm draws nothing)
         self.x[i, :3] = self.qd[0] + rng.normal(0, 0.02, 3)
         self.x[i, 3:] = self.vd[0]
@@ -701,12 +714,7 @@ class TrackVectorEnv(gymnasium.vector.VectorEnv):
         return (raw / self.single.scale).astype(np.float32), raw
 
     def reset(self, *, seed: int | list[int] | None = None, options: dict | None = None):
-        seeds = [None] * self.num_envs if seed is None else seed
-        if isinstance(seeds, int):
-            seeds = [seeds + i for i in range(self.num_envs)]  # as SyncVectorEnv seeds its environments
-        for i, s in enumerate(seeds):
-            self._reset_one(i, s)
-        self.autoreset[:] = False
+        self._reset_all(seed)
         obs, raw = self._observe()
         return obs, {"raw_observation": raw}
 
