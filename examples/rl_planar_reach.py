@@ -7,6 +7,9 @@
 
 The task is nrc/PlanarReach-v0 with a 20 mm tolerance (the environment's default, 1 mm, is a
 controller's precision, not a first RL task); the episode limit is the registered 200 steps.
+The discount is 0.9: the reward is minus the distance at every step and an episode ends when
+the hand arrives, so a short horizon is what the task needs (measured at 50,000 SAC steps: 82%
+success with 0.9, 62% with 0.95, 38% with the library's 0.99, which had 38% at 100,000 too).
 SAC trains on one environment, PPO on 4, in this process with one torch thread (torch's
 default of one thread a core makes these small networks slower, not faster); then it reports
 the success rate (reached within the tolerance before the limit) over 200 held-out episodes
@@ -32,6 +35,7 @@ def main() -> None:
     ap.add_argument("--tolerance-mm", type=float, default=20.0)
     ap.add_argument("--episodes", type=int, default=200)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--gamma", type=float, default=0.9, help="the discount (Stable-Baselines3's default is 0.99)")
     args = ap.parse_args()
     import torch
     from stable_baselines3 import PPO, SAC
@@ -41,10 +45,10 @@ def main() -> None:
     kwargs = {"tolerance_mm": args.tolerance_mm}
     if args.algo == "sac":
         env = gymnasium.make("nrc/PlanarReach-v0", **kwargs)
-        model = SAC("MlpPolicy", env, seed=args.seed, verbose=0)
+        model = SAC("MlpPolicy", env, seed=args.seed, verbose=0, gamma=args.gamma)
     else:
         env = make_vec_env("nrc/PlanarReach-v0", n_envs=4, seed=args.seed, env_kwargs=kwargs)
-        model = PPO("MlpPolicy", env, seed=args.seed, verbose=0, n_steps=512, batch_size=256, gamma=0.98)
+        model = PPO("MlpPolicy", env, seed=args.seed, verbose=0, n_steps=512, batch_size=256, gamma=args.gamma)
     t0 = time.perf_counter()
     model.learn(total_timesteps=args.steps)
     train_s = time.perf_counter() - t0

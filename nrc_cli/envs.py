@@ -234,7 +234,7 @@ class ReachEnv(_NrcEnv):
         """The sensor's view of the target and of the hand, in one call (its noise drawn for the
         target first), each followed by whether it was seen (an unseen one reads 0)."""
         views = []
-        for u in self.plant.sensor.observe_points((self.target.tolist(), self.hand.tolist()), self.sensor_rng):
+        for u in self.plant.sensor.observe_points((self.target_xyz, self.hand.tolist()), self.sensor_rng):
             seen = all(map(math.isfinite, u))
             views += [*u, 1.0] if seen else [0.0] * len(u) + [0.0]
         return views
@@ -255,6 +255,7 @@ class ReachEnv(_NrcEnv):
         plant_rng, self.sensor_rng = self._streams()
         self.plant = self.config.build(self.wear, plant_rng)
         self.target = self.plant.targets(1, self.np_random)[0]
+        self.target_xyz = self.target.tolist()
         lo, hi = np.maximum(self.lower, -1.0), np.minimum(self.upper, 1.0)  # a start within 1 unit of the zero command
         self.command = self.np_random.uniform(lo, hi)
         self.hand = np.asarray(self.plant.act(self.command), float)
@@ -262,9 +263,12 @@ class ReachEnv(_NrcEnv):
         return obs, {"distance_m": self._distance(), "command": self.command.copy(), "raw_observation": raw}
 
     def _distance(self) -> float:
-        """The hand's distance to the target (m): as np.linalg.norm computes it."""
-        d = self.hand - self.target
-        return math.sqrt(d.dot(d))
+        """The hand's distance to the target (m), its squares summed in order as np.linalg.norm's
+        product sums them."""
+        square = 0.0
+        for h, t in zip(self.hand.tolist(), self.target_xyz, strict=True):
+            square += (h - t) * (h - t)
+        return math.sqrt(square)
 
     def plant_is_kinematic(self) -> bool:
         """Whether the arm is a kinematic one whose hand follows from the command alone (planar-arm,

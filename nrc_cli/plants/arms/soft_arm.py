@@ -376,8 +376,9 @@ def settle(m: Muscles, arm: Arm3, theta_n: np.ndarray, dp: np.ndarray, phi: np.n
     g_shoulder = G * (m2 * arm.l2 / 2 + (m3 + m.hand) * arm.l2)
     g_elbow = G * (m3 * arm.l3 / 2 + m.hand * arm.l3)
     tn1, tn2 = float(theta_n[1]), float(theta_n[2])
-    p = [(min(max(Pm + float(d) / 2, 0.0), Pmax), min(max(Pm - float(d) / 2, 0.0), Pmax)) for d in dp]
-    q = [float(v) for v in phi]
+    p = [(min(max(Pm + d / 2, 0.0), Pmax), min(max(Pm - d / 2, 0.0), Pmax)) for d in np.asarray(dp, float).tolist()]
+    q = np.asarray(phi, float).tolist()
+    cos, sin = math.cos, math.sin
     f = m.band
     k = r / L0
     rA0, slope_k = r * A0, -2 * r * A0 * a * k  # the products' leading factors, as they are evaluated left to right
@@ -394,9 +395,9 @@ def settle(m: Muscles, arm: Arm3, theta_n: np.ndarray, dp: np.ndarray, phi: np.n
             return tau - k_el * x, slope - k_el
         t2 = tn1 + (x if j == 1 else q[1])
         t23 = t2 + tn2 + (x if j == 2 else q[2])
-        elbow, d_elbow = g_elbow * math.cos(t23), -g_elbow * math.sin(t23)
+        elbow, d_elbow = g_elbow * cos(t23), -g_elbow * sin(t23)
         if j == 1:
-            shoulder, d_shoulder = g_shoulder * math.cos(t2), -g_shoulder * math.sin(t2)
+            shoulder, d_shoulder = g_shoulder * cos(t2), -g_shoulder * sin(t2)
             return tau - k_el * x - shoulder - elbow, slope - k_el - d_shoulder - d_elbow
         return tau - k_el * x - elbow, slope - k_el - d_elbow
 
