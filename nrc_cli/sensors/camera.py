@@ -127,12 +127,10 @@ class StereoPair:
 
     def __init__(self, left: PinholeCamera, right: PinholeCamera) -> None:
         self.cameras = (left, right)
-        #: the standard deviation of the noise on each of (u_1, v_1, u_2, v_2)
+        #: the standard deviation of the noise on each of (u_1, v_1, u_2, v_2), and the largest
         self.pixel_noise = np.repeat([c.noise_px for c in self.cameras], 2)
-
-    @property
-    def noise_px(self) -> float:
-        return max(c.noise_px for c in self.cameras)
+        self.noise_px = max(c.noise_px for c in self.cameras)
+        self._sigma = self.pixel_noise.tolist()
 
     @property
     def noisy(self) -> bool:
@@ -202,8 +200,7 @@ class StereoPair:
         (u_1, v_1, u_2, v_2) per point, NaN where unseen, with the noise drawn as ``observe``
         draws it for their stack (every point's, seen or not), so the same values to about
         1e-13 px."""
-        sigma = self.pixel_noise.tolist()
-        noise = rng.normal(size=4 * len(points)).tolist() if self.noisy else None
+        noise = rng.normal(size=4 * len(points)).tolist() if self.noise_px > 0 else None
         out = []
         for i, point in enumerate(points):
             u = self._pixels(*point)
@@ -212,7 +209,9 @@ class StereoPair:
             elif noise is None:
                 out.append(u)
             else:
-                out.append([u_j + n_j * s_j for u_j, n_j, s_j in zip(u, noise[4 * i : 4 * i + 4], sigma, strict=True)])
+                out.append(
+                    [u_j + n_j * s_j for u_j, n_j, s_j in zip(u, noise[4 * i : 4 * i + 4], self._sigma, strict=True)]
+                )
         return out
 
     def in_view(self, X: np.ndarray) -> np.ndarray:
