@@ -9,7 +9,8 @@ The task is nrc/PlanarReach-v0 with a 20 mm tolerance (the environment's default
 controller's precision, not a first RL task); the episode limit is the registered 200 steps.
 The discount is 0.9: the reward is minus the distance at every step and an episode ends when
 the hand arrives, so a short horizon is what the task needs (measured at 50,000 SAC steps: 82%
-success with 0.9, 62% with 0.95, 38% with the library's 0.99, which had 38% at 100,000 too).
+success with 0.9, 62% with 0.95, 38% with the library's 0.99, which had 38% at 100,000 too;
+PPO, 1,000,000 steps on 4 environments at 0.9: 64% in 158 s).
 SAC trains on one environment, PPO on 4, in this process with one torch thread (torch's
 default of one thread a core makes these small networks slower, not faster); then it reports
 the success rate (reached within the tolerance before the limit) over 200 held-out episodes
