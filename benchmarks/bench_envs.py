@@ -44,11 +44,17 @@ NRC = {
 }
 
 
-def stepper(env_id: str, steps: int):
-    """A function that steps ``env_id`` ``steps`` times and returns the seconds it took."""
+def stepper(env_id: str, steps: int, num_envs: int = 0):
+    """A function that steps ``env_id`` ``steps`` times and returns the seconds it took: made
+    with ``gymnasium.make`` and reset where an episode ends, or with ``num_envs`` its vector form
+    (``gymnasium.make_vec(..., vectorization_mode="vector_entry_point")``), which resets the
+    environments that end itself."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        env = gymnasium.make(env_id)
+        if num_envs:
+            env = gymnasium.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point")
+        else:
+            env = gymnasium.make(env_id)
     env.reset(seed=0)
     env.action_space.seed(0)
     actions = [env.action_space.sample() for _ in range(steps)]
@@ -57,7 +63,7 @@ def stepper(env_id: str, steps: int):
         t0 = time.perf_counter()
         for a in actions:
             _, _, terminated, truncated, _ = env.step(a)
-            if terminated or truncated:
+            if not num_envs and (terminated or truncated):
                 env.reset()
         return time.perf_counter() - t0
 
@@ -66,23 +72,6 @@ def stepper(env_id: str, steps: int):
 
 #: The vector forms timed, and how many environments each batches.
 VECTOR = {"nrc/PlanarReach-v0": 16, "nrc/Arm3Reach-v0": 16, "nrc/Arm3Track-v0": 16}
-
-
-def vector_stepper(env_id: str, num_envs: int, steps: int):
-    """A function that steps the vector form of ``env_id`` (``num_envs`` batched) ``steps``
-    times; the seconds it took."""
-    env = gymnasium.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point")
-    env.reset(seed=0)
-    env.action_space.seed(0)
-    actions = [env.action_space.sample() for _ in range(steps)]
-
-    def run() -> float:
-        t0 = time.perf_counter()
-        for a in actions:
-            env.step(a)  # it resets the environments that ended itself
-        return time.perf_counter() - t0
-
-    return run
 
 
 def physics(steps: int):
@@ -119,7 +108,7 @@ def main() -> None:
     for env_id, n in VECTOR.items():
         name = f"{env_id} vector x{n}"
         calls = max(10, args.steps // n)
-        runs[name], counts[name] = vector_stepper(env_id, n, calls), calls * n  # environment steps
+        runs[name], counts[name] = stepper(env_id, calls, num_envs=n), calls * n  # environment steps
     seconds = alternate_reported(runs, args.repeat)
     rate = {k: counts[k] / min(v) for k, v in seconds.items()}
     table = Table(title=f"steps a second through gymnasium.make, one core, {args.repeat} alternated rounds")

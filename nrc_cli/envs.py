@@ -341,27 +341,34 @@ class TrackEnv(_NrcEnv):
         #: angles observed over pi, rates over RATE: the book's pattern keeps both within about 1
         self.scale = np.repeat([math.pi, RATE, math.pi, RATE], 3)
         self._scale = self.scale.tolist()
-        # the pattern at every control step's time, the times summed as the steps sum them: one
-        # evaluation, read once a step
-        times = [0.0]
-        while times[-1] < self.max_t - 1e-9:
-            times.append(times[-1] + self.control_dt)
-        q, v, _ = self.pattern(np.array(times))
-        self._pattern_at = list(zip(map(tuple, q.tolist()), map(tuple, v.tolist()), strict=True))
+        #: the pattern's angles and rates at the control steps' times (step k at row k), the
+        #: times summed as the steps sum them; grown as the steps reach past it (pattern_upto)
+        self.times, self.qd, self.vd = np.zeros(1), *(a.reshape(1, 3) for a in self.pattern(np.zeros(1))[:2])
         bound = (LIMIT / self.scale).astype(np.float32)
         self.observation_space = spaces.Box(-bound, bound, dtype=np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
 
-    def _desired(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        q, v, _ = self.pattern(np.array([t]))
-        return np.asarray(q, float).reshape(3), np.asarray(v, float).reshape(3)
+    def pattern_upto(self, k: int) -> None:
+        """The pattern's table through step k: the rows past its end added in one evaluation,
+        a block at least as long as the table (np.cumsum adds the control step one after the
+        other, as a step adds it to ``t``)."""
+        n = len(self.times)
+        if k < n:
+            return
+        steps = np.full(max(k + 1 - n, n, 128), self.control_dt)
+        steps[0] += self.times[-1]
+        times = np.cumsum(steps)
+        q, v, _ = self.pattern(times)
+        self.times, self.qd, self.vd = (
+            np.concatenate([self.times, times]),
+            np.vstack([self.qd, q]),
+            np.vstack([self.vd, v]),
+        )
 
-    def _desired_now(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
-        """The pattern's angles and rates at this step's time (past the episode's end, evaluated)."""
-        if self.steps < len(self._pattern_at):
-            return self._pattern_at[self.steps]
-        q, v = self._desired(self.t)
-        return tuple(q.tolist()), tuple(v.tolist())
+    def _desired_now(self) -> tuple[list[float], list[float]]:
+        """The pattern's angles and rates at this step's time."""
+        self.pattern_upto(self.steps)
+        return self.qd[self.steps].tolist(), self.vd[self.steps].tolist()
 
     def _observation(self, qd: Sequence[float], vd: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
         """(observation, raw): the joint angles and rates and the desired ones now (rad, rad/s),
@@ -375,7 +382,7 @@ class TrackEnv(_NrcEnv):
         self.plant = self.config.build(self.wear, plant_rng)
         self.t, self.steps = 0.0, 0
         qd, vd = self._desired_now()
-        self.x = tuple((np.array(qd) + self.np_random.normal(0, 0.02, 3)).tolist()) + vd
+        self.x = (*(np.array(qd) + self.np_random.normal(0, 0.02, 3)).tolist(), *vd)
         obs, raw = self._observation(qd, vd)
         return obs, {"raw_observation": raw}
 
@@ -395,7 +402,7 @@ class TrackEnv(_NrcEnv):
 
     def _draw(self, fig) -> None:
         """The arm as it is and, faint, where the pattern wants it, from the side (x, z)."""
-        qd, _ = self._desired(self.t)
+        qd = self.qd[self.steps]
         kin = self.plant.arm
         ax = fig.add_subplot(1, 1, 1)
         for q, style in ((qd, dict(color="tab:gray", alpha=0.5, ls="--")), (self.x[:3], dict(color="tab:blue"))):
@@ -562,9 +569,35 @@ class _VectorForm(gymnasium.vector.VectorEnv):
     ``SyncVectorEnv`` seeds its environments, and autoreset on the next step."""
 
     metadata: dict[str, Any] = {"autoreset_mode": gymnasium.vector.AutoresetMode.NEXT_STEP, "render_modes": []}  # noqa: RUF012
-    num_envs: int
-    rngs: list[np.random.Generator]
-    autoreset: np.ndarray
+
+    def __init__(self, single: _NrcEnv, num_envs: int, max_episode_steps: int) -> None:
+        """``num_envs`` copies of ``single``'s spaces, each environment's step count, generator
+        and autoreset flag; ``max_episode_steps`` as TimeLimit's."""
+        positive(num_envs=num_envs, max_episode_steps=max_episode_steps)
+        self.single = single
+        self.num_envs, self.limit = int(num_envs), int(max_episode_steps)
+        self.single_observation_space = single.observation_space
+        self.single_action_space = single.action_space
+        self.observation_space = gymnasium.vector.utils.batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = gymnasium.vector.utils.batch_space(self.single_action_space, self.num_envs)
+        self.steps = np.zeros(self.num_envs, dtype=int)
+        self.autoreset = np.zeros(self.num_envs, dtype=bool)
+        self.rngs: list[np.random.Generator | None] = [None] * self.num_envs
+
+    @staticmethod
+    def refuse_wear(settings: dict[str, Any]) -> None:
+        if settings.get("wear"):
+            raise SpecError(["wear: the vector form takes no wear (each single environment meets its own)"])
+
+    def _actions(self, actions: Any) -> np.ndarray:
+        """The actions (num_envs, *action shape), finite, clipped to [-1, 1]; else a ValueError
+        saying which, as the single environment's."""
+        a = np.asarray(actions, dtype=float)
+        if a.shape != self.action_space.shape:
+            raise ValueError(f"actions of shape {a.shape}: this vector form takes shape {self.action_space.shape}")
+        if not np.isfinite(a).all():
+            raise ValueError("actions: not finite (NaN or infinite); give numbers in [-1, 1]")
+        return np.clip(a, -1.0, 1.0)
 
     def _rng(self, i: int, seed: int | None) -> np.random.Generator:
         """Environment i's generator: seeded anew with a seed (or at the first reset), else
@@ -598,25 +631,16 @@ class ReachVectorEnv(_VectorForm):
     No wear: a batch of plants shares one clock, the single environment has its own."""
 
     def __init__(self, kind: str = "planar-arm", num_envs: int = 8, *, max_episode_steps: int = 200, **settings: Any):
-        if settings.get("wear"):
-            raise SpecError(["wear: the vector form takes no wear (each single environment meets its own)"])
-        positive(num_envs=num_envs, max_episode_steps=max_episode_steps)
-        self.single = ReachEnv(kind, **settings)
-        if not self.single.plant_is_kinematic():
+        self.refuse_wear(settings)
+        single = ReachEnv(kind, **settings)
+        if not single.plant_is_kinematic():
             raise SpecError([f"{kind}: the vector form batches kinematic arms (planar-arm, arm3)"])
-        self.num_envs, self.limit = int(num_envs), int(max_episode_steps)
-        self.single_observation_space = self.single.observation_space
-        self.single_action_space = self.single.action_space
-        self.observation_space = gymnasium.vector.utils.batch_space(self.single_observation_space, self.num_envs)
-        self.action_space = gymnasium.vector.utils.batch_space(self.single_action_space, self.num_envs)
-        self.plant = self.single.config.build([], np.random.default_rng(0))  # a kinematic arm: nothing drawn
-        n, dof = self.num_envs, self.single.dof
+        super().__init__(single, num_envs, max_episode_steps)
+        self.plant = single.config.build([], np.random.default_rng(0))  # a kinematic arm: nothing drawn
+        n = self.num_envs
         self.target = np.zeros((n, self.plant.targets(1, np.random.default_rng(0)).shape[1]))
-        self.command, self.hand = np.zeros((n, dof)), np.zeros_like(self.target)
-        self.steps = np.zeros(n, dtype=int)
-        self.autoreset = np.zeros(n, dtype=bool)
-        self.rngs: list[np.random.Generator] = [None] * n  # type: ignore[list-item]
-        self.sensor_rngs: list[np.random.Generator] = [None] * n  # type: ignore[list-item]
+        self.command, self.hand = np.zeros((n, single.dof)), np.zeros_like(self.target)
+        self.sensor_rngs: list[np.random.Generator | None] = [None] * n
 
     def _reset_one(self, i: int, seed: int | None) -> None:
         """Environment i's episode, drawn as ReachEnv.reset draws it."""
@@ -649,9 +673,7 @@ class ReachVectorEnv(_VectorForm):
         return obs, {"distance_m": np.linalg.norm(self.hand - self.target, axis=1), "raw_observation": raw}
 
     def step(self, actions):
-        a = np.clip(np.asarray(actions, dtype=float).reshape(self.num_envs, -1), -1.0, 1.0)
-        if not np.isfinite(a).all():
-            raise ValueError("actions: not finite (NaN or infinite); give numbers in [-1, 1]")
+        a = self._actions(actions)
         moving = ~self.autoreset
         for i in np.flatnonzero(self.autoreset):  # the environments that ended last step start again
             self._reset_one(i, None)
@@ -683,50 +705,37 @@ class TrackVectorEnv(_VectorForm):
     def __init__(self, num_envs: int = 8, *, max_episode_steps: int = 1000, **settings: Any):
         from nrc_cli.plants.arms.arm3_dynamics import stepper
 
-        if settings.get("wear"):
-            raise SpecError(["wear: the vector form takes no wear (each single environment meets its own)"])
-        positive(num_envs=num_envs, max_episode_steps=max_episode_steps)
-        self.single = TrackEnv(**settings)
-        self.num_envs, self.limit = int(num_envs), int(max_episode_steps)
-        self.single_observation_space = self.single.observation_space
-        self.single_action_space = self.single.action_space
-        self.observation_space = gymnasium.vector.utils.batch_space(self.single_observation_space, self.num_envs)
-        self.action_space = gymnasium.vector.utils.batch_space(self.single_action_space, self.num_envs)
+        self.refuse_wear(settings)
+        super().__init__(TrackEnv(**settings), num_envs, max_episode_steps)
         plant = self.single.config.build([], np.random.default_rng(0))
         self._step = stepper(plant.dyn.p, plant.dt, plant.integrator, np.sin, np.cos)
-        table = self.single._pattern_at
-        self.qd = np.array([q for q, _ in table])  # (pattern steps, 3), at each step's time
-        self.vd = np.array([v for _, v in table])
-        self.end = len(table) - 1  # the step at which the pattern ends (TrackEnv's truncation)
-        n = self.num_envs
-        self.x = np.zeros((n, 6))
-        self.steps = np.zeros(n, dtype=int)
-        self.autoreset = np.zeros(n, dtype=bool)
-        self.rngs: list[np.random.Generator] = [None] * n  # type: ignore[list-item]
+        self.x = np.zeros((self.num_envs, 6))
+        self.t = np.zeros(self.num_envs)  # each one's time, summed as TrackEnv sums it
 
     def _reset_one(self, i: int, seed: int | None) -> None:
         """Environment i's start, drawn as TrackEnv.reset draws it."""
         rng = self._rng(i, seed)
         rng.integers(2**63), rng.integers(2**63)  # the plant's and the sensors' streams (the arm draws nothing)
-        self.x[i, :3] = self.qd[0] + rng.normal(0, 0.02, 3)
-        self.x[i, 3:] = self.vd[0]
-        self.steps[i] = 0
+        self.x[i, :3] = self.single.qd[0] + rng.normal(0, 0.02, 3)
+        self.x[i, 3:] = self.single.vd[0]
+        self.steps[i], self.t[i] = 0, 0.0
 
-    def _observe(self) -> tuple[np.ndarray, np.ndarray]:
-        k = np.minimum(self.steps, self.end)
-        raw = np.clip(np.concatenate([self.x, self.qd[k], self.vd[k]], axis=1), -LIMIT, LIMIT)
+    def _desired(self) -> tuple[np.ndarray, np.ndarray]:
+        """Each environment's desired angles and rates now, (num_envs, 3) each."""
+        self.single.pattern_upto(int(self.steps.max()))
+        return self.single.qd[self.steps], self.single.vd[self.steps]
+
+    def _observe(self, qd: np.ndarray, vd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        raw = np.clip(np.concatenate([self.x, qd, vd], axis=1), -LIMIT, LIMIT)
         return (raw / self.single.scale).astype(np.float32), raw
 
     def reset(self, *, seed: int | list[int] | None = None, options: dict | None = None):
         self._reset_all(seed)
-        obs, raw = self._observe()
+        obs, raw = self._observe(*self._desired())
         return obs, {"raw_observation": raw}
 
     def step(self, actions):
-        a = np.asarray(actions, dtype=float).reshape(self.num_envs, 3)
-        if not np.isfinite(a).all():
-            raise ValueError("actions: not finite (NaN or infinite); give numbers in [-1, 1]")
-        tau = self.single.max_torque * np.clip(a, -1.0, 1.0)
+        tau = self.single.max_torque * self._actions(actions)
         moving = ~self.autoreset
         for i in np.flatnonzero(self.autoreset):  # the environments that ended last step start again
             self._reset_one(i, None)
@@ -735,16 +744,18 @@ class TrackVectorEnv(_VectorForm):
             x = self._step(*x, *tau.T)
         self.x = np.where(moving[:, None], np.stack(x, axis=1), self.x)
         self.steps += moving
-        k = np.minimum(self.steps, self.end)
+        self.t = np.where(moving, self.t + self.single.control_dt, self.t)
+        qd, vd = self._desired()
         with np.errstate(invalid="ignore", over="ignore"):
             diverged = moving & ~(np.isfinite(self.x).all(axis=1) & (np.abs(self.x).max(axis=1) <= LIMIT))
-            d = self.qd[k] - self.x[:, :3]
+            d = qd - self.x[:, :3]
             err = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] + d[:, 2] * d[:, 2]  # joint by joint, as the single one sums
         self.x[diverged] = np.nan_to_num(self.x[diverged], nan=0.0, posinf=LIMIT, neginf=-LIMIT).clip(-LIMIT, LIMIT)
         rewards = np.where(moving, np.where(diverged, -1e6, -err), 0.0)
-        truncated = moving & ~diverged & ((self.steps >= self.end) | (self.steps >= self.limit))
+        ended = self.t >= self.single.max_t - 1e-9  # the pattern's end, as TrackEnv's
+        truncated = moving & ~diverged & (ended | (self.steps >= self.limit))
         self.autoreset = diverged | truncated
-        obs, raw = self._observe()
+        obs, raw = self._observe(qd, vd)
         return (
             obs,
             rewards,

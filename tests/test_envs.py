@@ -179,9 +179,14 @@ def test_tracking_is_rewarded_by_minus_the_squared_error_and_a_flung_arm_ends_th
         _, _, terminated, truncated, _ = env.step(np.zeros(3, dtype=np.float32))
         steps += 1
     assert truncated and steps == 50  # 0.5 s at 10 ms a step
-    bare = env.unwrapped  # stepped past the end without a reset, the pattern is evaluated where it is read
-    raw = bare.step(np.zeros(3, dtype=np.float32))[4]["raw_observation"]
-    assert np.array_equal(raw[6:], np.concatenate(bare._desired(bare.t)))
+    bare = env.unwrapped  # stepped past the end without a reset, the pattern's table grows to where it is read
+    for _ in range(200):
+        raw = bare.step(np.zeros(3, dtype=np.float32))[4]["raw_observation"]
+    q, v, _ = bare.pattern(np.array([bare.t]))
+    assert np.array_equal(raw[6:], np.concatenate([q[0], v[0]]))
+    assert len(bare.times) < 1000  # grown as far as it was read, a block at a time
+    long = gymnasium.make("nrc/Arm3Track-v0", seconds=1e7).unwrapped  # a long episode costs nothing to make
+    assert len(long.times) == 1
 
 
 def test_the_car_ends_its_episode_at_an_intervention():
@@ -250,3 +255,18 @@ def test_the_vector_form_refuses_wear_and_a_dynamic_plant():
         nrc_cli.envs.ReachVectorEnv("planar-arm", 4, wear=[{"kind": "link-length", "at": 10, "link": 1, "scale": 1.1}])
     with pytest.raises(SpecError, match="kinematic"):
         nrc_cli.envs.ReachVectorEnv("soft-arm", 4)
+    with pytest.raises(SpecError, match="wear"):
+        nrc_cli.envs.TrackVectorEnv(4, wear=[{"kind": "payload", "forearm_fraction": 0.2}])
+
+
+@pytest.mark.parametrize("env_id", ["nrc/PlanarReach-v0", "nrc/Arm3Track-v0"])
+def test_the_vector_form_refuses_actions_of_the_wrong_shape_or_not_finite(env_id):
+    vec = gymnasium.make_vec(env_id, num_envs=3, vectorization_mode="vector_entry_point")
+    vec.reset(seed=0)
+    shape = vec.action_space.shape
+    with pytest.raises(ValueError, match=r"actions of shape \(9,\)"):
+        vec.step(np.zeros(9))  # flat (or of the wrong size): a reshape would have taken some of these
+    bad = np.zeros(shape)
+    bad[1, 0] = np.nan
+    with pytest.raises(ValueError, match="not finite"):
+        vec.step(bad)
